@@ -1,0 +1,10 @@
+cmake_minimum_required(VERSION 3.16)
+project(fogslam_io)
+find_package(catkin REQUIRED)
+catkin_package(INCLUDE_DIRS include LIBRARIES fogslam_io)
+
+add_library(fogslam_io
+  src/geometry.cc
+)
+target_include_directories(fogslam_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(fogslam_io PUBLIC Eigen3::Eigen)

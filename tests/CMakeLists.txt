@@ -1,0 +1,27 @@
+# One folder per package, mirroring packages/; integration/ for multi-process tests.
+# FOGSLAM_DATASETS is where the shared CARMEN logs live; tests that need them fail when
+# CI=true and the folder is missing.
+set(FOGSLAM_DATASETS "${CMAKE_SOURCE_DIR}/../shared/datasets" CACHE PATH "Shared datasets folder")
+
+# fogslam_add_gtest(NAME SOURCES... LIBS ...): one gtest binary, registered with ctest,
+# with FOGSLAM_DATASETS and the build's bin folder in its environment.
+function(fogslam_add_gtest name)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} fogslam_test_util GTest::gtest GTest::gtest_main)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/bin)
+  add_test(NAME ${name} COMMAND ${name})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 600)
+  endif()
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT}
+    ENVIRONMENT "FOGSLAM_DATASETS=${FOGSLAM_DATASETS};FOGSLAM_BIN_DIR=${FOGSLAM_BIN_DIR};FOGSLAM_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+endfunction()
+
+add_subdirectory(common)
+
+foreach(dir fogslam_io fogslam_rbpf fogslam_offload fogslam_cli integration)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
