@@ -15,5 +15,5 @@ add_executable(fogslam
   src/slam_command.cc
   src/offload_command.cc
 )
-target_link_libraries(fogslam PRIVATE fogslam_cli_flags fogslam_io)
+target_link_libraries(fogslam PRIVATE fogslam_cli_flags fogslam_io fogslam_rbpf fogslam_offload)
 set_target_properties(fogslam PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${FOGSLAM_BIN_DIR})

@@ -7,4 +7,6 @@
   <license>BSD-3-Clause</license>
   <buildtool_depend>catkin</buildtool_depend>
   <depend>fogslam_io</depend>
+  <depend>fogslam_rbpf</depend>
+  <depend>fogslam_offload</depend>
 </package>

@@ -7,4 +7,9 @@ add_library(fogslam_io
   src/geometry.cc
 )
 target_include_directories(fogslam_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fogslam_io PUBLIC Eigen3::Eigen)
+target_link_libraries(fogslam_io PUBLIC Eigen3::Eigen mrpt::maps mrpt::obs mrpt::poses)
+
+# Log readers (CARMEN, rawlog, bag) and `fogslam inspect`'s library code.
+include(${CMAKE_CURRENT_SOURCE_DIR}/readers.cmake)
+# Map/trajectory/stat writers, OctoMap export, the simulated world, the evaluator.
+include(${CMAKE_CURRENT_SOURCE_DIR}/writers.cmake)

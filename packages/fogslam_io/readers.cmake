@@ -1,0 +1,1 @@
+# Readers: target_sources(fogslam_io PRIVATE ...) and their link dependencies.

@@ -1,0 +1,1 @@
+# Reader tests: fogslam_add_gtest(...)

@@ -1,0 +1,1 @@
+# Writer, simulator and evaluator tests: fogslam_add_gtest(...)
