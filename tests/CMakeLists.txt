@@ -3,14 +3,20 @@
 # CI=true and the folder is missing.
 set(FOGSLAM_DATASETS "${CMAKE_SOURCE_DIR}/../shared/datasets" CACHE PATH "Shared datasets folder")
 
-# fogslam_add_gtest(NAME SOURCES... LIBS ...): one gtest binary, registered with ctest,
-# with FOGSLAM_DATASETS and the build's bin folder in its environment.
+# fogslam_add_gtest(NAME SOURCES... LIBS ... [TIMEOUT s] [NETNS]): one gtest binary,
+# registered with ctest, with FOGSLAM_DATASETS and the build's bin folder in its
+# environment. NETNS runs it in a private network namespace (integration/in-netns) so
+# its LCM traffic stays inside.
 function(fogslam_add_gtest name)
-  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "NETNS" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} fogslam_test_util GTest::gtest GTest::gtest_main)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/bin)
-  add_test(NAME ${name} COMMAND ${name})
+  if(ARG_NETNS)
+    add_test(NAME ${name} COMMAND ${CMAKE_SOURCE_DIR}/tests/integration/in-netns $<TARGET_FILE:${name}>)
+  else()
+    add_test(NAME ${name} COMMAND ${name})
+  endif()
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 600)
   endif()
