@@ -1,12 +1,197 @@
+// fogslam inspect: reads a log end to end and prints what it holds.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iomanip>
 #include <iostream>
+#include <limits>
+#include <sstream>
+#include <string>
 
 #include "commands.h"
+#include "fogslam_cli/flags.h"
+#include "fogslam_io/log_reader.h"
 
 namespace fogslam_cli {
+namespace {
 
-int RunInspect(int, char**, int) {
-  std::cerr << "fogslam inspect: not built yet\n";
-  return 1;
+std::string JsonString(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      case '\r': out += "\\r"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          char buf[8];
+          std::snprintf(buf, sizeof(buf), "\\u%04x", c);
+          out += buf;
+        } else {
+          out += c;
+        }
+    }
+  }
+  return out + "\"";
+}
+
+// Shortest text that reads back as the same double; JSON has no nan/inf.
+std::string JsonNumber(double v) {
+  if (!std::isfinite(v)) return "null";
+  std::ostringstream s;
+  s << std::setprecision(17) << v;
+  double back = 0.0;
+  for (int p = 6; p <= 17; ++p) {
+    std::ostringstream t;
+    t << std::setprecision(p) << v;
+    back = std::stod(t.str());
+    if (back == v) return t.str();
+  }
+  return s.str();
+}
+
+}  // namespace
+
+int RunInspect(int argc, char** argv, int first) {
+  std::string log;
+  bool json = false;
+  double max_range_m = 0.0;
+  std::string scan_topic = "scan";
+  std::string odom_topic = "odom";
+  FlagParser parser("fogslam inspect",
+                    "read a log (CARMEN .clf[.gz|.bz2], MRPT .rawlog[.gz], ROS .bag) end to end "
+                    "and print what it holds");
+  parser.AddString("log", &log, "the log file", /*required=*/true);
+  parser.AddBool("json", &json, "print one JSON object instead of text");
+  parser.AddDouble("max-range", &max_range_m,
+                   "no-return threshold in metres; 0: the log's own, else 50");
+  parser.AddString("scan-topic", &scan_topic, "bags: sensor_msgs/LaserScan topic");
+  parser.AddString("odom-topic", &odom_topic,
+                   "bags: nav_msgs/Odometry topic (else /tf odom->base_link)");
+  if (auto exit_code = ParseOrExit(parser, argc, argv, first)) return *exit_code;
+
+  fogslam_io::ReaderOptions options;
+  options.max_range_m = max_range_m;
+  options.scan_topic = scan_topic;
+  options.odom_topic = odom_topic;
+  const std::string problem = options.Validate();
+  if (!problem.empty()) {
+    std::cerr << "fogslam inspect: --max-range/--scan-topic: " << problem << "\n";
+    return 2;
+  }
+
+  const auto start = std::chrono::steady_clock::now();
+  auto reader = fogslam_io::OpenLog(log, options);
+  fogslam_io::LaserScan scan;
+  long scans = 0;
+  long beams = 0;
+  long no_returns = 0;
+  size_t min_beams = std::numeric_limits<size_t>::max();
+  size_t max_beams = 0;
+  double range_min = std::numeric_limits<double>::infinity();
+  double range_max = -std::numeric_limits<double>::infinity();      // over all readings
+  double hit_max = -std::numeric_limits<double>::infinity();        // over valid ones
+  double t_first = 0.0;
+  double t_last = 0.0;
+  double scan_max_range_min = std::numeric_limits<double>::infinity();
+  double scan_max_range_max = 0.0;
+  fogslam_io::Pose2D first_offset;
+  bool offset_constant = true;
+  while (reader->Next(&scan)) {
+    if (scans == 0) {
+      t_first = scan.ipc_timestamp;
+      first_offset = scan.laser_offset;
+    } else if (scan.laser_offset.x != first_offset.x || scan.laser_offset.y != first_offset.y ||
+               scan.laser_offset.theta != first_offset.theta) {
+      offset_constant = false;
+    }
+    t_last = scan.ipc_timestamp;
+    ++scans;
+    const size_t n = scan.ranges_m.size();
+    beams += static_cast<long>(n);
+    min_beams = std::min(min_beams, n);
+    max_beams = std::max(max_beams, n);
+    scan_max_range_min = std::min(scan_max_range_min, scan.max_range_m);
+    scan_max_range_max = std::max(scan_max_range_max, scan.max_range_m);
+    for (size_t i = 0; i < n; ++i) {
+      const double r = scan.ranges_m[i];
+      if (std::isfinite(r)) {
+        range_min = std::min(range_min, r);
+        range_max = std::max(range_max, r);
+      }
+      if (scan.valid[i]) {
+        hit_max = std::max(hit_max, r);
+      } else {
+        ++no_returns;
+      }
+    }
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const fogslam_io::LogInfo& info = reader->info();
+  if (scans == 0) {
+    min_beams = 0;
+    range_min = range_max = hit_max = 0.0;
+    scan_max_range_min = scan_max_range_max = 0.0;
+  }
+  if (!std::isfinite(hit_max)) hit_max = 0.0;
+  const double fov_deg = scans > 0 ? scan.angle_increment_rad * (scan.ranges_m.size() - 1) * 180.0 / M_PI : 0.0;
+
+  if (json) {
+    std::cout << "{\"log\":" << JsonString(log) << ",\"format\":" << JsonString(info.format)
+              << ",\"scans\":" << scans << ",\"beams_total\":" << beams
+              << ",\"beams_min\":" << min_beams << ",\"beams_max\":" << max_beams
+              << ",\"fov_deg\":" << JsonNumber(fov_deg)
+              << ",\"range_min_m\":" << JsonNumber(range_min)
+              << ",\"range_max_m\":" << JsonNumber(range_max)
+              << ",\"hit_range_max_m\":" << JsonNumber(hit_max)
+              << ",\"no_returns\":" << no_returns
+              << ",\"max_range_m\":" << JsonNumber(scan_max_range_max)
+              << ",\"max_range_source\":"
+              << JsonString(fogslam_io::ToString(info.max_range_source))
+              << ",\"front_laser_max_m\":" << JsonNumber(info.front_laser_max_m)
+              << ",\"t_first\":" << JsonNumber(t_first) << ",\"t_last\":" << JsonNumber(t_last)
+              << ",\"duration_s\":" << JsonNumber(t_last - t_first)
+              << ",\"laser_offset\":{\"x\":" << JsonNumber(first_offset.x)
+              << ",\"y\":" << JsonNumber(first_offset.y)
+              << ",\"theta\":" << JsonNumber(first_offset.theta) << "}"
+              << ",\"laser_offset_constant\":" << (offset_constant ? "true" : "false")
+              << ",\"odometry_readings\":" << info.odometry_readings
+              << ",\"header\":" << JsonString(info.header)
+              << ",\"read_s\":" << JsonNumber(seconds) << "}\n";
+    return 0;
+  }
+  std::cout << std::fixed;
+  std::cout << "log:              " << log << "\n"
+            << "format:           " << info.format << "\n"
+            << "scans:            " << scans << "\n"
+            << "beams per scan:   " << min_beams;
+  if (max_beams != min_beams) std::cout << ".." << max_beams;
+  std::cout << std::setprecision(2) << "  (field of view " << fov_deg << " deg)\n"
+            << "beams total:      " << beams << "\n"
+            << std::setprecision(3)
+            << "range min/max:    " << range_min << " / " << range_max << " m (largest hit "
+            << hit_max << " m)\n"
+            << "no-return:        " << no_returns << " readings ("
+            << std::setprecision(2) << (beams > 0 ? 100.0 * no_returns / beams : 0.0)
+            << " %) at or beyond " << std::setprecision(3) << scan_max_range_min;
+  if (scan_max_range_max != scan_max_range_min) std::cout << ".." << scan_max_range_max;
+  std::cout << " m (from " << fogslam_io::ToString(info.max_range_source) << ")\n";
+  if (info.front_laser_max_m > 0.0) {
+    std::cout << "log's laser max:  " << info.front_laser_max_m << " m\n";
+  }
+  std::cout << std::setprecision(6) << "time span:        " << t_first << " .. " << t_last
+            << " (" << std::setprecision(3) << (t_last - t_first) << " s)\n"
+            << std::setprecision(4) << "laser offset:     x " << first_offset.x << " y "
+            << first_offset.y << " theta " << first_offset.theta << " (base frame"
+            << (offset_constant ? "" : ", varies between scans")
+            << (info.has_front_laser_offset ? ", stated by the log" : "") << ")\n"
+            << "odometry:         " << info.odometry_readings << " separate readings\n"
+            << std::setprecision(3) << "read time:        " << seconds << " s\n";
+  return 0;
 }
 
 }  // namespace fogslam_cli

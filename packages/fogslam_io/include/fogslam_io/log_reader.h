@@ -1,6 +1,7 @@
 #ifndef FOGSLAM_IO_LOG_READER_H_
 #define FOGSLAM_IO_LOG_READER_H_
 
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -22,21 +23,63 @@ class LogError : public std::runtime_error {
   long line_;
 };
 
+// Below this many metres nothing in the shared logs is a "no return" code, at or above
+// it everything is: intel marks no return with 81.83 (SICK LMS error code), fr079 with
+// 81.91, aces clamps to 50.00 and Killian to 51.05..51.22; no genuine hit in those logs
+// lies at or beyond 50 m except ~0.01 % of Killian's (which are then dropped, not
+// turned into obstacles). Used only when neither the options nor the log say otherwise.
+inline constexpr double kDefaultNoReturnRangeM = 50.0;
+
+// Where LaserScan::max_range_m (the no-return threshold) of a log's scans comes from.
+enum class MaxRangeSource {
+  kDefault,  // kDefaultNoReturnRangeM
+  kOption,   // ReaderOptions::max_range_m
+  kLog,      // the log: CARMEN PARAM robot_front_laser_max or the ROBOTLASER1
+             // maximum_range field, MRPT maxRange, sensor_msgs/LaserScan range_max
+};
+const char* ToString(MaxRangeSource source);  // "default", "option", "log"
+
 // What a log says about its robot, from CARMEN PARAM lines, a rawlog or a bag.
 struct LogInfo {
   std::string format;              // "carmen", "rawlog" or "bag"
-  Pose2D front_laser_offset;       // robot_frontlaser_offset (x only in CARMEN), base frame
-  double front_laser_max_m = 0.0;  // robot_front_laser_max; 0 when the log does not say
-  std::string header;              // the log's leading comment lines, for config auto-selection
+  // Laser pose in the base frame: CARMEN PARAM robot_frontlaser_offset (x only), the
+  // first MRPT scan's sensorPose, or the bag's base->laser tf (zero when absent).
+  Pose2D front_laser_offset;
+  bool has_front_laser_offset = false;  // the log stated it (PARAM / sensorPose / tf)
+  // The sensor's maximum range as the log states it: CARMEN PARAM robot_front_laser_max,
+  // else the first ROBOTLASER1's maximum_range; MRPT maxRange; LaserScan range_max.
+  // 0 when the log does not say.
+  double front_laser_max_m = 0.0;
+  // The no-return threshold given to the most recent scan, and where it came from
+  // (ReaderOptions::max_range_m wins over the log, the log over the default).
+  double max_range_m = kDefaultNoReturnRangeM;
+  MaxRangeSource max_range_source = MaxRangeSource::kDefault;
+  // The log's leading comment lines (CARMEN '#' lines before the first message, each
+  // with its '#' and a '\n'), for config auto-selection. Empty for rawlogs and bags.
+  std::string header;
+  long odometry_readings = 0;      // ODOM lines / CObservationOdometry / odometry msgs
 };
 
 struct ReaderOptions {
-  // Beams at or beyond this range are "no return". 0: use the log's own max range
-  // (PARAM robot_front_laser_max), else the scan's largest reading as CARMEN logs do.
+  // Beams at or beyond this range are "no return" (valid = 0). > 0 overrides the log.
+  // 0: the log's own max range (CARMEN PARAM robot_front_laser_max, ROBOTLASER1's
+  // maximum_range field, MRPT maxRange, LaserScan range_max), else
+  // kDefaultNoReturnRangeM.
   double max_range_m = 0.0;
-  // Bag topics.
+  // Bag topics ("scan" and "/scan" are the same topic). When odom_topic is empty or not
+  // in the bag, odometry comes from /tf (odom_frame -> base_frame), interpolated to each
+  // scan's stamp.
   std::string scan_topic = "scan";
   std::string odom_topic = "odom";
+  std::string odom_frame = "odom";
+  std::string base_frame = "base_link";
+  // Called, in log order, for every odometry reading that is not part of a scan (CARMEN
+  // ODOM lines, MRPT CObservationOdometry, nav_msgs/Odometry, odom->base tf samples),
+  // from inside Next(). May be empty.
+  std::function<void(const OdometryReading&)> on_odometry;
+
+  // Empty when fine, else what is wrong (naming the field and value).
+  std::string Validate() const;
 };
 
 // A stream of laser scans, read incrementally: a whole file is never loaded.
@@ -55,9 +98,10 @@ class LogReaderInterface {
   virtual const LogInfo& info() const = 0;
 };
 
-// Opens a log by its name: *.clf / *.log (CARMEN, also .gz and .bz2), *.rawlog (MRPT,
-// also .gz), *.bag (ROS). Throws LogError when the file cannot be opened or the format
-// is unknown.
+// Opens a log by its content and name: CARMEN (*.clf / *.log / anything else that is
+// text, plain or gzip or bzip2 compressed, recognised by magic bytes), *.rawlog (MRPT,
+// also gzip-compressed, also *.rawlog.gz), *.bag (ROS 1, recognised by its "#ROSBAG"
+// magic). Throws LogError when the file cannot be opened or the options are invalid.
 std::unique_ptr<LogReaderInterface> OpenLog(const std::string& path,
                                             const ReaderOptions& options = {});
 

@@ -1,0 +1,297 @@
+// CARMEN log reader: FLASER, ROBOTLASER1, ODOM, PARAM and '#' lines, plain or
+// gzip/bzip2-compressed, read one line at a time.
+//
+// Frames. FLASER's `x y theta` is the laser's pose and `odom_x odom_y odom_theta` the
+// robot base's pose, both in the odometry frame (CARMEN's robot module adds
+// robot_frontlaser_offset to the base pose to get the laser pose). So
+// LaserScan::odom = odom_*, and the laser pose in the base frame is
+// Between(odom, laser). That is what the log itself says for every line; when it agrees
+// with the stated offset (PARAM robot_frontlaser_offset, else zero) to within print
+// precision, the stated offset is used exactly, so that one log gives one constant
+// offset; otherwise the line's own is kept.
+//
+// Beam geometry. FLASER stores no field of view: 180 degrees with beam 0 at -90 degrees
+// (SICK LMS), step pi/n for an even n (180 -> 1 deg, 360 -> 0.5 deg), pi/(n-1) for an
+// odd n (181, 361: both ends included). ROBOTLASER1 states start angle and resolution.
+//
+// No return. max_range_m is ReaderOptions::max_range_m when > 0, else the log's
+// (ROBOTLASER1's maximum_range field for that line, PARAM robot_front_laser_max for
+// FLASER), else kDefaultNoReturnRangeM.
+#include <charconv>
+#include <cmath>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "fogslam_io/geometry.h"
+#include "fogslam_io/log_reader.h"
+#include "line_source.h"
+#include "readers.h"
+
+namespace fogslam_io {
+namespace {
+
+constexpr double kOffsetSnapM = 1e-3;     // print precision is 1e-6; be generous
+constexpr double kOffsetSnapRad = 1e-3;
+
+void Split(std::string_view line, std::vector<std::string_view>* tokens) {
+  tokens->clear();
+  size_t i = 0;
+  const size_t n = line.size();
+  while (i < n) {
+    while (i < n && (line[i] == ' ' || line[i] == '\t')) ++i;
+    if (i >= n) break;
+    size_t j = i;
+    while (j < n && line[j] != ' ' && line[j] != '\t') ++j;
+    tokens->push_back(line.substr(i, j - i));
+    i = j;
+  }
+}
+
+class CarmenReader final : public LogReaderInterface {
+ public:
+  CarmenReader(const std::string& path, const ReaderOptions& options)
+      : options_(options), source_(path) {
+    info_.format = "carmen";
+    UpdateMaxRange();
+  }
+
+  bool Next(LaserScan* scan) override {
+    std::string_view line;
+    while (source_.NextLine(&line)) {
+      if (line.empty()) continue;
+      if (line[0] == '#') {
+        if (!seen_message_) {
+          info_.header.append(line.data(), line.size());
+          info_.header.push_back('\n');
+        }
+        continue;
+      }
+      Split(line, &tokens_);
+      if (tokens_.empty()) continue;
+      seen_message_ = true;
+      const std::string_view type = tokens_[0];
+      if (type == "FLASER") {
+        ParseFlaser(scan);
+        return true;
+      }
+      if (type == "ROBOTLASER1") {
+        ParseRobotLaser(scan);
+        return true;
+      }
+      if (type == "ODOM") {
+        ParseOdom();
+      } else if (type == "PARAM") {
+        ParseParam();
+      }
+      // Other messages (RLASER, SYNC, TRUEPOS, RAWLASER*, NMEA*, ...) carry nothing a
+      // front-laser scan stream needs.
+    }
+    return false;
+  }
+
+  const LogInfo& info() const override { return info_; }
+
+ private:
+  [[noreturn]] void Fail(const std::string& what) const {
+    std::string message = what;
+    if (source_.last_line_unterminated()) message += " (last line is cut off: no newline)";
+    throw LogError(source_.path(), source_.line_number(), message);
+  }
+
+  double Number(size_t index, const char* field) const {
+    if (index >= tokens_.size()) {
+      Fail(std::string(tokens_[0]) + ": missing field " + field);
+    }
+    const std::string_view token = tokens_[index];
+    double value = 0.0;
+    const auto result = std::from_chars(token.data(), token.data() + token.size(), value);
+    if (result.ec != std::errc() || result.ptr != token.data() + token.size()) {
+      Fail(std::string(tokens_[0]) + ": field " + std::to_string(index) + " (" + field +
+           ") is not a number: '" + std::string(token) + "'");
+    }
+    return value;
+  }
+
+  double FiniteNumber(size_t index, const char* field) const {
+    const double value = Number(index, field);
+    if (!std::isfinite(value)) {
+      Fail(std::string(tokens_[0]) + ": field " + std::to_string(index) + " (" + field +
+           ") is not finite: '" + std::string(tokens_[index]) + "'");
+    }
+    return value;
+  }
+
+  long Count(size_t index, const char* field, long max) const {
+    const double value = Number(index, field);
+    if (!(value >= 0.0) || value != std::floor(value) || value > static_cast<double>(max)) {
+      Fail(std::string(tokens_[0]) + ": field " + std::to_string(index) + " (" + field +
+           ") is not a count in 0.." + std::to_string(max) + ": '" +
+           std::string(tokens_[index]) + "'");
+    }
+    return static_cast<long>(value);
+  }
+
+  void ExpectFields(size_t expected, const char* layout) const {
+    if (tokens_.size() != expected) {
+      Fail(std::string(tokens_[0]) + ": expected " + std::to_string(expected) +
+           " fields (" + layout + "), got " + std::to_string(tokens_.size()));
+    }
+  }
+
+  Pose2D PoseAt(size_t index, const char* field) const {
+    Pose2D p;
+    p.x = FiniteNumber(index, field);
+    p.y = FiniteNumber(index + 1, field);
+    p.theta = NormalizeAngle(FiniteNumber(index + 2, field));
+    return p;
+  }
+
+  void UpdateMaxRange() {
+    if (options_.max_range_m > 0.0) {
+      flaser_max_range_m_ = options_.max_range_m;
+      info_.max_range_source = MaxRangeSource::kOption;
+    } else if (param_max_range_m_ > 0.0) {
+      flaser_max_range_m_ = param_max_range_m_;
+      info_.max_range_source = MaxRangeSource::kLog;
+    } else {
+      flaser_max_range_m_ = kDefaultNoReturnRangeM;
+      info_.max_range_source = MaxRangeSource::kDefault;
+    }
+    info_.max_range_m = flaser_max_range_m_;
+  }
+
+  // Fills scan->ranges_m from tokens_[first .. first+n) and the poses/timestamp.
+  void FillCommon(size_t first_range, long n, size_t laser_pose, size_t robot_pose,
+                  size_t timestamp, LaserScan* scan) {
+    scan->ranges_m.resize(static_cast<size_t>(n));
+    for (long i = 0; i < n; ++i) {
+      // Ranges may be nan/inf (then no return); anything else non-numeric is an error.
+      scan->ranges_m[i] = static_cast<float>(Number(first_range + i, "range"));
+    }
+    const Pose2D laser = PoseAt(laser_pose, "laser pose");
+    scan->odom = PoseAt(robot_pose, "odometry pose");
+    scan->ipc_timestamp = FiniteNumber(timestamp, "ipc_timestamp");
+    const Pose2D derived = Between(scan->odom, laser);
+    const Pose2D& stated = info_.front_laser_offset;
+    if (std::abs(derived.x - stated.x) <= kOffsetSnapM &&
+        std::abs(derived.y - stated.y) <= kOffsetSnapM &&
+        std::abs(NormalizeAngle(derived.theta - stated.theta)) <= kOffsetSnapRad) {
+      scan->laser_offset = stated;
+    } else {
+      scan->laser_offset = derived;
+    }
+    scan->source = source_.path() + ":" + std::to_string(source_.line_number());
+    MarkNoReturns(scan);
+  }
+
+  // FLASER n r1..rn x y theta odom_x odom_y odom_theta ipc_timestamp host logger_ts
+  void ParseFlaser(LaserScan* scan) {
+    const long n = Count(1, "num_readings", 100000);
+    if (n < 2) Fail("FLASER: need at least 2 readings, got " + std::to_string(n));
+    ExpectFields(static_cast<size_t>(n) + 11,
+                 "FLASER n r1..rn x y theta odom_x odom_y odom_theta ipc_timestamp host "
+                 "logger_timestamp");
+    Number(static_cast<size_t>(n) + 10, "logger_timestamp");
+    const size_t base = 2 + static_cast<size_t>(n);
+    scan->angle_min_rad = -M_PI / 2.0;
+    scan->angle_increment_rad = (n % 2 == 0) ? M_PI / n : M_PI / (n - 1);
+    scan->max_range_m = flaser_max_range_m_;
+    FillCommon(2, n, base, base + 3, base + 6, scan);
+  }
+
+  // ROBOTLASER1 laser_type start_angle fov angular_resolution maximum_range accuracy
+  //   remission_mode n r1..rn num_remissions m1..mk laser_x laser_y laser_theta
+  //   robot_x robot_y robot_theta tv rv forward_safety_dist side_safety_dist
+  //   [turn_axis] ipc_timestamp host logger_timestamp
+  // (turn_axis is written by CARMEN >= 0.6; older logs lack it).
+  void ParseRobotLaser(LaserScan* scan) {
+    const double start_angle = FiniteNumber(2, "start_angle");
+    const double fov = FiniteNumber(3, "field_of_view");
+    const double resolution = FiniteNumber(4, "angular_resolution");
+    const double max_range = FiniteNumber(5, "maximum_range");
+    const long n = Count(8, "num_readings", 100000);
+    if (n < 1) Fail("ROBOTLASER1: no readings");
+    const size_t remissions = 9 + static_cast<size_t>(n);
+    const long k = Count(remissions, "num_remissions", 100000);
+    const size_t tail = remissions + 1 + static_cast<size_t>(k);
+    const size_t rest = tokens_.size() > tail ? tokens_.size() - tail : 0;
+    if (rest != 13 && rest != 14) {
+      Fail("ROBOTLASER1: expected " + std::to_string(tail + 14) + " fields (" +
+           std::to_string(n) + " readings, " + std::to_string(k) + " remissions), got " +
+           std::to_string(tokens_.size()));
+    }
+    if (!(resolution > 0.0) && n > 1) Fail("ROBOTLASER1: angular_resolution must be > 0");
+    (void)fov;
+    for (size_t i = tail + 6; i < tokens_.size() - 2; ++i) Number(i, "velocity/safety field");
+    Number(tokens_.size() - 1, "logger_timestamp");
+    scan->angle_min_rad = start_angle;
+    scan->angle_increment_rad = resolution;
+    if (options_.max_range_m > 0.0) {
+      scan->max_range_m = options_.max_range_m;
+      info_.max_range_source = MaxRangeSource::kOption;
+    } else if (max_range > 0.0) {
+      scan->max_range_m = max_range;
+      info_.max_range_source = MaxRangeSource::kLog;
+      if (info_.front_laser_max_m <= 0.0) info_.front_laser_max_m = max_range;
+    } else {
+      scan->max_range_m = flaser_max_range_m_;
+    }
+    info_.max_range_m = scan->max_range_m;
+    FillCommon(9, n, tail, tail + 3, tokens_.size() - 3, scan);
+  }
+
+  // ODOM x y theta tv rv accel ipc_timestamp host logger_timestamp
+  void ParseOdom() {
+    ExpectFields(10, "ODOM x y theta tv rv accel ipc_timestamp host logger_timestamp");
+    OdometryReading odometry;
+    odometry.pose = PoseAt(1, "pose");
+    for (size_t i = 4; i < 7; ++i) Number(i, "tv/rv/accel");
+    odometry.ipc_timestamp = FiniteNumber(7, "ipc_timestamp");
+    Number(9, "logger_timestamp");
+    ++info_.odometry_readings;
+    if (options_.on_odometry) options_.on_odometry(odometry);
+  }
+
+  // PARAM name value [ipc_timestamp] host logger_timestamp. Only the laser geometry
+  // matters here; other parameters are skipped unparsed.
+  void ParamValue(double* value) const {
+    if (tokens_.size() < 3) Fail("PARAM: missing value");
+    *value = FiniteNumber(2, "value");
+  }
+
+  void ParseParam() {
+    if (tokens_.size() < 3) Fail("PARAM: expected 'PARAM name value ...'");
+    const std::string_view name = tokens_[1];
+    if (name == "robot_frontlaser_offset") {
+      double x = 0.0;
+      ParamValue(&x);
+      info_.front_laser_offset = Pose2D{x, 0.0, 0.0};
+      info_.has_front_laser_offset = true;
+    } else if (name == "robot_front_laser_max") {
+      double max_range = 0.0;
+      ParamValue(&max_range);
+      if (!(max_range > 0.0)) Fail("PARAM robot_front_laser_max must be > 0");
+      param_max_range_m_ = max_range;
+      info_.front_laser_max_m = max_range;
+      UpdateMaxRange();
+    }
+  }
+
+  ReaderOptions options_;
+  LineSource source_;
+  LogInfo info_;
+  std::vector<std::string_view> tokens_;
+  bool seen_message_ = false;
+  double param_max_range_m_ = 0.0;
+  double flaser_max_range_m_ = kDefaultNoReturnRangeM;
+};
+
+}  // namespace
+
+std::unique_ptr<LogReaderInterface> OpenCarmenLog(const std::string& path,
+                                                  const ReaderOptions& options) {
+  return std::make_unique<CarmenReader>(path, options);
+}
+
+}  // namespace fogslam_io
