@@ -44,6 +44,7 @@ find_package(mrpt-serialization REQUIRED)
 find_package(octomap REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
+find_package(OpenSSL REQUIRED)
 find_package(GTest REQUIRED)
 
 add_subdirectory(lcm_types)

@@ -1,0 +1,232 @@
+#ifndef FOGSLAM_TIERS_SECURE_LCM_H_
+#define FOGSLAM_TIERS_SECURE_LCM_H_
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <array>
+#include <chrono>
+#include <cstdint>
+#include <cstring>
+#include <functional>
+#include <map>
+#include <memory>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "fogslam/ack_t.hpp"
+
+namespace fogslam_tiers {
+
+constexpr const char* kAckChannel = "FOGSLAM_ACK";
+
+// HMAC-SHA256 keyed by the run's shared secret, over the channel name and the encoded
+// message with its hmac field zeroed. Binding the channel stops a valid message being
+// replayed onto another channel.
+class MessageAuthenticator {
+ public:
+  // Throws std::invalid_argument when the key is empty.
+  explicit MessageAuthenticator(std::string key);
+
+  std::array<uint8_t, 32> Compute(const std::string& channel, const uint8_t* bytes,
+                                  size_t size) const;
+
+  // Fills msg->hmac. T is any fogslam LCM type (they all end in `byte hmac[32]`).
+  template <typename T>
+  void Sign(const std::string& channel, T* msg) const {
+    std::memset(msg->hmac, 0, sizeof(msg->hmac));
+    const std::vector<uint8_t> bytes = EncodeMessage(*msg);
+    const auto mac = Compute(channel, bytes.data(), bytes.size());
+    std::memcpy(msg->hmac, mac.data(), mac.size());
+  }
+
+  // True when msg->hmac is the HMAC of msg for channel (constant-time comparison).
+  template <typename T>
+  bool Verify(const std::string& channel, const T& msg) const {
+    T copy = msg;
+    std::memset(copy.hmac, 0, sizeof(copy.hmac));
+    const std::vector<uint8_t> bytes = EncodeMessage(copy);
+    const auto mac = Compute(channel, bytes.data(), bytes.size());
+    return ConstantTimeEqual(mac.data(), msg.hmac, mac.size());
+  }
+
+  template <typename T>
+  static std::vector<uint8_t> EncodeMessage(const T& msg) {
+    std::vector<uint8_t> bytes(msg.getEncodedSize());
+    if (msg.encode(bytes.data(), 0, static_cast<int>(bytes.size())) < 0)
+      throw std::invalid_argument("LCM encode failed: array length fields disagree with data");
+    return bytes;
+  }
+
+ private:
+  static bool ConstantTimeEqual(const uint8_t* a, const uint8_t* b, size_t n);
+  std::string key_;
+};
+
+// Why incoming messages were refused, counted, never acted upon.
+struct RejectionCounters {
+  int64_t undecodable = 0;  // truncated, garbage, or the wrong type on a channel
+  int64_t bad_hmac = 0;     // forged, foreign key, or altered in flight
+  int64_t replayed = 0;     // a sequence number already seen from that sender on that channel
+  int64_t injected_drops = 0;  // dropped on purpose by the loss injector (tests, testbed)
+  int64_t Total() const { return undecodable + bad_hmac + replayed; }
+};
+
+struct SecureLcmOptions {
+  std::string url;     // LCM URL, e.g. "udpm://239.255.76.67:7667?ttl=0" or "tcpq://127.0.0.1:7700"
+  std::string sender;  // this worker's id, e.g. "edge" or "cloud-1"
+  std::string key;     // shared HMAC secret (from the tier config)
+  // Reliable (acknowledged) publishing: resend after this long without an ack (doubling
+  // per unanswered attempt, up to 8x), at most max_attempts times in all, then report
+  // the message undeliverable.
+  double retransmit_after_s = 0.2;
+  int max_attempts = 25;
+  // Loss injection on receive, for tests and the testbed: drop this fraction of
+  // incoming messages before they are looked at (deterministic under drop_seed).
+  double drop_probability = 0.0;
+  uint64_t drop_seed = 1;
+
+  // Returns "" when valid, else a message naming the bad field.
+  std::string Validate() const;
+};
+
+// LCM with authentication, replay protection, acknowledgement and per-channel byte
+// counts. Not thread-safe: one thread publishes and handles.
+//
+// Sequence numbers start at the wall clock in microseconds and only grow, so a tier
+// that restarts keeps being heard (its numbers are larger than any it used before).
+class SecureLcm {
+ public:
+  // Throws std::invalid_argument on bad options, std::runtime_error when LCM cannot open.
+  explicit SecureLcm(const SecureLcmOptions& options);
+  SecureLcm(const SecureLcm&) = delete;
+  SecureLcm& operator=(const SecureLcm&) = delete;
+
+  // Fills utime, sender, seq and hmac, publishes, returns the encoded size in bytes.
+  template <typename T>
+  int64_t Publish(const std::string& channel, T* msg) {
+    Stamp(channel, msg);
+    const std::vector<uint8_t> bytes = MessageAuthenticator::EncodeMessage(*msg);
+    PublishBytes(channel, bytes);
+    return static_cast<int64_t>(bytes.size());
+  }
+
+  // As Publish, and keeps resending the same bytes until `receiver` acknowledges them
+  // (see Subscribe's `acknowledge`). on_give_up runs once if max_attempts pass unanswered.
+  template <typename T>
+  int64_t PublishReliable(const std::string& channel, T* msg, const std::string& receiver,
+                          std::function<void()> on_give_up = {}) {
+    Stamp(channel, msg);
+    const std::vector<uint8_t> bytes = MessageAuthenticator::EncodeMessage(*msg);
+    PublishBytes(channel, bytes);
+    pending_[msg->seq] = Pending{channel, receiver, bytes, Now(), 1, std::move(on_give_up)};
+    return static_cast<int64_t>(bytes.size());
+  }
+
+  // Calls handler(msg) for every authentic, new message of type T on channel. With
+  // acknowledge, every authentic copy (new or a resend) is answered with an ack_t, and
+  // the handler still runs only once per message.
+  template <typename T>
+  void Subscribe(const std::string& channel, std::function<void(const T&)> handler,
+                 bool acknowledge = false) {
+    auto sub = std::make_unique<Subscription>();
+    sub->owner = this;
+    sub->acknowledge = acknowledge;
+    sub->dispatch = [this, handler = std::move(handler)](Subscription* s,
+                                                         const lcm::ReceiveBuffer* rbuf,
+                                                         const std::string& ch) {
+      T msg;
+      const int used = msg.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size));
+      if (used < 0 || static_cast<uint32_t>(used) != rbuf->data_size) {
+        ++rejected_.undecodable;
+        return;
+      }
+      if (!auth_.Verify(ch, msg)) {
+        ++rejected_.bad_hmac;
+        return;
+      }
+      const bool fresh = Admit(ch, msg.sender, msg.seq);
+      if (s->acknowledge) Acknowledge(msg.sender, msg.seq);
+      if (!fresh) return;
+      bytes_received_[ch] += rbuf->data_size;
+      handler(msg);
+    };
+    lcm_.subscribeFunction(channel, &SecureLcm::OnRaw, sub.get());
+    subscriptions_.push_back(std::move(sub));
+  }
+
+  // Waits up to timeout_ms for messages and handles them; then resends unacknowledged
+  // reliable messages that are due. Returns the number of LCM messages handled (>= 0),
+  // or -1 on an LCM error.
+  int Handle(int timeout_ms);
+
+  // Resends due reliable messages and expires those past max_attempts.
+  void ServiceRetransmissions();
+
+  size_t pending_reliable() const { return pending_.size(); }
+  const RejectionCounters& rejected() const { return rejected_; }
+  int64_t retransmissions() const { return retransmissions_; }
+  const std::map<std::string, int64_t>& bytes_sent() const { return bytes_sent_; }
+  const std::map<std::string, int64_t>& bytes_received() const { return bytes_received_; }
+  const std::string& sender() const { return options_.sender; }
+  lcm::LCM& raw() { return lcm_; }
+
+ private:
+  struct Subscription {
+    SecureLcm* owner = nullptr;
+    bool acknowledge = false;
+    std::function<void(Subscription*, const lcm::ReceiveBuffer*, const std::string&)> dispatch;
+  };
+  struct Pending {
+    std::string channel;
+    std::string receiver;
+    std::vector<uint8_t> bytes;
+    double last_sent_s = 0.0;
+    int attempts = 0;
+    std::function<void()> on_give_up;
+  };
+
+  static void OnRaw(const lcm::ReceiveBuffer* rbuf, const std::string& channel,
+                    Subscription* sub);
+  template <typename T>
+  void Stamp(const std::string& channel, T* msg) {
+    msg->utime = std::chrono::duration_cast<std::chrono::microseconds>(
+                     std::chrono::system_clock::now().time_since_epoch())
+                     .count();
+    msg->sender = options_.sender;
+    msg->seq = ++seq_;
+    auth_.Sign(channel, msg);
+  }
+  void PublishBytes(const std::string& channel, const std::vector<uint8_t>& bytes);
+  // True when (sender, seq) is new on channel; records it.
+  bool Admit(const std::string& channel, const std::string& sender, int64_t seq);
+  void Acknowledge(const std::string& sender, int64_t seq);
+  void OnAck(const fogslam::ack_t& ack);
+  static double Now();
+
+  SecureLcmOptions options_;
+  MessageAuthenticator auth_;
+  lcm::LCM lcm_;
+  int64_t seq_ = 0;
+  std::vector<std::unique_ptr<Subscription>> subscriptions_;
+  // Highest sequence number admitted, and the recent ones above a window floor, per
+  // (channel, sender): resends within the window are recognised as duplicates.
+  struct SeenWindow {
+    int64_t floor = 0;                 // every seq <= floor counts as seen
+    std::map<int64_t, bool> recent;    // seen seqs above floor
+  };
+  std::map<std::pair<std::string, std::string>, SeenWindow> seen_;
+  std::map<int64_t, Pending> pending_;
+  RejectionCounters rejected_;
+  int64_t retransmissions_ = 0;
+  std::map<std::string, int64_t> bytes_sent_;
+  std::map<std::string, int64_t> bytes_received_;
+  std::mt19937_64 drop_rng_;
+  std::uniform_real_distribution<double> drop_dist_{0.0, 1.0};
+};
+
+}  // namespace fogslam_tiers
+
+#endif  // FOGSLAM_TIERS_SECURE_LCM_H_

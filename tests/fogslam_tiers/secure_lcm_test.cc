@@ -1,0 +1,175 @@
+// SecureLcm over real LCM (udpm on loopback inside a private network namespace):
+// authentic messages pass; foreign, forged, truncated, mistyped and replayed ones are
+// counted and never reach a handler; reliable messages survive injected loss.
+#include "fogslam_tiers/secure_lcm.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <set>
+
+#include "fogslam/heartbeat_t.hpp"
+#include "fogslam/scan_t.hpp"
+#include "fogslam/step_result_t.hpp"
+
+namespace fogslam_tiers {
+namespace {
+
+constexpr const char* kUrl = "udpm://239.255.76.67:7667?ttl=0";
+
+SecureLcmOptions Options(const std::string& sender, const std::string& key = "secret") {
+  SecureLcmOptions o;
+  o.url = kUrl;
+  o.sender = sender;
+  o.key = key;
+  o.retransmit_after_s = 0.02;
+  return o;
+}
+
+fogslam::scan_t Scan(int64_t step) {
+  fogslam::scan_t s{};
+  s.step = step;
+  s.num_ranges = 3;
+  s.ranges = {1.0f, 2.0f, 3.0f};
+  s.valid = {1, 1, 0};
+  return s;
+}
+
+// Pumps both ends until `done` or the deadline; returns done().
+template <typename Done>
+bool PumpUntil(SecureLcm& a, SecureLcm& b, Done done, double seconds = 5.0) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (!done() && std::chrono::steady_clock::now() < end) {
+    a.Handle(5);
+    b.Handle(5);
+  }
+  return done();
+}
+
+class SecureLcmTest : public ::testing::Test {
+ protected:
+  SecureLcmTest() : robot_(Options("robot")), edge_(Options("edge")) {
+    edge_.Subscribe<fogslam::scan_t>("SCAN", [this](const fogslam::scan_t& s) {
+      received_.push_back(s.step);
+    });
+  }
+  SecureLcm robot_;
+  SecureLcm edge_;
+  std::vector<int64_t> received_;
+};
+
+TEST_F(SecureLcmTest, AuthenticMessageArrives) {
+  auto scan = Scan(1);
+  const int64_t bytes = robot_.Publish("SCAN", &scan);
+  ASSERT_TRUE(PumpUntil(robot_, edge_, [&] { return !received_.empty(); }));
+  EXPECT_EQ(received_, std::vector<int64_t>{1});
+  EXPECT_EQ(edge_.bytes_received().at("SCAN"), bytes);
+  EXPECT_EQ(robot_.bytes_sent().at("SCAN"), bytes);
+  EXPECT_EQ(edge_.rejected().Total(), 0);
+}
+
+TEST_F(SecureLcmTest, ForeignKeyIsRejected) {
+  SecureLcm intruder(Options("robot", "other-key"));
+  auto scan = Scan(2);
+  intruder.Publish("SCAN", &scan);
+  ASSERT_TRUE(PumpUntil(intruder, edge_, [&] { return edge_.rejected().bad_hmac >= 1; }));
+  EXPECT_TRUE(received_.empty());
+}
+
+TEST_F(SecureLcmTest, ForgedTruncatedMistypedAndReplayedAreCounted) {
+  MessageAuthenticator auth("secret");
+  // Forged: signed, then altered.
+  auto forged = Scan(3);
+  forged.sender = "robot";
+  forged.seq = 1;
+  auth.Sign("SCAN", &forged);
+  forged.ranges[0] = 9.0f;
+  auto forged_bytes = MessageAuthenticator::EncodeMessage(forged);
+  robot_.raw().publish("SCAN", forged_bytes.data(), forged_bytes.size());
+  // Truncated: a valid message cut short.
+  auto good = Scan(4);
+  good.sender = "robot";
+  good.seq = 2;
+  auth.Sign("SCAN", &good);
+  auto good_bytes = MessageAuthenticator::EncodeMessage(good);
+  robot_.raw().publish("SCAN", good_bytes.data(), good_bytes.size() - 5);
+  // Mistyped: an authentic heartbeat on the scan channel.
+  fogslam::heartbeat_t hb{};
+  hb.sender = "robot";
+  hb.seq = 3;
+  auth.Sign("SCAN", &hb);
+  auto hb_bytes = MessageAuthenticator::EncodeMessage(hb);
+  robot_.raw().publish("SCAN", hb_bytes.data(), hb_bytes.size());
+  // Signed for another channel.
+  auto elsewhere = Scan(5);
+  elsewhere.sender = "robot";
+  elsewhere.seq = 4;
+  auth.Sign("OTHER", &elsewhere);
+  auto elsewhere_bytes = MessageAuthenticator::EncodeMessage(elsewhere);
+  robot_.raw().publish("SCAN", elsewhere_bytes.data(), elsewhere_bytes.size());
+  // Authentic, then replayed twice.
+  for (int i = 0; i < 3; ++i) robot_.raw().publish("SCAN", good_bytes.data(), good_bytes.size());
+
+  ASSERT_TRUE(PumpUntil(robot_, edge_, [&] {
+    const auto& r = edge_.rejected();
+    return r.bad_hmac >= 2 && r.undecodable >= 2 && r.replayed >= 2;
+  }));
+  EXPECT_EQ(received_, std::vector<int64_t>{4});
+  EXPECT_EQ(edge_.rejected().bad_hmac, 2);
+  EXPECT_EQ(edge_.rejected().undecodable, 2);
+  EXPECT_EQ(edge_.rejected().replayed, 2);
+}
+
+TEST(SecureLcmReliable, EveryMessageArrivesOnceDespiteLoss) {
+  SecureLcmOptions lossy = Options("cloud");
+  lossy.drop_probability = 0.3;
+  lossy.drop_seed = 7;
+  SecureLcm edge(Options("edge"));
+  SecureLcm cloud(lossy);
+  std::multiset<int64_t> got;
+  cloud.Subscribe<fogslam::step_result_t>(
+      "ASSIGN", [&](const fogslam::step_result_t& m) { got.insert(m.step); },
+      /*acknowledge=*/true);
+  constexpr int kMessages = 60;
+  int gave_up = 0;
+  for (int i = 0; i < kMessages; ++i) {
+    fogslam::step_result_t m{};
+    m.step = i;
+    edge.PublishReliable("ASSIGN", &m, "cloud", [&] { ++gave_up; });
+  }
+  ASSERT_TRUE(PumpUntil(edge, cloud, [&] { return edge.pending_reliable() == 0; }, 20.0));
+  EXPECT_EQ(gave_up, 0);
+  ASSERT_EQ(got.size(), static_cast<size_t>(kMessages));
+  for (int i = 0; i < kMessages; ++i) EXPECT_EQ(got.count(i), 1u) << i;
+  EXPECT_GT(cloud.rejected().injected_drops, 0);
+  EXPECT_GT(edge.retransmissions(), 0);
+}
+
+TEST(SecureLcmReliable, GivesUpOnASilentReceiver) {
+  SecureLcmOptions o = Options("edge");
+  o.max_attempts = 3;
+  SecureLcm edge(o);
+  SecureLcm nobody(Options("cloud"));  // never subscribes, never acknowledges
+  int gave_up = 0;
+  fogslam::step_result_t m{};
+  edge.PublishReliable("ASSIGN", &m, "cloud", [&] { ++gave_up; });
+  ASSERT_TRUE(PumpUntil(edge, nobody, [&] { return gave_up == 1; }, 10.0));
+  EXPECT_EQ(edge.pending_reliable(), 0u);
+  EXPECT_EQ(edge.retransmissions(), 2);
+}
+
+TEST(SecureLcmOptions, ValidateNamesTheField) {
+  SecureLcmOptions o = Options("edge");
+  o.key = "";
+  EXPECT_NE(o.Validate().find("key"), std::string::npos);
+  o = Options("edge");
+  o.drop_probability = 1.5;
+  EXPECT_NE(o.Validate().find("drop_probability"), std::string::npos);
+  o = Options("edge");
+  o.retransmit_after_s = -1;
+  EXPECT_NE(o.Validate().find("retransmit_after_s"), std::string::npos);
+  EXPECT_THROW(SecureLcm bad(o), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace fogslam_tiers
