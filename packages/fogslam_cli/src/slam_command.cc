@@ -1,12 +1,166 @@
+// fogslam slam: maps a log with the improved-proposal RBPF (fogslam_rbpf).
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
 #include <iostream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <mrpt/maps/COccupancyGridMap2D.h>
 
 #include "commands.h"
+#include "fogslam_cli/flags.h"
+#include "fogslam_io/log_reader.h"
+#include "fogslam_io/map_writers.h"
+#include "fogslam_io/stats_writer.h"
+#include "fogslam_rbpf/filter.h"
+#include "fogslam_rbpf/options.h"
 
 namespace fogslam_cli {
+namespace {
 
-int RunSlam(int, char**, int) {
-  std::cerr << "fogslam slam: not built yet\n";
-  return 1;
+double PeakRssMb() {
+  struct rusage ru;
+  getrusage(RUSAGE_SELF, &ru);
+  return ru.ru_maxrss / 1024.0;  // Linux: kilobytes
+}
+
+bool MakeDir(const std::string& dir) {
+  struct stat st;
+  if (::stat(dir.c_str(), &st) == 0) return S_ISDIR(st.st_mode);
+  return ::mkdir(dir.c_str(), 0755) == 0;
+}
+
+void WriteFileAtomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".partial";
+  FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f) throw std::runtime_error(path + ": cannot write");
+  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  if (std::fclose(f) != 0 || !ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error(path + ": cannot write");
+  }
+}
+
+}  // namespace
+
+int RunSlam(int argc, char** argv, int first) {
+  std::string log_path, out_dir, config_path;
+  int64_t particles = 30, seed = 1, max_scans = 0;
+  int64_t threads = static_cast<int64_t>(std::max(1u, std::thread::hardware_concurrency()));
+  FlagParser flags("fogslam slam",
+                   "Maps a log with the improved-proposal RBPF and writes DIR/trajectory.txt "
+                   "(best particle, every processed scan: ipc_timestamp x y theta), "
+                   "DIR/map.pgm + map.yaml, DIR/map.bt and DIR/stats.json.");
+  flags.AddString("log", &log_path, "input log (.clf/.log[.gz|.bz2], .rawlog, .bag)", true);
+  flags.AddInt("particles", &particles, "number of particles", true);
+  flags.AddInt("seed", &seed, "run seed (same seed, same result, any --threads)", true);
+  flags.AddString("out", &out_dir, "output directory (created)", true);
+  flags.AddInt("threads", &threads, "threads stepping particles (default: all cores)");
+  flags.AddString("config", &config_path,
+                  "filter .ini ([slam] section); default: the shipped config chosen from the "
+                  "log's header or name");
+  flags.AddInt("max-scans", &max_scans, "stop after this many scans read (0: whole log)");
+  if (auto code = ParseOrExit(flags, argc, argv, first)) return *code;
+  if (particles < 1 || particles > 100000) {
+    std::cerr << "fogslam slam: error: --particles must be in [1, 100000], got " << particles << "\n";
+    return 2;
+  }
+  if (seed < 0) {
+    std::cerr << "fogslam slam: error: --seed must be >= 0, got " << seed << "\n";
+    return 2;
+  }
+  if (threads < 1 || threads > 1024) {
+    std::cerr << "fogslam slam: error: --threads must be in [1, 1024], got " << threads << "\n";
+    return 2;
+  }
+  if (max_scans < 0) {
+    std::cerr << "fogslam slam: error: --max-scans must be >= 0, got " << max_scans << "\n";
+    return 2;
+  }
+
+  const auto t0 = std::chrono::steady_clock::now();
+  auto reader = fogslam_io::OpenLog(log_path);
+  fogslam_io::LaserScan scan;
+  if (!reader->Next(&scan)) {
+    std::cerr << "fogslam slam: error: " << log_path << ": no laser scans\n";
+    return 1;
+  }
+  if (config_path.empty()) config_path = fogslam_rbpf::ChooseConfig(log_path, reader->info().header);
+  fogslam_rbpf::FilterOptions options;
+  if (!config_path.empty()) {
+    try {
+      options = fogslam_rbpf::LoadOptions(config_path);
+    } catch (const std::exception& e) {
+      std::cerr << "fogslam slam: error: " << e.what() << "\n";
+      return 2;
+    }
+  }
+  if (!MakeDir(out_dir)) {
+    std::cerr << "fogslam slam: error: " << out_dir << ": cannot create directory\n";
+    return 1;
+  }
+  fogslam_rbpf::Filter filter(options, static_cast<int>(particles),
+                              static_cast<uint64_t>(seed), static_cast<int>(threads));
+  const bool tty = isatty(STDERR_FILENO);
+  int64_t read = 0, processed = 0;
+  auto last_bar = t0;
+  do {
+    ++read;
+    const auto r = filter.Process(scan);
+    processed += r.processed;
+    if (tty) {
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last_bar > std::chrono::milliseconds(200)) {
+        last_bar = now;
+        if (max_scans > 0) {
+          const int width = 30, done = static_cast<int>(width * read / max_scans);
+          std::fprintf(stderr, "\r[%s%s] %lld/%lld scans, %lld processed, N_eff %.1f ",
+                       std::string(done, '#').c_str(), std::string(width - done, '.').c_str(),
+                       static_cast<long long>(read), static_cast<long long>(max_scans),
+                       static_cast<long long>(processed), filter.last_neff());
+        } else {
+          std::fprintf(stderr, "\r%lld scans read, %lld processed, N_eff %.1f ",
+                       static_cast<long long>(read), static_cast<long long>(processed),
+                       filter.last_neff());
+        }
+      }
+    }
+  } while ((max_scans == 0 || read < max_scans) && reader->Next(&scan));
+  if (tty) std::fprintf(stderr, "\n");
+
+  std::vector<fogslam_io::TrajectoryRow> rows;
+  for (const auto* node : filter.BestTrajectory()) rows.push_back({node->timestamp, node->pose});
+  const auto& best = filter.particles()[filter.BestIndex()];
+  mrpt::maps::COccupancyGridMap2D grid;
+  best.map.ExportTo(&grid);
+  fogslam_io::WriteTrajectory(rows, out_dir + "/trajectory.txt");
+  fogslam_io::WriteMapPgmYaml(grid, out_dir + "/map");
+  fogslam_io::WriteOctomapBt(grid, out_dir + "/map.bt");
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  fogslam_io::JsonObject stats;
+  stats.Add("wall_s", wall_s)
+      .Add("processed_scans", processed)
+      .Add("read_scans", read)
+      .Add("ms_per_scan", processed > 0 ? 1000.0 * wall_s / processed : 0.0)
+      .Add("peak_rss_mb", PeakRssMb())
+      .Add("resamplings", filter.resamplings())
+      .Add("final_neff", filter.last_neff())
+      .Add("particles", particles)
+      .Add("threads", threads)
+      .Add("seed", seed)
+      .Add("config", config_path.empty() ? std::string("(defaults)") : config_path);
+  WriteFileAtomically(out_dir + "/stats.json", stats.str() + "\n");
+  std::printf("%lld scans read, %lld processed in %.2f s (%.1f ms/scan), %d resamplings -> %s\n",
+              static_cast<long long>(read), static_cast<long long>(processed), wall_s,
+              processed > 0 ? 1000.0 * wall_s / processed : 0.0, filter.resamplings(),
+              out_dir.c_str());
+  return 0;
 }
 
 }  // namespace fogslam_cli

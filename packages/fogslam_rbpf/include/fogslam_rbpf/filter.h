@@ -1,0 +1,92 @@
+#ifndef FOGSLAM_RBPF_FILTER_H_
+#define FOGSLAM_RBPF_FILTER_H_
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <thread>
+#include <vector>
+
+#include "fogslam_io/types.h"
+#include "fogslam_rbpf/options.h"
+#include "fogslam_rbpf/particle.h"
+
+namespace fogslam_rbpf {
+
+// Runs fn(i) for i in [0, n) on `threads` threads (the caller is one of them).
+// Work is claimed dynamically; callers must make fn(i) independent of which thread runs
+// it (every filter step is).
+class ThreadPool {
+ public:
+  explicit ThreadPool(int threads);
+  ~ThreadPool();
+  ThreadPool(const ThreadPool&) = delete;
+  ThreadPool& operator=(const ThreadPool&) = delete;
+  void ParallelFor(int n, const std::function<void(int)>& fn);
+  int threads() const { return static_cast<int>(workers_.size()) + 1; }
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+  std::vector<std::thread> workers_;
+};
+
+// What one Filter::Process call did.
+struct ProcessResult {
+  bool processed = false;  // false: gated out (the robot moved too little)
+  uint64_t step = 0;       // step index of this scan when processed
+  bool resampled = false;
+  double neff = 0.0;       // before resampling
+  int matched = 0;         // particles whose match succeeded
+};
+
+// The single-process coordinator: motion gating, stepping every particle (in
+// parallel), normalising, resampling with deterministic child ids. The tiers issue
+// splits exactly this loop across processes: it only needs StepParticle, Resample and
+// the id rule below.
+class Filter {
+ public:
+  Filter(const FilterOptions& options, int num_particles, uint64_t seed, int threads);
+  ~Filter();
+
+  // Feeds one scan (with its odometry). Processes it when it is the first scan or the
+  // odometry moved >= linear_update_m / angular_update_rad (accumulated, GMapping-style)
+  // since the last processed scan.
+  ProcessResult Process(const fogslam_io::LaserScan& scan);
+
+  const std::vector<Particle>& particles() const { return particles_; }
+  std::vector<Particle>& mutable_particles() { return particles_; }
+  const FilterOptions& options() const { return options_; }
+  // Index of the particle with the largest log weight (lowest index on ties).
+  int BestIndex() const;
+  // The best particle's whole path: one pose per processed scan, oldest first.
+  std::vector<const TrajectoryNode*> BestTrajectory() const;
+  uint64_t steps() const { return step_; }
+  int resamplings() const { return resamplings_; }
+  double last_neff() const { return last_neff_; }
+
+  // Resampling given normalised weights and the offset draw: children in slot order,
+  // child k gets parent parents[k]'s state (maps and trajectory shared, not copied)
+  // and the id first_child_id + k; weights reset to 0. Exposed for the coordinator.
+  static std::vector<Particle> Resample(const std::vector<Particle>& parents_in,
+                                        const std::vector<int>& parents,
+                                        uint64_t first_child_id);
+
+ private:
+  FilterOptions options_;
+  uint64_t seed_;
+  std::vector<Particle> particles_;
+  ThreadPool pool_;
+  bool started_ = false;
+  uint64_t step_ = 0;
+  uint64_t next_id_ = 0;
+  fogslam_io::Pose2D last_odom_;
+  double acc_linear_ = 0.0, acc_angular_ = 0.0;
+  fogslam_io::Pose2D prev_odom_;
+  int resamplings_ = 0;
+  double last_neff_ = 0.0;
+};
+
+}  // namespace fogslam_rbpf
+
+#endif  // FOGSLAM_RBPF_FILTER_H_

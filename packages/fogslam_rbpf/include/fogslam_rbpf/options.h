@@ -1,0 +1,72 @@
+#ifndef FOGSLAM_RBPF_OPTIONS_H_
+#define FOGSLAM_RBPF_OPTIONS_H_
+
+#include <string>
+#include <vector>
+
+namespace fogslam_rbpf {
+
+enum class ProposalMode {
+  kPaper,     // Grisetti 2007: K poses around the match, draw from their Gaussian, w *= eta
+  kGmapping,  // published GMapping code: keep the match, w *= p(z | m, match)
+};
+
+// Every tunable of the filter, with units in the names. Defaults are GMapping's
+// (openslam / ROS defaults) unless a comment says otherwise. Loaded from an .ini file by
+// LoadOptions; every key of the [slam] section is the field name.
+struct FilterOptions {
+  // Map.
+  double resolution_m = 0.05;
+  // Laser. Beams longer than usable_range_m are cut there and only clear cells;
+  // "no return" beams (LaserScan::valid == 0) are skipped unless no_return_clears.
+  double usable_range_m = 30.0;
+  bool no_return_clears = false;
+  // Matcher (GMapping: sigma = gsigma, kernelSize, lstep, astep, iterations, lsigma,
+  // lskip, minimumScore). The *_m2 values are GMapping's "sigma", a variance in m^2.
+  double score_sigma_m2 = 0.05;
+  double likelihood_sigma_m2 = 0.075;
+  double null_likelihood = -0.5;  // per unmatched beam, before / likelihood_sigma_m2
+  int kernel_size = 1;            // search (2k+1)^2 cells around each endpoint
+  double occupancy_threshold = 0.25;
+  double match_linear_step_m = 0.05;
+  double match_angular_step_rad = 0.05;
+  int match_refinements = 3;
+  int match_max_iterations = 100;  // guard; GMapping has none
+  int beam_skip = 0;               // use every (beam_skip+1)-th beam for matching
+  double min_score = 0.0;          // below: the match failed -> motion model
+  // Proposal.
+  ProposalMode proposal = ProposalMode::kPaper;
+  int proposal_half_steps = 1;     // K = (2h+1)^3 poses around the match
+  double proposal_linear_step_m = 0.02;
+  double proposal_angular_step_rad = 0.01;
+  double proposal_min_sigma_m = 0.002;     // floor on the drawn Gaussian's std
+  double proposal_min_sigma_rad = 0.001;
+  // Odometry motion model (GMapping srr, srt, str, stt).
+  double motion_srr = 0.1;  // m/m
+  double motion_srt = 0.2;  // rad/m
+  double motion_str = 0.1;  // m/rad
+  double motion_stt = 0.2;  // rad/rad
+  // Gating and resampling.
+  double linear_update_m = 1.0;
+  double angular_update_rad = 0.5;
+  double resample_threshold = 0.5;  // resample when N_eff < threshold * N
+  // Weights are normalised as exp((lw - max) / (obs_gain * N)) (GMapping ogain).
+  double obs_gain = 3.0;
+
+  // Empty when valid; otherwise one message per bad field, naming it.
+  std::vector<std::string> Validate() const;
+};
+
+// Reads `path` (an .ini with a [slam] section) over the defaults. Throws
+// std::runtime_error naming the file and every unknown key, bad value or failed
+// Validate() field.
+FilterOptions LoadOptions(const std::string& path);
+
+// The shipped config for a log: by --config when given, else by the log's header or
+// file name (intel, aces, fr079, mit-killian, sim), else "" (use the defaults).
+std::string ShippedConfigDir();
+std::string ChooseConfig(const std::string& log_path, const std::string& log_header);
+
+}  // namespace fogslam_rbpf
+
+#endif  // FOGSLAM_RBPF_OPTIONS_H_

@@ -1,0 +1,56 @@
+#ifndef FOGSLAM_RBPF_SCAN_MATCHER_H_
+#define FOGSLAM_RBPF_SCAN_MATCHER_H_
+
+#include <vector>
+
+#include "fogslam_io/types.h"
+#include "fogslam_rbpf/options.h"
+#include "fogslam_rbpf/tiled_grid.h"
+
+namespace fogslam_rbpf {
+
+using fogslam_io::Pose2D;
+
+// A scan reduced to what matching and insertion need, in the robot base frame.
+// Prepared once per scan and shared (read-only) by every particle.
+struct PreparedScan {
+  struct Beam {
+    double ex, ey;    // endpoint (clipped to the usable range), base frame
+    double fx, fy;    // a point one cell before the endpoint along the beam
+    bool hit;         // a real return within the usable range
+    bool use_in_match;  // a hit not skipped by beam_skip
+  };
+  Pose2D laser_offset;  // laser origin in the base frame
+  std::vector<Beam> beams;
+  double timestamp = 0.0;
+};
+
+// Builds a PreparedScan (drops beams that are neither hits nor clearing beams).
+PreparedScan PrepareScan(const fogslam_io::LaserScan& scan, const FilterOptions& options);
+
+// GMapping's score and likelihood of a scan at `pose` in `map`: for every matching
+// beam, the nearest occupied cell mean within the kernel whose cell one step back
+// along the beam is not occupied; score += exp(-d^2/score_sigma),
+// log_likelihood += -d^2/likelihood_sigma (or null_likelihood/likelihood_sigma when
+// none is found).
+struct ScanFit {
+  double score = 0.0;
+  double log_likelihood = 0.0;
+  int matched_beams = 0;
+};
+ScanFit EvaluateScan(const TiledGrid& map, const PreparedScan& scan, const Pose2D& pose,
+                     const FilterOptions& options);
+
+// Hill climbing from `start` (GMapping's optimiser: six moves, step halving after
+// each non-improving round, match_refinements halvings). Returns the best pose and
+// its fit in *fit.
+Pose2D MatchScan(const TiledGrid& map, const PreparedScan& scan, const Pose2D& start,
+                 const FilterOptions& options, ScanFit* fit);
+
+// Inserts the scan seen from `pose` into the map (GMapping's counting model: cells
+// along each beam are visited, the endpoint cell of a hit is hit).
+void InsertScan(const PreparedScan& scan, const Pose2D& pose, TiledGrid* map);
+
+}  // namespace fogslam_rbpf
+
+#endif  // FOGSLAM_RBPF_SCAN_MATCHER_H_

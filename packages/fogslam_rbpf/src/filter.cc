@@ -1,0 +1,173 @@
+#include "fogslam_rbpf/filter.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <condition_variable>
+#include <mutex>
+#include <stdexcept>
+
+#include "fogslam_io/geometry.h"
+#include "fogslam_rbpf/resampling.h"
+
+namespace fogslam_rbpf {
+
+struct ThreadPool::State {
+  std::mutex mu;
+  std::condition_variable start_cv, done_cv;
+  const std::function<void(int)>* fn = nullptr;
+  int n = 0;
+  std::atomic<int> next{0};
+  int busy = 0;
+  uint64_t generation = 0;
+  bool stop = false;
+
+  void Drain() {
+    for (int i = next.fetch_add(1); i < n; i = next.fetch_add(1)) (*fn)(i);
+  }
+};
+
+ThreadPool::ThreadPool(int threads) : state_(new State) {
+  for (int t = 1; t < std::max(1, threads); ++t) {
+    workers_.emplace_back([s = state_.get()] {
+      uint64_t seen = 0;
+      for (;;) {
+        {
+          std::unique_lock<std::mutex> lock(s->mu);
+          s->start_cv.wait(lock, [&] { return s->stop || s->generation != seen; });
+          if (s->stop) return;
+          seen = s->generation;
+        }
+        s->Drain();
+        std::lock_guard<std::mutex> lock(s->mu);
+        if (--s->busy == 0) s->done_cv.notify_all();
+      }
+    });
+  }
+}
+
+ThreadPool::~ThreadPool() {
+  {
+    std::lock_guard<std::mutex> lock(state_->mu);
+    state_->stop = true;
+  }
+  state_->start_cv.notify_all();
+  for (auto& w : workers_) w.join();
+}
+
+void ThreadPool::ParallelFor(int n, const std::function<void(int)>& fn) {
+  if (workers_.empty() || n <= 1) {
+    for (int i = 0; i < n; ++i) fn(i);
+    return;
+  }
+  {
+    std::lock_guard<std::mutex> lock(state_->mu);
+    state_->fn = &fn;
+    state_->n = n;
+    state_->next.store(0);
+    state_->busy = static_cast<int>(workers_.size());
+    ++state_->generation;
+  }
+  state_->start_cv.notify_all();
+  state_->Drain();
+  std::unique_lock<std::mutex> lock(state_->mu);
+  state_->done_cv.wait(lock, [&] { return state_->busy == 0; });
+}
+
+Filter::Filter(const FilterOptions& options, int num_particles, uint64_t seed, int threads)
+    : options_(options), seed_(seed), pool_(threads) {
+  const auto errors = options.Validate();
+  if (!errors.empty()) throw std::invalid_argument("FilterOptions: " + errors.front());
+  if (num_particles < 1) throw std::invalid_argument("Filter: need at least one particle");
+  particles_.resize(num_particles);
+  for (int i = 0; i < num_particles; ++i) {
+    particles_[i].id = next_id_++;
+    particles_[i].map = TiledGrid(options.resolution_m);
+  }
+}
+
+Filter::~Filter() = default;
+
+int Filter::BestIndex() const {
+  int best = 0;
+  for (int i = 1; i < static_cast<int>(particles_.size()); ++i) {
+    if (particles_[i].log_weight > particles_[best].log_weight) best = i;
+  }
+  return best;
+}
+
+std::vector<const TrajectoryNode*> Filter::BestTrajectory() const {
+  return LineageOf(particles_[BestIndex()].head.get());
+}
+
+std::vector<Particle> Filter::Resample(const std::vector<Particle>& in,
+                                       const std::vector<int>& parents,
+                                       uint64_t first_child_id) {
+  std::vector<Particle> out(parents.size());
+  for (size_t k = 0; k < parents.size(); ++k) {
+    const Particle& p = in[parents[k]];
+    out[k].id = first_child_id + k;
+    out[k].pose = p.pose;
+    out[k].log_weight = 0.0;
+    out[k].map = p.map;  // tile pointers only
+    out[k].head = p.head;
+  }
+  return out;
+}
+
+ProcessResult Filter::Process(const fogslam_io::LaserScan& scan) {
+  ProcessResult res;
+  if (!started_) {
+    started_ = true;
+    last_odom_ = scan.odom;
+    prev_odom_ = scan.odom;
+    const PreparedScan prepared = PrepareScan(scan, options_);
+    pool_.ParallelFor(static_cast<int>(particles_.size()), [&](int i) {
+      Particle& p = particles_[i];
+      p.pose = scan.odom;
+      InsertScan(prepared, p.pose, &p.map);
+      p.head = std::make_shared<const TrajectoryNode>(nullptr, 0, scan.ipc_timestamp, p.pose);
+    });
+    res.processed = true;
+    res.step = 0;
+    res.neff = static_cast<double>(particles_.size());
+    last_neff_ = res.neff;
+    return res;
+  }
+  const fogslam_io::Pose2D move = fogslam_io::Between(prev_odom_, scan.odom);
+  prev_odom_ = scan.odom;
+  acc_linear_ += std::hypot(move.x, move.y);
+  acc_angular_ += std::fabs(move.theta);
+  if (acc_linear_ < options_.linear_update_m && acc_angular_ < options_.angular_update_rad) {
+    return res;
+  }
+  acc_linear_ = acc_angular_ = 0.0;
+  const fogslam_io::Pose2D u = fogslam_io::Between(last_odom_, scan.odom);
+  last_odom_ = scan.odom;
+  const uint64_t step = ++step_;
+  const PreparedScan prepared = PrepareScan(scan, options_);
+  std::vector<StepResult> results(particles_.size());
+  pool_.ParallelFor(static_cast<int>(particles_.size()), [&](int i) {
+    results[i] = StepParticle(options_, prepared, u, seed_, step, &particles_[i]);
+  });
+  for (const auto& r : results) res.matched += r.matched;
+  std::vector<double> lw(particles_.size());
+  for (size_t i = 0; i < particles_.size(); ++i) lw[i] = particles_[i].log_weight;
+  const auto w = NormalizeLogWeights(lw, options_.obs_gain * particles_.size());
+  res.neff = EffectiveSampleSize(w);
+  last_neff_ = res.neff;
+  res.processed = true;
+  res.step = step;
+  if (res.neff < options_.resample_threshold * particles_.size()) {
+    CounterRng rng(seed_, 0, step, kRngResample);
+    const auto parents = SystematicResample(w, rng.Uniform());
+    std::vector<Particle> children = Resample(particles_, parents, next_id_);
+    next_id_ += children.size();
+    particles_.swap(children);
+    res.resampled = true;
+    ++resamplings_;
+  }
+  return res;
+}
+
+}  // namespace fogslam_rbpf

@@ -1,0 +1,171 @@
+#include "fogslam_rbpf/particle.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Cholesky>
+
+#include "fogslam_io/geometry.h"
+
+namespace fogslam_rbpf {
+
+std::atomic<long> TrajectoryNode::live_{0};
+
+TrajectoryNode::TrajectoryNode(std::shared_ptr<const TrajectoryNode> parent_node,
+                               uint64_t step_index, double time, const Pose2D& p)
+    : parent(std::move(parent_node)), step(step_index), timestamp(time), pose(p) {
+  live_.fetch_add(1, std::memory_order_relaxed);
+}
+
+TrajectoryNode::~TrajectoryNode() {
+  live_.fetch_sub(1, std::memory_order_relaxed);
+  // Unlink the chain of nodes only we hold, one by one, instead of recursing.
+  std::shared_ptr<const TrajectoryNode> p = std::move(parent);
+  while (p && p.use_count() == 1) {
+    std::shared_ptr<const TrajectoryNode> next = std::move(p->parent);
+    p = std::move(next);
+  }
+}
+
+long TrajectoryNode::LiveCount() { return live_.load(std::memory_order_relaxed); }
+
+std::vector<const TrajectoryNode*> LineageOf(const TrajectoryNode* head) {
+  std::vector<const TrajectoryNode*> out;
+  for (const TrajectoryNode* n = head; n; n = n->parent.get()) out.push_back(n);
+  std::reverse(out.begin(), out.end());
+  return out;
+}
+
+namespace {
+
+struct MotionSigma {
+  double x, y, t;
+};
+
+MotionSigma MotionSigmas(const Pose2D& u, const FilterOptions& o) {
+  const double sxy = 0.3 * o.motion_srr;
+  MotionSigma s;
+  s.x = o.motion_srr * std::fabs(u.x) + o.motion_str * std::fabs(u.theta) + sxy * std::fabs(u.y);
+  s.y = o.motion_srr * std::fabs(u.y) + o.motion_str * std::fabs(u.theta) + sxy * std::fabs(u.x);
+  s.t = o.motion_stt * std::fabs(u.theta) + o.motion_srt * std::hypot(u.x, u.y);
+  return s;
+}
+
+}  // namespace
+
+Pose2D SampleMotion(const Pose2D& from, const Pose2D& u, const FilterOptions& o,
+                    CounterRng* rng) {
+  const MotionSigma s = MotionSigmas(u, o);
+  Pose2D n;
+  n.x = u.x + s.x * rng->Gaussian();
+  n.y = u.y + s.y * rng->Gaussian();
+  n.theta = u.theta + s.t * rng->Gaussian();
+  return fogslam_io::Compose(from, n);
+}
+
+double MotionLogDensity(const Pose2D& from, const Pose2D& u, const Pose2D& x,
+                        const FilterOptions& o) {
+  MotionSigma s = MotionSigmas(u, o);
+  // Floors: 1 cm, 0.5 deg.
+  s.x = std::max(s.x, 0.01);
+  s.y = std::max(s.y, 0.01);
+  s.t = std::max(s.t, 0.0087);
+  const Pose2D d = fogslam_io::Between(from, x);
+  const double ex = (d.x - u.x) / s.x, ey = (d.y - u.y) / s.y;
+  const double et = fogslam_io::NormalizeAngle(d.theta - u.theta) / s.t;
+  return -0.5 * (ex * ex + ey * ey + et * et) - std::log(s.x * s.y * s.t);
+}
+
+Proposal ComputeProposal(const TiledGrid& map, const PreparedScan& scan, const Pose2D& from,
+                         const Pose2D& u, const Pose2D& match, const FilterOptions& o) {
+  const int h = o.proposal_half_steps;
+  const int n = (2 * h + 1) * (2 * h + 1) * (2 * h + 1);
+  std::vector<double> log_tau;
+  std::vector<Eigen::Vector3d> offsets;
+  log_tau.reserve(n);
+  offsets.reserve(n);
+  double max_lt = -std::numeric_limits<double>::infinity();
+  for (int k = -h; k <= h; ++k) {
+    for (int j = -h; j <= h; ++j) {
+      for (int i = -h; i <= h; ++i) {
+        const Eigen::Vector3d off(i * o.proposal_linear_step_m, j * o.proposal_linear_step_m,
+                                  k * o.proposal_angular_step_rad);
+        Pose2D p{match.x + off.x(), match.y + off.y(), match.theta + off.z()};
+        const double lt = EvaluateScan(map, scan, p, o).log_likelihood +
+                          MotionLogDensity(from, u, p, o);
+        log_tau.push_back(lt);
+        offsets.push_back(off);
+        max_lt = std::max(max_lt, lt);
+      }
+    }
+  }
+  double sum = 0.0;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  std::vector<double> w(log_tau.size());
+  for (size_t q = 0; q < log_tau.size(); ++q) {
+    w[q] = std::exp(log_tau[q] - max_lt);
+    sum += w[q];
+    mean += w[q] * offsets[q];
+  }
+  mean /= sum;
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (size_t q = 0; q < log_tau.size(); ++q) {
+    const Eigen::Vector3d d = offsets[q] - mean;
+    cov += w[q] * d * d.transpose();
+  }
+  cov /= sum;
+  Proposal prop;
+  prop.mean = Eigen::Vector3d(match.x, match.y, match.theta) + mean;
+  prop.cov = cov;
+  prop.log_eta = max_lt + std::log(sum);
+  return prop;
+}
+
+StepResult StepParticle(const FilterOptions& o, const PreparedScan& scan, const Pose2D& u,
+                        uint64_t seed, uint64_t step, Particle* particle) {
+  StepResult r;
+  const Pose2D from = particle->pose;
+  // 1. Predict.
+  const Pose2D predicted = fogslam_io::Compose(from, u);
+  // 2. Match.
+  ScanFit fit;
+  const Pose2D match = MatchScan(particle->map, scan, predicted, o, &fit);
+  r.score = fit.score;
+  Pose2D x;
+  if (fit.score <= o.min_score || fit.matched_beams == 0) {
+    // 3. The match failed: motion model and likelihood weighting.
+    CounterRng rng(seed, particle->id, step, kRngMotion);
+    x = SampleMotion(from, u, o, &rng);
+    r.log_increment = EvaluateScan(particle->map, scan, x, o).log_likelihood;
+  } else if (o.proposal == ProposalMode::kGmapping) {
+    r.matched = true;
+    x = match;
+    r.log_increment = fit.log_likelihood;
+  } else {
+    // 4. Improved proposal.
+    r.matched = true;
+    const Proposal prop = ComputeProposal(particle->map, scan, from, u, match, o);
+    Eigen::Matrix3d cov = prop.cov;
+    const double ml = o.proposal_min_sigma_m * o.proposal_min_sigma_m;
+    const double ma = o.proposal_min_sigma_rad * o.proposal_min_sigma_rad;
+    cov(0, 0) += ml;
+    cov(1, 1) += ml;
+    cov(2, 2) += ma;
+    Eigen::LLT<Eigen::Matrix3d> llt(cov);
+    CounterRng rng(seed, particle->id, step, kRngProposal);
+    Eigen::Vector3d z(rng.Gaussian(), rng.Gaussian(), rng.Gaussian());
+    const Eigen::Vector3d d = prop.mean + llt.matrixL() * z;
+    x = Pose2D{d.x(), d.y(), d.z()};
+    r.log_increment = prop.log_eta;
+  }
+  x.theta = fogslam_io::NormalizeAngle(x.theta);
+  particle->pose = x;
+  particle->log_weight += r.log_increment;
+  // 5. Insert.
+  InsertScan(scan, x, &particle->map);
+  particle->head = std::make_shared<const TrajectoryNode>(particle->head, step, scan.timestamp, x);
+  return r;
+}
+
+}  // namespace fogslam_rbpf
