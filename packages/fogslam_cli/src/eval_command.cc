@@ -1,12 +1,43 @@
+// fogslam eval: the relation metric of Kuemmerle et al. 2009 (DESIGN.md section 8).
+#include <cstdio>
 #include <iostream>
 
 #include "commands.h"
+#include "fogslam_cli/flags.h"
+#include "fogslam_io/evaluator.h"
 
 namespace fogslam_cli {
 
-int RunEval(int, char**, int) {
-  std::cerr << "fogslam eval: not built yet\n";
-  return 1;
+int RunEval(int argc, char** argv, int first) {
+  fogslam_io::EvalOptions o;
+  bool json = false;
+  FlagParser flags(
+      "fogslam eval",
+      "Scores a trajectory (ipc_timestamp x y theta per processed scan) against ground-truth "
+      "relations: for each relation (ta, tb, d*) the estimate's d = x_a^-1 + x_b is compared "
+      "and |translation| (m) and |rotation| (deg) of d*^-1 + d are averaged (mean and "
+      "population std). Scans not in the trajectory get poses from odometry relative to the "
+      "latest processed scan before them (scans before the first processed one: from the "
+      "first). With --truth, also the absolute trajectory error: RMSE of the processed "
+      "positions after the best rigid SE(2) alignment to the truth.");
+  flags.AddString("log", &o.log_path, "the log the trajectory was made from (timestamps, odometry)", true);
+  flags.AddString("traj", &o.trajectory_path, "trajectory file", true);
+  flags.AddString("relations", &o.relations_path, "relations file (t1 t2 x y z roll pitch yaw)", true);
+  flags.AddString("truth", &o.truth_path, "ground-truth poses (ipc_timestamp x y theta), for the ATE");
+  flags.AddBool("json", &json, "print one JSON line instead of text");
+  if (auto code = ParseOrExit(flags, argc, argv, first)) return *code;
+  const fogslam_io::EvalResult r = fogslam_io::Evaluate(o);
+  if (json) {
+    std::printf("%s\n", fogslam_io::EvalResultJson(r).c_str());
+    return 0;
+  }
+  const auto& e = r.relations;
+  std::printf("scans %zu, processed %zu, relations %zu", r.scans, r.processed, e.relations);
+  if (e.before_first_processed) std::printf(" (%zu before the first processed scan)", e.before_first_processed);
+  std::printf("\ntranslational error: %.4f +- %.4f m (max %.4f)\n", e.trans_mean_m, e.trans_std_m, e.trans_max_m);
+  std::printf("rotational error:    %.4f +- %.4f deg (max %.4f)\n", e.rot_mean_deg, e.rot_std_deg, e.rot_max_deg);
+  if (r.has_ate) std::printf("absolute trajectory error (RMSE, SE(2)-aligned, %zu poses): %.4f m\n", r.ate.poses, r.ate.rmse_m);
+  return 0;
 }
 
 }  // namespace fogslam_cli

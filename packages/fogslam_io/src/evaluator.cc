@@ -1,0 +1,301 @@
+#include "fogslam_io/evaluator.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+
+#include "fogslam_io/geometry.h"
+#include "fogslam_io/log_reader.h"
+#include "fogslam_io/stats_writer.h"
+
+namespace fogslam_io {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+
+std::string Ts(double t) {
+  char buf[48];
+  std::snprintf(buf, sizeof(buf), "%.6f", t);
+  return buf;
+}
+
+// Index of scans sorted by timestamp, for lookups with tolerance.
+class TimeIndex {
+ public:
+  explicit TimeIndex(const std::vector<ScanOdometry>& scans) : scans_(scans), order_(scans.size()) {
+    std::iota(order_.begin(), order_.end(), size_t{0});
+    std::stable_sort(order_.begin(), order_.end(), [&](size_t a, size_t b) {
+      return scans_[a].ipc_timestamp < scans_[b].ipc_timestamp;
+    });
+  }
+  // The scan whose timestamp is nearest to t within kTimestampToleranceS, or npos.
+  size_t Find(double t) const {
+    auto it = std::lower_bound(order_.begin(), order_.end(), t - kTimestampToleranceS,
+                               [&](size_t i, double v) { return scans_[i].ipc_timestamp < v; });
+    size_t best = npos;
+    double best_d = kTimestampToleranceS;
+    for (; it != order_.end() && scans_[*it].ipc_timestamp <= t + kTimestampToleranceS; ++it) {
+      const double d = std::fabs(scans_[*it].ipc_timestamp - t);
+      if (d <= best_d) {
+        if (best == npos || d < best_d) best = *it;
+        best_d = d;
+      }
+    }
+    return best;
+  }
+  static constexpr size_t npos = static_cast<size_t>(-1);
+
+ private:
+  const std::vector<ScanOdometry>& scans_;
+  std::vector<size_t> order_;
+};
+
+void MeanStd(const std::vector<double>& v, double* mean, double* stddev, double* max) {
+  double s = 0.0, m = 0.0;
+  for (double x : v) {
+    s += x;
+    m = std::max(m, x);
+  }
+  *mean = s / v.size();
+  double ss = 0.0;
+  for (double x : v) ss += (x - *mean) * (x - *mean);
+  *stddev = std::sqrt(ss / v.size());  // population std
+  *max = m;
+}
+
+}  // namespace
+
+std::vector<Relation> ReadRelations(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw LogError(path, 0, "cannot open relations file");
+  std::vector<Relation> out;
+  std::string line;
+  long line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    const size_t first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    double v[8];
+    const char* p = line.c_str();
+    for (int i = 0; i < 8; ++i) {
+      char* end = nullptr;
+      errno = 0;
+      v[i] = std::strtod(p, &end);
+      if (end == p || errno == ERANGE || !std::isfinite(v[i]))
+        throw LogError(path, line_no,
+                       "expected 8 numbers 't1 t2 x y z roll pitch yaw', field " +
+                           std::to_string(i + 1) + " is missing or not a finite number");
+      p = end;
+    }
+    while (*p == ' ' || *p == '\t' || *p == '\r') ++p;
+    if (*p != '\0') throw LogError(path, line_no, "trailing text after 't1 t2 x y z roll pitch yaw'");
+    Relation r;
+    r.t1 = v[0];
+    r.t2 = v[1];
+    r.delta = {v[2], v[3], NormalizeAngle(v[7])};
+    r.line = line_no;
+    out.push_back(r);
+  }
+  if (in.bad()) throw LogError(path, line_no, "read error");
+  return out;
+}
+
+void WriteRelations(const std::vector<Relation>& relations, const std::string& path) {
+  const std::string tmp = path + ".tmp";
+  FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (f == nullptr) throw std::runtime_error(path + ": cannot open for writing");
+  for (const auto& r : relations)
+    std::fprintf(f, "%.6f %.6f %.6f %.6f 0.000000 0.000000 0.000000 %.6f\n", r.t1, r.t2,
+                 r.delta.x, r.delta.y, r.delta.theta);
+  if (std::ferror(f) || std::fclose(f) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error(path + ": write failed");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error(path + ": cannot rename into place");
+  }
+}
+
+std::vector<ScanOdometry> ReadScanOdometry(const std::string& log_path) {
+  auto reader = OpenLog(log_path);
+  std::vector<ScanOdometry> out;
+  LaserScan scan;
+  while (reader->Next(&scan)) out.push_back({scan.ipc_timestamp, scan.odom});
+  return out;
+}
+
+std::vector<Pose2D> CompleteTrajectory(const std::vector<ScanOdometry>& scans,
+                                       const std::vector<TrajectoryRow>& trajectory,
+                                       size_t* first_processed_index) {
+  if (trajectory.empty()) throw std::invalid_argument("the trajectory is empty");
+  if (scans.empty()) throw std::invalid_argument("the log has no laser scans");
+  const TimeIndex index(scans);
+  std::vector<int> processed(scans.size(), -1);  // row of the trajectory, or -1
+  for (size_t r = 0; r < trajectory.size(); ++r) {
+    const size_t s = index.Find(trajectory[r].ipc_timestamp);
+    if (s == TimeIndex::npos)
+      throw std::invalid_argument("trajectory row " + std::to_string(r + 1) + ": timestamp " +
+                                  Ts(trajectory[r].ipc_timestamp) + " matches no scan of the log");
+    if (processed[s] >= 0)
+      throw std::invalid_argument("trajectory rows " + std::to_string(processed[s] + 1) + " and " +
+                                  std::to_string(r + 1) + " both match the scan at " +
+                                  Ts(scans[s].ipc_timestamp));
+    processed[s] = static_cast<int>(r);
+  }
+  size_t first = 0;
+  while (processed[first] < 0) ++first;
+  if (first_processed_index) *first_processed_index = first;
+  std::vector<Pose2D> poses(scans.size());
+  size_t p = first;
+  for (size_t s = 0; s < scans.size(); ++s) {
+    if (processed[s] >= 0) {
+      p = s;
+      poses[s] = trajectory[processed[s]].pose;
+    } else {
+      // x_s = x_p ⊕ (odom_p⁻¹ ⊕ odom_s); before the first processed scan p = first.
+      poses[s] = Compose(trajectory[processed[p]].pose, Between(scans[p].odom, scans[s].odom));
+    }
+  }
+  return poses;
+}
+
+RelationErrors EvaluateRelations(const std::vector<ScanOdometry>& scans,
+                                 const std::vector<Pose2D>& poses,
+                                 const std::vector<Relation>& relations) {
+  if (poses.size() != scans.size()) throw std::invalid_argument("poses and scans differ in size");
+  if (relations.empty()) throw std::invalid_argument("no relations to evaluate");
+  const TimeIndex index(scans);
+  RelationErrors out;
+  std::vector<std::string> missing;
+  for (const auto& r : relations) {
+    const size_t a = index.Find(r.t1), b = index.Find(r.t2);
+    if (a == TimeIndex::npos || b == TimeIndex::npos) {
+      std::string what = "line " + std::to_string(r.line) + ":";
+      if (a == TimeIndex::npos) what += " " + Ts(r.t1);
+      if (b == TimeIndex::npos) what += " " + Ts(r.t2);
+      missing.push_back(what);
+      continue;
+    }
+    const Pose2D delta = Between(poses[a], poses[b]);
+    const Pose2D e = Between(r.delta, delta);
+    out.trans_m.push_back(std::hypot(e.x, e.y));
+    out.rot_deg.push_back(std::fabs(NormalizeAngle(e.theta)) * kRadToDeg);
+  }
+  if (!missing.empty()) {
+    std::string msg = std::to_string(missing.size()) + " relation(s) name timestamps that match no scan of the log (";
+    for (size_t i = 0; i < missing.size() && i < 5; ++i) msg += (i ? "; " : "") + missing[i];
+    msg += missing.size() > 5 ? "; ...)" : ")";
+    throw std::invalid_argument(msg);
+  }
+  out.relations = out.trans_m.size();
+  MeanStd(out.trans_m, &out.trans_mean_m, &out.trans_std_m, &out.trans_max_m);
+  MeanStd(out.rot_deg, &out.rot_mean_deg, &out.rot_std_deg, &out.rot_max_deg);
+  return out;
+}
+
+AbsoluteTrajectoryError ComputeAte(const std::vector<TrajectoryRow>& trajectory,
+                                   const std::vector<TrajectoryRow>& truth) {
+  if (trajectory.empty()) throw std::invalid_argument("ATE: the trajectory is empty");
+  std::vector<ScanOdometry> truth_scans;
+  for (const auto& t : truth) truth_scans.push_back({t.ipc_timestamp, t.pose});
+  const TimeIndex index(truth_scans);
+  std::vector<Pose2D> est, ref;
+  for (const auto& row : trajectory) {
+    const size_t i = index.Find(row.ipc_timestamp);
+    if (i == TimeIndex::npos)
+      throw std::invalid_argument("ATE: trajectory timestamp " + Ts(row.ipc_timestamp) +
+                                  " has no ground-truth pose");
+    est.push_back(row.pose);
+    ref.push_back(truth[i].pose);
+  }
+  const size_t n = est.size();
+  double ex = 0, ey = 0, rx = 0, ry = 0;
+  for (size_t i = 0; i < n; ++i) {
+    ex += est[i].x; ey += est[i].y; rx += ref[i].x; ry += ref[i].y;
+  }
+  ex /= n; ey /= n; rx /= n; ry /= n;
+  // R(θ) minimising Σ |R (e_i - ē) - (r_i - r̄)|²: θ = atan2(Σ e×r, Σ e·r).
+  double sc = 0, ss = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const double ax = est[i].x - ex, ay = est[i].y - ey, bx = ref[i].x - rx, by = ref[i].y - ry;
+    sc += ax * bx + ay * by;
+    ss += ax * by - ay * bx;
+  }
+  const double th = (sc == 0.0 && ss == 0.0) ? 0.0 : std::atan2(ss, sc);
+  const double c = std::cos(th), s = std::sin(th);
+  double sum = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    const double ax = est[i].x - ex, ay = est[i].y - ey;
+    const double dx = c * ax - s * ay - (ref[i].x - rx), dy = s * ax + c * ay - (ref[i].y - ry);
+    sum += dx * dx + dy * dy;
+  }
+  AbsoluteTrajectoryError out;
+  out.poses = n;
+  out.rmse_m = std::sqrt(sum / n);
+  out.alignment = {rx - (c * ex - s * ey), ry - (s * ex + c * ey), NormalizeAngle(th)};
+  return out;
+}
+
+EvalResult Evaluate(const EvalOptions& o) {
+  for (const auto* p : {&o.log_path, &o.trajectory_path, &o.relations_path})
+    if (p->empty()) throw std::invalid_argument("eval needs a log, a trajectory and relations");
+  EvalResult result;
+  const auto relations = ReadRelations(o.relations_path);
+  if (relations.empty()) throw std::invalid_argument(o.relations_path + ": no relations in the file");
+  const auto trajectory = ReadTrajectory(o.trajectory_path);
+  if (trajectory.empty()) throw std::invalid_argument(o.trajectory_path + ": the trajectory has no rows");
+  std::vector<TrajectoryRow> truth;
+  if (!o.truth_path.empty()) truth = ReadTrajectory(o.truth_path);
+  const auto scans = ReadScanOdometry(o.log_path);
+  if (scans.empty()) throw std::invalid_argument(o.log_path + ": the log has no laser scans");
+  std::vector<Pose2D> poses;
+  size_t first = 0;
+  try {
+    poses = CompleteTrajectory(scans, trajectory, &first);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(o.trajectory_path + " against " + o.log_path + ": " + e.what());
+  }
+  try {
+    result.relations = EvaluateRelations(scans, poses, relations);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(o.relations_path + " against " + o.log_path + ": " + e.what());
+  }
+  const TimeIndex index(scans);
+  for (const auto& r : relations) {
+    if (index.Find(r.t1) < first || index.Find(r.t2) < first) ++result.relations.before_first_processed;
+  }
+  result.scans = scans.size();
+  result.processed = trajectory.size();
+  if (!o.truth_path.empty()) {
+    try {
+      result.ate = ComputeAte(trajectory, truth);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(o.truth_path + ": " + e.what());
+    }
+    result.has_ate = true;
+  }
+  return result;
+}
+
+std::string EvalResultJson(const EvalResult& r) {
+  JsonObject j;
+  j.Add("relations", static_cast<int64_t>(r.relations.relations))
+      .Add("trans_mean_m", r.relations.trans_mean_m)
+      .Add("trans_std_m", r.relations.trans_std_m)
+      .Add("rot_mean_deg", r.relations.rot_mean_deg)
+      .Add("rot_std_deg", r.relations.rot_std_deg);
+  if (r.has_ate) j.Add("ate_rmse_m", r.ate.rmse_m);
+  return j.str();
+}
+
+}  // namespace fogslam_io
