@@ -14,6 +14,7 @@ add_executable(fogslam
   src/inspect_command.cc
   src/slam_command.cc
   src/offload_command.cc
+  src/monitor_command.cc
 )
-target_link_libraries(fogslam PRIVATE fogslam_cli_flags fogslam_io fogslam_rbpf fogslam_offload)
+target_link_libraries(fogslam PRIVATE fogslam_cli_flags fogslam_io fogslam_rbpf fogslam_offload fogslam_tiers)
 set_target_properties(fogslam PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${FOGSLAM_BIN_DIR})

@@ -9,4 +9,5 @@
   <depend>fogslam_io</depend>
   <depend>fogslam_rbpf</depend>
   <depend>fogslam_offload</depend>
+  <depend>fogslam_tiers</depend>
 </package>

@@ -4,6 +4,8 @@ find_package(catkin REQUIRED)
 catkin_package(INCLUDE_DIRS include LIBRARIES fogslam_tiers)
 
 add_library(fogslam_tiers
+  src/liveness.cc
+  src/monitor.cc
   src/secure_lcm.cc
 )
 target_include_directories(fogslam_tiers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

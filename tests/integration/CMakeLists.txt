@@ -1,9 +1,14 @@
 fogslam_add_gtest(lcm_types_test SOURCES lcm_types_test.cc LIBS fogslam_lcmtypes NETNS)
 
 add_executable(lcm_publish_sample lcm_publish_sample.cc)
-target_link_libraries(lcm_publish_sample PRIVATE fogslam_lcmtypes)
+target_link_libraries(lcm_publish_sample PRIVATE fogslam_tiers)
 set_target_properties(lcm_publish_sample PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/bin)
 add_test(NAME lcm_spy_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/in-netns ${CMAKE_CURRENT_SOURCE_DIR}/lcm_spy_test.sh
           ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR} $<TARGET_FILE:lcm_publish_sample>)
 set_tests_properties(lcm_spy_test PROPERTIES TIMEOUT 60)
+
+add_test(NAME monitor_cli_test
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/in-netns ${CMAKE_CURRENT_SOURCE_DIR}/monitor_test.sh
+          ${FOGSLAM_BIN_DIR}/fogslam $<TARGET_FILE:lcm_publish_sample>)
+set_tests_properties(monitor_cli_test PROPERTIES TIMEOUT 60)

@@ -10,6 +10,7 @@ int RunEval(int argc, char** argv, int first);
 int RunInspect(int argc, char** argv, int first);
 int RunSlam(int argc, char** argv, int first);
 int RunOffload(int argc, char** argv, int first);
+int RunMonitor(int argc, char** argv, int first);
 
 }  // namespace fogslam_cli
 

@@ -21,6 +21,7 @@ constexpr Command kCommands[] = {
     {"eval", fogslam_cli::RunEval, "score a trajectory against ground-truth relations"},
     {"inspect", fogslam_cli::RunInspect, "read a log end to end and print what it holds"},
     {"offload", fogslam_cli::RunOffload, "solve or benchmark the offload decision model"},
+    {"monitor", fogslam_cli::RunMonitor, "live table of the tiers' LCM statistics"},
 };
 
 void PrintUsage(std::ostream& out) {
