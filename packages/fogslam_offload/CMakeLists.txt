@@ -3,7 +3,13 @@ project(fogslam_offload)
 find_package(catkin REQUIRED)
 catkin_package(INCLUDE_DIRS include LIBRARIES fogslam_offload)
 
-# Placeholder until the package's sources land: an interface library.
-add_library(fogslam_offload INTERFACE)
-target_include_directories(fogslam_offload INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fogslam_offload INTERFACE fogslam_io)
+# The decision model, its own branch-and-bound solver, the policies, the online profiler
+# and the benchmark. Plain C++17, no solver library.
+add_library(fogslam_offload
+  src/json.cc
+  src/model.cc
+  src/solver.cc
+  src/policy.cc
+)
+target_include_directories(fogslam_offload PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_features(fogslam_offload PUBLIC cxx_std_17)

@@ -6,5 +6,4 @@
   <maintainer email="fogslam@example.org">fogslam developers</maintainer>
   <license>BSD-3-Clause</license>
   <buildtool_depend>catkin</buildtool_depend>
-  <depend>fogslam_io</depend>
 </package>

@@ -1,0 +1,332 @@
+// Branch-and-bound over the makespan (and, after resampling, the migration time).
+//
+// Why this is exact (docs/offload.md has the long form): every split x has a makespan
+// t(x) = max_k T_k x_k that is a lattice point n*T_k, and a migration time that is a lattice
+// point n*M_k. Fix upper limits (t, m) on both: what remains is
+//   min sum_k W_k x_k  s.t. sum_k x_k = N,  lo_k(m) <= x_k <= hi_k(t, m)
+// (a box per tier and one equality), which "cheapest tier first" solves exactly in
+// integers. Call its value G(t, m); it can only fall as t or m grow. So over a box
+// [a1, b1] x [a2, b2] of limits every split costs at least G(b1, b2) + rho*(a1 + a2): that
+// is the node bound. The greedy split at (b1, b2) is feasible, so it also gives an
+// incumbent, and when its own makespan and migration are <= (a1, a2) it is optimal for
+// the whole box. Otherwise the box is halved on the lattice and both halves are searched.
+#include "fogslam_offload/solver.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "fogslam_offload/json.h"
+
+namespace fogslam_offload {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int64_t kUnbounded = std::numeric_limits<int64_t>::max() / 4;
+
+struct Box {
+  double a1, b1;  // makespan limits, both lattice points of the T_k
+  double a2, b2;  // migration limits, both lattice points of the M_k
+};
+
+// Everything one solve needs; kept per thread so that a solve allocates nothing after the
+// first one of its size.
+struct Workspace {
+  int k = 0;
+  int64_t n = 0;
+  bool migrating = false;
+  std::vector<int> order;  // tiers by (cost, index)
+  std::vector<double> time, cost, move_s;
+  std::vector<int64_t> cap, current, max_move;
+  std::vector<int64_t> x, lo, hi, best;
+  std::vector<Box> stack;
+
+  void Resize(int tiers) {
+    k = tiers;
+    for (auto* v : {&time, &cost, &move_s}) v->assign(tiers, 0.0);
+    for (auto* v : {&cap, &current, &max_move, &x, &lo, &hi, &best}) v->assign(tiers, 0);
+    order.resize(tiers);
+  }
+
+  // Largest lattice point n*coef[k] <= t (n <= limit[k]), or 0.
+  static double Floor(const std::vector<double>& coef, const std::vector<int64_t>& limit, double t) {
+    double f = 0.0;
+    for (size_t i = 0; i < coef.size(); ++i) {
+      if (coef[i] <= 0 || limit[i] <= 0) continue;
+      const int64_t c = LargestCount(coef[i], t, limit[i]);
+      f = std::max(f, static_cast<double>(c) * coef[i]);
+    }
+    return f;
+  }
+
+  // Smallest lattice point > t, or +inf.
+  static double Next(const std::vector<double>& coef, const std::vector<int64_t>& limit, double t) {
+    double f = kInf;
+    for (size_t i = 0; i < coef.size(); ++i) {
+      if (coef[i] <= 0 || limit[i] <= 0) continue;
+      const int64_t c = LargestCount(coef[i], t, limit[i]);
+      if (c < limit[i]) f = std::min(f, static_cast<double>(c + 1) * coef[i]);
+    }
+    return f;
+  }
+
+  // The cheapest split with makespan <= t and migration <= m, into x. False if none.
+  bool Greedy(double t, double m) {
+    int64_t sum_lo = 0, sum_hi = 0;
+    for (int i = 0; i < k; ++i) {
+      int64_t l = 0;
+      int64_t h = cap[i];
+      if (time[i] > 0 && t < kInf) h = LargestCount(time[i], t, h);
+      if (migrating) {
+        const int64_t mv = (move_s[i] > 0 && m < kInf) ? LargestCount(move_s[i], m, max_move[i])
+                                                        : kUnbounded;
+        l = std::max<int64_t>(0, current[i] - mv);
+        h = std::min(h, current[i] + mv);
+        if (l > h) return false;
+      }
+      lo[i] = l;
+      hi[i] = h;
+      sum_lo += l;
+      sum_hi += h;
+    }
+    if (sum_lo > n || sum_hi < n) return false;
+    int64_t rest = n - sum_lo;
+    for (int i = 0; i < k; ++i) x[i] = lo[i];
+    for (int j = 0; j < k && rest > 0; ++j) {
+      const int i = order[j];
+      const int64_t add = std::min(hi[i] - lo[i], rest);
+      x[i] += add;
+      rest -= add;
+    }
+    return true;
+  }
+
+  double Cost(const std::vector<int64_t>& s) const {
+    double c = 0.0;
+    for (int i = 0; i < k; ++i) c += cost[i] * static_cast<double>(s[i]);
+    return c;
+  }
+  double Makespan(const std::vector<int64_t>& s) const {
+    double t = 0.0;
+    for (int i = 0; i < k; ++i) t = std::max(t, static_cast<double>(s[i]) * time[i]);
+    return t;
+  }
+  double MigrationTime(const std::vector<int64_t>& s) const {
+    if (!migrating) return 0.0;
+    double t = 0.0;
+    for (int i = 0; i < k; ++i) {
+      const int64_t d = s[i] > current[i] ? s[i] - current[i] : current[i] - s[i];
+      t = std::max(t, static_cast<double>(d) * move_s[i]);
+    }
+    return t;
+  }
+};
+
+Workspace& ThreadWorkspace() {
+  thread_local Workspace ws;
+  return ws;
+}
+
+}  // namespace
+
+const char* SolveStatusName(SolveStatus status) {
+  switch (status) {
+    case SolveStatus::kOptimal:
+      return "optimal";
+    case SolveStatus::kInfeasible:
+      return "infeasible";
+    case SolveStatus::kLimit:
+      return "limit";
+  }
+  return "?";
+}
+
+std::string SolveOptions::Validate() const {
+  if (node_limit < 1) return "node_limit must be >= 1, got " + std::to_string(node_limit);
+  if (!std::isfinite(relative_tolerance) || relative_tolerance < 0 || relative_tolerance > 1e-3) {
+    std::ostringstream s;
+    s << "relative_tolerance must be in [0, 1e-3], got " << relative_tolerance;
+    return s.str();
+  }
+  return "";
+}
+
+std::string Migration::Validate(const Model& model) const {
+  const size_t k = model.tiers.size();
+  if (current.size() != k) {
+    return "migration.current has " + std::to_string(current.size()) + " entries, the model " +
+           std::to_string(k) + " tiers";
+  }
+  if (migrate_s.size() != k) {
+    return "migration.migrate_s has " + std::to_string(migrate_s.size()) + " entries, the model " +
+           std::to_string(k) + " tiers";
+  }
+  for (size_t i = 0; i < k; ++i) {
+    if (current[i] < 0 || current[i] > 1000000000) {
+      return "migration.current[" + std::to_string(i) + "] must be in [0, 1e9], got " +
+             std::to_string(current[i]);
+    }
+    if (!std::isfinite(migrate_s[i]) || migrate_s[i] < 0) {
+      std::ostringstream s;
+      s << "migration.migrate_s[" << i << "] must be finite and >= 0, got " << migrate_s[i];
+      return s.str();
+    }
+  }
+  return "";
+}
+
+SolveResult Solve(const Model& model, const SolveOptions& options, const Migration* migration) {
+  const auto start = std::chrono::steady_clock::now();
+  std::string err = options.Validate();
+  if (!err.empty()) throw std::invalid_argument(err);
+  if (migration != nullptr && !(err = migration->Validate(model)).empty()) {
+    throw std::invalid_argument(err);
+  }
+  const int k = static_cast<int>(model.tiers.size());
+  Workspace& ws = ThreadWorkspace();
+  ws.Resize(k);
+  ws.n = model.particles;
+  ws.migrating = migration != nullptr;
+  int64_t total_cap = 0;
+  for (int i = 0; i < k; ++i) {
+    ws.time[i] = model.tiers[i].time_s;
+    ws.cost[i] = model.tiers[i].cost;
+    ws.cap[i] = TierCapacity(model, i);
+    total_cap += ws.cap[i];
+    ws.order[i] = i;
+  }
+  // Insertion sort by (cost, index): stable, so equal costs keep the lower index first.
+  for (int i = 1; i < k; ++i) {
+    const int v = ws.order[i];
+    int j = i - 1;
+    while (j >= 0 && ws.cost[ws.order[j]] > ws.cost[v]) {
+      ws.order[j + 1] = ws.order[j];
+      --j;
+    }
+    ws.order[j + 1] = v;
+  }
+
+  SolveResult result;
+  // Feasibility is monotone in N (every constraint caps a tier from above), and N fits
+  // iff N <= sum of the capacities; so the largest feasible N is min(X, sum).
+  if (total_cap < ws.n) {
+    if (model.min_particles && total_cap >= *model.min_particles) {
+      ws.n = total_cap;
+      result.degraded = true;
+    } else {
+      result.status = SolveStatus::kInfeasible;
+      result.solve_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+      return result;
+    }
+  }
+  if (ws.migrating) {
+    for (int i = 0; i < k; ++i) {
+      ws.current[i] = model.tiers[i].available ? migration->current[i] : 0;
+      ws.move_s[i] = migration->migrate_s[i];
+      ws.max_move[i] = std::max(ws.current[i], ws.cap[i] - ws.current[i]);
+    }
+  }
+
+  const double rho = model.rho;
+  const double rel = options.relative_tolerance;
+  // Root: the cheapest split with no time limit. Nothing with a makespan beyond
+  // t_sat + m_sat can beat it (its cost cannot be lower, its time is higher).
+  if (!ws.Greedy(kInf, kInf)) {
+    // Unreachable for a valid N: the caps alone admit a split.
+    throw std::logic_error("offload solver: no split within the capacities");
+  }
+  ws.best = ws.x;
+  double best_cost = ws.Cost(ws.x);
+  double best_time = ws.Makespan(ws.x);
+  double best_move = ws.MigrationTime(ws.x);
+  double best_obj = best_cost + rho * best_time + rho * best_move;
+  int64_t nodes = 1;
+  const double horizon = best_time + best_move;
+  ws.stack.clear();
+  ws.stack.push_back({0.0, Workspace::Floor(ws.time, ws.cap, horizon), 0.0,
+                      ws.migrating ? Workspace::Floor(ws.move_s, ws.max_move, horizon) : 0.0});
+  bool limited = false;
+  while (!ws.stack.empty()) {
+    if (nodes >= options.node_limit) {
+      limited = true;
+      break;
+    }
+    const Box box = ws.stack.back();
+    ws.stack.pop_back();
+    ++nodes;
+    if (!ws.Greedy(box.b1, box.b2)) continue;  // nothing fits even at the box's top corner
+    const double cost = ws.Cost(ws.x);
+    const double time = ws.Makespan(ws.x);
+    const double move = ws.MigrationTime(ws.x);
+    const double obj = cost + rho * time + rho * move;
+    const double tol_new = rel * std::fabs(best_obj);
+    if (obj < best_obj - tol_new || (obj <= best_obj + tol_new && time < best_time)) {
+      ws.best = ws.x;
+      best_cost = cost;
+      best_time = time;
+      best_move = move;
+      best_obj = obj;
+    }
+    // The greedy split is optimal for every limit pair in the box.
+    if (time <= box.a1 && move <= box.a2) continue;
+    const double bound = cost + rho * (box.a1 + box.a2);
+    const double tol = rel * std::fabs(best_obj);
+    if (bound > best_obj + tol) continue;
+    // A tie could still win on a smaller makespan only below best_time.
+    if (bound >= best_obj - tol && box.a1 >= best_time) continue;
+    const bool split_time =
+        time > box.a1 && (move <= box.a2 || box.b1 - box.a1 >= box.b2 - box.a2);
+    if (split_time) {
+      const double mid = box.a1 + (box.b1 - box.a1) / 2;
+      double f = Workspace::Floor(ws.time, ws.cap, mid);
+      // Adjacent lattice points can round mid onto the top; both halves must shrink.
+      if (f >= box.b1) f = box.a1;
+      const double next = Workspace::Next(ws.time, ws.cap, f);
+      ws.stack.push_back({next, box.b1, box.a2, box.b2});
+      ws.stack.push_back({box.a1, f, box.a2, box.b2});
+    } else {
+      const double mid = box.a2 + (box.b2 - box.a2) / 2;
+      double f = Workspace::Floor(ws.move_s, ws.max_move, mid);
+      // Adjacent lattice points can round mid onto the top; both halves must shrink.
+      if (f >= box.b2) f = box.a2;
+      const double next = Workspace::Next(ws.move_s, ws.max_move, f);
+      ws.stack.push_back({box.a1, box.b1, next, box.b2});
+      ws.stack.push_back({box.a1, box.b1, box.a2, f});
+    }
+  }
+  result.status = limited ? SolveStatus::kLimit : SolveStatus::kOptimal;
+  result.particles = ws.n;
+  result.x = ws.best;
+  result.cost = best_cost;
+  result.makespan_s = best_time;
+  result.migration_s = best_move;
+  result.objective = best_obj;
+  result.nodes = nodes;
+  result.solve_us =
+      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+std::string SolveResultToJson(const SolveResult& r) {
+  std::ostringstream s;
+  s << "{\"status\": " << JsonQuote(SolveStatusName(r.status)) << ", \"x\": ";
+  const bool has_split = r.status != SolveStatus::kInfeasible;
+  if (has_split) {
+    s << "[";
+    for (size_t i = 0; i < r.x.size(); ++i) s << (i ? ", " : "") << r.x[i];
+    s << "]";
+  } else {
+    s << "null";
+  }
+  s << ", \"particles\": " << r.particles;
+  s << ", \"objective\": " << (has_split ? JsonNumber(r.objective) : "null");
+  s << ", \"makespan_s\": " << (has_split ? JsonNumber(r.makespan_s) : "null");
+  s << ", \"nodes\": " << r.nodes << ", \"solve_us\": " << JsonNumber(r.solve_us) << "}";
+  return s.str();
+}
+
+}  // namespace fogslam_offload

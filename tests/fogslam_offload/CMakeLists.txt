@@ -1,0 +1,1 @@
+fogslam_add_gtest(offload_solver_test SOURCES solver_test.cc LIBS fogslam_offload)
