@@ -12,3 +12,6 @@ add_test(NAME monitor_cli_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/in-netns ${CMAKE_CURRENT_SOURCE_DIR}/monitor_test.sh
           ${FOGSLAM_BIN_DIR}/fogslam $<TARGET_FILE:lcm_publish_sample>)
 set_tests_properties(monitor_cli_test PROPERTIES TIMEOUT 60)
+
+add_test(NAME ros_workspace_test
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/ros_workspace_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
