@@ -1,1 +1,3 @@
 # Writer, simulator and evaluator tests: fogslam_add_gtest(...)
+fogslam_add_gtest(writers_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/writers_test.cc
+  LIBS fogslam_io)

@@ -4,7 +4,9 @@
 set -euo pipefail
 src="$1"; build="$2"
 # shellcheck disable=SC1091
+set +u
 source "$build/devel/setup.bash"
+set -u
 for xml in "$src"/packages/*/package.xml; do
   pkg=$(sed -n 's:.*<name>\(.*\)</name>.*:\1:p' "$xml")
   found=$(rospack find "$pkg")
