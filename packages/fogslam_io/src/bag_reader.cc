@@ -6,13 +6,15 @@
 // odom_topic when the bag has that topic, else from /tf transforms odom_frame ->
 // base_frame. Scans stamped before the first or after the last sample get that
 // sample's pose (no extrapolation). A scan is therefore held back until a sample at or
-// after its stamp has been read (or the bag ends): only those scans and the last two
-// samples are kept in memory.
+// after its stamp has been read (or the bag ends): only those scans and the samples of
+// the last kKeepS seconds are kept in memory (a scan recorded more than kKeepS after
+// its stamp gets the oldest kept pose).
 //
 // The laser offset is the base_frame -> scan frame_id transform from /tf_static (or
 // /tf), when one was seen before the scan; the identity when the scan's frame is the
 // base frame or no such transform exists. max_range_m: ReaderOptions::max_range_m when
 // > 0, else the message's range_max. Beams outside [range_min, max_range) are no return.
+#include <algorithm>
 #include <cmath>
 #include <deque>
 #include <map>
@@ -44,6 +46,9 @@ std::string StripSlash(const std::string& frame) {
 double Yaw(const geometry_msgs::Quaternion& q) {
   return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
 }
+
+// How far back in time odometry samples are kept for scans that arrive late.
+constexpr double kKeepS = 5.0;
 
 struct Sample {
   double t = 0.0;
@@ -168,9 +173,11 @@ class BagReader final : public LogReaderInterface {
     have_any_sample_ = true;
     ++info_.odometry_readings;
     if (options_.on_odometry) options_.on_odometry(OdometryReading{t, pose});
-    // Keep what the pending scans (and any later one) can still need: the newest
-    // sample at or before the oldest pending stamp, and everything after it.
-    const double oldest = pending_.empty() ? t : pending_.front().ipc_timestamp;
+    // Keep what a pending scan, or one recorded late (stamped up to kKeepS before the
+    // newest sample), can still need: the newest sample at or before that time and
+    // everything after it.
+    double oldest = t - kKeepS;
+    if (!pending_.empty()) oldest = std::min(oldest, pending_.front().ipc_timestamp);
     while (samples_.size() > 2 && samples_[1].t <= oldest) samples_.pop_front();
   }
 

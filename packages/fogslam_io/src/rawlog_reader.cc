@@ -81,7 +81,6 @@ class RawlogReader final : public LogReaderInterface {
       if (auto move = actions->getBestMovementEstimation()) {
         const mrpt::poses::CPose2D change = move->poseChange->getMeanVal();
         action_odom_ = Compose(action_odom_, Pose2D{change.x(), change.y(), change.phi()});
-        have_odom_ = true;
         OdometryReading reading;
         reading.ipc_timestamp = mrpt::Clock::toDouble(move->timestamp);
         reading.pose = action_odom_;
@@ -103,7 +102,6 @@ class RawlogReader final : public LogReaderInterface {
     if (auto odometry = std::dynamic_pointer_cast<mrpt::obs::CObservationOdometry>(obs)) {
       odom_ = Pose2D{odometry->odometry.x(), odometry->odometry.y(),
                      NormalizeAngle(odometry->odometry.phi())};
-      have_odom_ = true;
       OdometryReading reading;
       reading.ipc_timestamp = mrpt::Clock::toDouble(odometry->timestamp);
       reading.pose = odom_;
@@ -158,7 +156,6 @@ class RawlogReader final : public LogReaderInterface {
   std::deque<LaserScan> pending_;
   Pose2D odom_;
   Pose2D action_odom_;
-  bool have_odom_ = false;
   bool done_ = false;
   long index_ = 0;
 };
