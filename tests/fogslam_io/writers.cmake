@@ -1,3 +1,6 @@
 # Writer, simulator and evaluator tests: fogslam_add_gtest(...)
 fogslam_add_gtest(writers_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/writers_test.cc
   LIBS fogslam_io)
+fogslam_add_gtest(simulator_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/simulator_test.cc
+  LIBS fogslam_io)
+add_dependencies(simulator_test fogslam)
