@@ -12,3 +12,6 @@ fogslam_add_gtest(bag_reader_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/bag_reader
        ${tf2_msgs_LIBRARIES})
 target_include_directories(bag_reader_test SYSTEM PRIVATE ${rosbag_INCLUDE_DIRS}
   ${sensor_msgs_INCLUDE_DIRS} ${nav_msgs_INCLUDE_DIRS} ${tf2_msgs_INCLUDE_DIRS})
+fogslam_add_gtest(log_reader_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/log_reader_test.cc
+  LIBS fogslam_io)
+add_dependencies(log_reader_test fogslam)
