@@ -31,6 +31,10 @@ constexpr int64_t kUnbounded = std::numeric_limits<int64_t>::max() / 4;
 struct Box {
   double a1, b1;  // makespan limits, both lattice points of the T_k
   double a2, b2;  // migration limits, both lattice points of the M_k
+  // The greedy split at (b1, b2) when the parent already computed it (an upper half keeps
+  // its parent's top corner): its cost, makespan and migration time.
+  bool top_known = false;
+  double top_cost = 0, top_time = 0, top_move = 0;
 };
 
 // Everything one solve needs; kept per thread so that a solve allocates nothing after the
@@ -258,45 +262,63 @@ SolveResult Solve(const Model& model, const SolveOptions& options, const Migrati
     const Box box = ws.stack.back();
     ws.stack.pop_back();
     ++nodes;
-    if (!ws.Greedy(box.b1, box.b2)) continue;  // nothing fits even at the box's top corner
-    const double cost = ws.Cost(ws.x);
-    const double time = ws.Makespan(ws.x);
-    const double move = ws.MigrationTime(ws.x);
-    const double obj = cost + rho * time + rho * move;
-    const double tol_new = rel * std::fabs(best_obj);
-    if (obj < best_obj - tol_new || (obj <= best_obj + tol_new && time < best_time)) {
-      ws.best = ws.x;
-      best_cost = cost;
-      best_time = time;
-      best_move = move;
-      best_obj = obj;
+    double cost, time, move;
+    if (box.top_known) {
+      cost = box.top_cost;
+      time = box.top_time;
+      move = box.top_move;
+    } else {
+      if (!ws.Greedy(box.b1, box.b2)) continue;  // nothing fits even at the top corner
+      cost = ws.Cost(ws.x);
+      time = ws.Makespan(ws.x);
+      move = ws.MigrationTime(ws.x);
+      const double obj = cost + rho * time + rho * move;
+      const double tol_new = rel * std::fabs(best_obj);
+      if (obj < best_obj - tol_new || (obj <= best_obj + tol_new && time < best_time)) {
+        ws.best = ws.x;
+        best_cost = cost;
+        best_time = time;
+        best_move = move;
+        best_obj = obj;
+      }
     }
-    // The greedy split is optimal for every limit pair in the box.
-    if (time <= box.a1 && move <= box.a2) continue;
-    const double bound = cost + rho * (box.a1 + box.a2);
-    const double tol = rel * std::fabs(best_obj);
-    if (bound > best_obj + tol) continue;
-    // A tie could still win on a smaller makespan only below best_time.
-    if (bound >= best_obj - tol && box.a1 >= best_time) continue;
+    // Whether a box with lower corner (a1, a2) and this top-corner split can still hold
+    // something better than the incumbent (or an equal one with a smaller makespan).
+    auto open = [&](double a1, double a2) {
+      if (time <= a1 && move <= a2) return false;  // the top split is optimal in the box
+      const double bound = cost + rho * (a1 + a2);
+      const double tol = rel * std::fabs(best_obj);
+      if (bound > best_obj + tol) return false;
+      return !(bound >= best_obj - tol && a1 >= best_time);
+    };
+    if (!open(box.a1, box.a2)) continue;
     const bool split_time =
         time > box.a1 && (move <= box.a2 || box.b1 - box.a1 >= box.b2 - box.a2);
+    Box upper = box, lower = box;
     if (split_time) {
       const double mid = box.a1 + (box.b1 - box.a1) / 2;
       double f = Workspace::Floor(ws.time, ws.cap, mid);
       // Adjacent lattice points can round mid onto the top; both halves must shrink.
       if (f >= box.b1) f = box.a1;
-      const double next = Workspace::Next(ws.time, ws.cap, f);
-      ws.stack.push_back({next, box.b1, box.a2, box.b2});
-      ws.stack.push_back({box.a1, f, box.a2, box.b2});
+      upper.a1 = Workspace::Next(ws.time, ws.cap, f);
+      lower.b1 = f;
     } else {
       const double mid = box.a2 + (box.b2 - box.a2) / 2;
       double f = Workspace::Floor(ws.move_s, ws.max_move, mid);
-      // Adjacent lattice points can round mid onto the top; both halves must shrink.
       if (f >= box.b2) f = box.a2;
-      const double next = Workspace::Next(ws.move_s, ws.max_move, f);
-      ws.stack.push_back({box.a1, box.b1, next, box.b2});
-      ws.stack.push_back({box.a1, box.b1, box.a2, f});
+      upper.a2 = Workspace::Next(ws.move_s, ws.max_move, f);
+      lower.b2 = f;
     }
+    lower.top_known = false;
+    // The upper half has the same top corner, hence the same greedy split: bound it now.
+    if (open(upper.a1, upper.a2)) {
+      upper.top_known = true;
+      upper.top_cost = cost;
+      upper.top_time = time;
+      upper.top_move = move;
+      ws.stack.push_back(upper);
+    }
+    ws.stack.push_back(lower);
   }
   result.status = limited ? SolveStatus::kLimit : SolveStatus::kOptimal;
   result.particles = ws.n;
