@@ -378,6 +378,26 @@ TEST(CarmenReader, NoReturnReadingsStayInRangesButAreMarked) {
   EXPECT_EQ(wide[0].valid, (std::vector<uint8_t>{1, 1, 0, 0, 0, 0, 1, 1}));
 }
 
+TEST(CarmenReader, SideAndAngularOffsetParams) {
+  TempDir dir;
+  const std::string path = dir / "log.clf";
+  // Laser at base (+) (0.2, 0.1, 0.3); base at (0, 0, 0). Laser pose printed to 6 digits.
+  WriteFile(path,
+            "PARAM robot_frontlaser_offset 0.2 nohost 0\n"
+            "PARAM robot_frontlaser_side_offset 0.1 nohost 0\n"
+            "PARAM robot_frontlaser_angular_offset 0.3 nohost 0\n"
+            "FLASER 2 1 1 0.200000 0.100000 0.300000 0 0 0 1.0 host 0\n");
+  LogInfo info;
+  const auto scans = ReadAll(path, {}, &info);
+  ASSERT_EQ(scans.size(), 1u);
+  EXPECT_EQ(info.front_laser_offset.x, 0.2);
+  EXPECT_EQ(info.front_laser_offset.y, 0.1);
+  EXPECT_EQ(info.front_laser_offset.theta, 0.3);
+  EXPECT_EQ(scans[0].laser_offset.x, 0.2);
+  EXPECT_EQ(scans[0].laser_offset.y, 0.1);
+  EXPECT_EQ(scans[0].laser_offset.theta, 0.3);
+}
+
 TEST(CarmenReader, LaserPoseDisagreeingWithParamKeepsTheLinesOwnOffset) {
   TempDir dir;
   const std::string path = dir / "log.clf";

@@ -8,7 +8,8 @@
 // Between(odom, laser). That is what the log itself says for every line; when it agrees
 // with the stated offset (PARAM robot_frontlaser_offset, else zero) to within print
 // precision, the stated offset is used exactly, so that one log gives one constant
-// offset; otherwise the line's own is kept.
+// offset; otherwise the line's own is kept. The stated offset is PARAM
+// robot_frontlaser_offset / _side_offset / _angular_offset (x, y, theta), zero if absent.
 //
 // Beam geometry. FLASER stores no field of view: 180 degrees with beam 0 at -90 degrees
 // (SICK LMS), step pi/n for an even n (180 -> 1 deg, 360 -> 0.5 deg), pi/(n-1) for an
@@ -263,10 +264,17 @@ class CarmenReader final : public LogReaderInterface {
   void ParseParam() {
     if (tokens_.size() < 3) Fail("PARAM: expected 'PARAM name value ...'");
     const std::string_view name = tokens_[1];
+    // CARMEN's robot module: laser = base (+) (offset, side_offset, angular_offset).
     if (name == "robot_frontlaser_offset") {
-      double x = 0.0;
-      ParamValue(&x);
-      info_.front_laser_offset = Pose2D{x, 0.0, 0.0};
+      ParamValue(&info_.front_laser_offset.x);
+      info_.has_front_laser_offset = true;
+    } else if (name == "robot_frontlaser_side_offset") {
+      ParamValue(&info_.front_laser_offset.y);
+      info_.has_front_laser_offset = true;
+    } else if (name == "robot_frontlaser_angular_offset") {
+      double theta = 0.0;
+      ParamValue(&theta);
+      info_.front_laser_offset.theta = NormalizeAngle(theta);
       info_.has_front_laser_offset = true;
     } else if (name == "robot_front_laser_max") {
       double max_range = 0.0;

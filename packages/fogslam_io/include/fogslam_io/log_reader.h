@@ -42,8 +42,10 @@ const char* ToString(MaxRangeSource source);  // "default", "option", "log"
 // What a log says about its robot, from CARMEN PARAM lines, a rawlog or a bag.
 struct LogInfo {
   std::string format;              // "carmen", "rawlog" or "bag"
-  // Laser pose in the base frame: CARMEN PARAM robot_frontlaser_offset (x only), the
-  // first MRPT scan's sensorPose, or the bag's base->laser tf (zero when absent).
+  // Laser pose in the base frame: CARMEN PARAM robot_frontlaser_offset (x),
+  // robot_frontlaser_side_offset (y), robot_frontlaser_angular_offset (theta); the
+  // first MRPT scan's sensorPose; the bag's base->laser tf. Zero when absent. Each
+  // LaserScan carries its own laser_offset, which is what consumers should use.
   Pose2D front_laser_offset;
   bool has_front_laser_offset = false;  // the log stated it (PARAM / sensorPose / tf)
   // The sensor's maximum range as the log states it: CARMEN PARAM robot_front_laser_max,
