@@ -4,3 +4,6 @@ fogslam_add_gtest(writers_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/writers_test.
 fogslam_add_gtest(simulator_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/simulator_test.cc
   LIBS fogslam_io)
 add_dependencies(simulator_test fogslam)
+fogslam_add_gtest(evaluator_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/evaluator_test.cc
+  LIBS fogslam_io)
+add_dependencies(evaluator_test fogslam)
