@@ -183,6 +183,7 @@ TEST(CarmenReaderDatasets, Fr079ParamOffsetAndMaxRange) {
   } while (reader->Next(&scan));
   EXPECT_EQ(scans, 4934);
   EXPECT_TRUE(offset_constant);
+  EXPECT_EQ(reader->info().laser_pose_mismatches, 0);
   EXPECT_EQ(at_8191, 36881);
   EXPECT_EQ(no_returns, at_8191);
 }
@@ -408,6 +409,9 @@ TEST(CarmenReader, LaserPoseDisagreeingWithParamKeepsTheLinesOwnOffset) {
   EXPECT_NEAR(scans[0].laser_offset.x, 0.0, 1e-12);
   EXPECT_NEAR(scans[0].laser_offset.y, 0.25, 1e-12);
   EXPECT_NEAR(scans[0].laser_offset.theta, 0.5, 1e-12);
+  LogInfo info;
+  ReadAll(path, {}, &info);
+  EXPECT_EQ(info.laser_pose_mismatches, 1);
 }
 
 // --- Malformed input: LogError naming file and line ----------------------------------

@@ -58,6 +58,7 @@ TEST(InspectCommand, ScanCountsOfEverySharedLog) {
     EXPECT_EQ(JsonField(r.output, "beams_min"), e.beams);
     EXPECT_EQ(JsonField(r.output, "beams_max"), e.beams);
     EXPECT_EQ(JsonField(r.output, "x"), e.offset_x) << r.output;
+    EXPECT_EQ(JsonField(r.output, "laser_pose_mismatches"), "0");
     EXPECT_FALSE(JsonField(r.output, "read_s").empty());
   }
 }

@@ -159,6 +159,7 @@ int RunInspect(int argc, char** argv, int first) {
               << ",\"y\":" << JsonNumber(first_offset.y)
               << ",\"theta\":" << JsonNumber(first_offset.theta) << "}"
               << ",\"laser_offset_constant\":" << (offset_constant ? "true" : "false")
+              << ",\"laser_pose_mismatches\":" << info.laser_pose_mismatches
               << ",\"odometry_readings\":" << info.odometry_readings
               << ",\"header\":" << JsonString(info.header)
               << ",\"read_s\":" << JsonNumber(seconds) << "}\n";
@@ -189,7 +190,12 @@ int RunInspect(int argc, char** argv, int first) {
             << first_offset.y << " theta " << first_offset.theta << " (base frame"
             << (offset_constant ? "" : ", varies between scans")
             << (info.has_front_laser_offset ? ", stated by the log" : "") << ")\n"
-            << "odometry:         " << info.odometry_readings << " separate readings\n"
+            << "odometry:         " << info.odometry_readings << " separate readings\n";
+  if (info.laser_pose_mismatches > 0) {
+    std::cout << "warning:          " << info.laser_pose_mismatches
+              << " scans' laser pose is not odometry (+) the stated laser offset\n";
+  }
+  std::cout
             << std::setprecision(3) << "read time:        " << seconds << " s\n";
   return 0;
 }

@@ -181,6 +181,7 @@ class CarmenReader final : public LogReaderInterface {
       scan->laser_offset = stated;
     } else {
       scan->laser_offset = derived;
+      ++info_.laser_pose_mismatches;
     }
     scan->source = source_.path() + ":" + std::to_string(source_.line_number());
     MarkNoReturns(scan);

@@ -60,6 +60,11 @@ struct LogInfo {
   // with its '#' and a '\n'), for config auto-selection. Empty for rawlogs and bags.
   std::string header;
   long odometry_readings = 0;      // ODOM lines / CObservationOdometry / odometry msgs
+  // CARMEN: scans whose line's laser pose is not odom (+) front_laser_offset (to 1 mm,
+  // 1e-3 rad); those keep the offset the line implies, Between(odom, laser pose). Non-zero
+  // means the log's laser poses are not plain odometry (a corrected log, or a laser
+  // mounted off the stated offset): check before trusting it.
+  long laser_pose_mismatches = 0;
 };
 
 struct ReaderOptions {
