@@ -160,6 +160,39 @@ TEST(MapWritersTest, OctomapReadsBackWithColumnsOfTheGivenHeight) {
   EXPECT_NEAR(free_volume, (20 * 30 + 1) * cell_column, 1e-9);
 }
 
+TEST(MapWritersTest, OctomapEqualsTheTreeBuiltVoxelByVoxel) {
+  // The writer builds pruned nodes directly; the straightforward way sets every voxel.
+  // Both must give the same file. A grid with an odd origin and irregular content.
+  mrpt::maps::COccupancyGridMap2D g(-3.3, 2.05, -1.15, 4.4, 0.05);
+  g.fill(0.5f);
+  for (unsigned cy = 0; cy < g.getSizeY(); ++cy)
+    for (unsigned cx = 0; cx < g.getSizeX(); ++cx) {
+      const double x = g.idx2x(cx), y = g.idx2y(cy);
+      if (x * x + y * y < 4.0) g.setCell(cx, cy, 1.0f);
+      if (std::fabs(x * x + y * y - 4.0) < 0.2 || (cx * 7 + cy * 3) % 23 == 0) g.setCell(cx, cy, 0.0f);
+    }
+  TempDir dir;
+  const double height = 0.8;
+  WriteOctomapBt(g, dir / "fast.bt", height);
+  octomap::OcTree ref(0.05);
+  const int layers = 16;
+  for (unsigned cy = 0; cy < g.getSizeY(); ++cy)
+    for (unsigned cx = 0; cx < g.getSizeX(); ++cx) {
+      const CellClass c = ClassifyCell(g.getCell(cx, cy));
+      if (c == CellClass::kUnknown) continue;
+      for (int k = 0; k < layers; ++k)
+        ref.setNodeValue(g.idx2x(cx), g.idx2y(cy), (k + 0.5) * 0.05,
+                         c == CellClass::kOccupied ? ref.getClampingThresMaxLog()
+                                                   : ref.getClampingThresMinLog(),
+                         true);
+    }
+  ref.updateInnerOccupancy();
+  ASSERT_TRUE(ref.writeBinary(dir / "ref.bt"));
+  const std::string fast = ReadFile(dir / "fast.bt"), slow = ReadFile(dir / "ref.bt");
+  EXPECT_GT(slow.size(), 1000u);
+  EXPECT_TRUE(fast == slow) << "sizes " << fast.size() << " vs " << slow.size();
+}
+
 TEST(MapWritersTest, OctomapRejectsNonPositiveHeight) {
   TempDir dir;
   EXPECT_THROW(WriteOctomapBt(TestGrid(), dir / "m.bt", 0.0), std::invalid_argument);
