@@ -1,18 +1,17 @@
 // ROS bag reader: bags written here with the rosbag API, odometry from nav_msgs/Odometry
 // or from /tf, interpolated to the scan stamps.
+#include <geometry_msgs/TransformStamped.h>
 #include <gtest/gtest.h>
+#include <nav_msgs/Odometry.h>
+#include <rosbag/bag.h>
+#include <sensor_msgs/LaserScan.h>
+#include <tf2_msgs/TFMessage.h>
 
 #include <cmath>
 #include <fstream>
 #include <limits>
 #include <string>
 #include <vector>
-
-#include <geometry_msgs/TransformStamped.h>
-#include <nav_msgs/Odometry.h>
-#include <rosbag/bag.h>
-#include <sensor_msgs/LaserScan.h>
-#include <tf2_msgs/TFMessage.h>
 
 #include "fogslam_io/geometry.h"
 #include "fogslam_io/log_reader.h"
@@ -63,13 +62,16 @@ sensor_msgs::LaserScan MakeScan(int k) {
   scan.ranges[10] = 30.0f;                                   // at range_max
   scan.ranges[11] = std::numeric_limits<float>::infinity();  // REP-117 no return
   scan.ranges[12] = std::numeric_limits<float>::quiet_NaN();
-  scan.ranges[13] = 0.05f;                                   // below range_min
+  scan.ranges[13] = 0.05f;  // below range_min
   return scan;
 }
 
 // Writes scans on /scan (bag time = stamp) and odometry samples either as
 // nav_msgs/Odometry on /odom or as /tf odom->base_link, plus /tf_static base->laser.
-void WriteBag(const std::string& path, bool use_tf, const std::string& scan_topic = "/scan") {
+// `scan_delay_s`: scans are recorded that long after their stamp (a driver's latency),
+// so several later odometry samples come first in the bag.
+void WriteBag(const std::string& path, bool use_tf, const std::string& scan_topic = "/scan",
+              double scan_delay_s = 0.0) {
   rosbag::Bag bag;
   bag.open(path, rosbag::bagmode::Write);
   tf2_msgs::TFMessage statics;
@@ -87,12 +89,12 @@ void WriteBag(const std::string& path, bool use_tf, const std::string& scan_topi
   int k = 0;
   for (int j = 0;; ++j) {
     const double t = kStart + j * kOdomPeriod;
-    while (k < kScans && kStart + 0.0123 + k * kScanPeriod < t) {
+    while (k < kScans && kStart + 0.0123 + k * kScanPeriod + scan_delay_s < t) {
       const auto scan = MakeScan(k);
-      bag.write(scan_topic, scan.header.stamp, scan);
+      bag.write(scan_topic, scan.header.stamp + ros::Duration(scan_delay_s), scan);
       ++k;
     }
-    if (k == kScans && t > kStart + kScans * kScanPeriod + 0.1) break;
+    if (k == kScans && t > kStart + kScans * kScanPeriod + scan_delay_s + 0.1) break;
     const Pose2D p = Truth(t);
     if (use_tf) {
       tf2_msgs::TFMessage tf;
@@ -165,6 +167,13 @@ TEST(BagReader, TfOdometryInterpolatedToScanStamps) {
   TempDir dir;
   const std::string path = dir / "tf.bag";
   WriteBag(path, /*use_tf=*/true, "scan");  // topic without the leading slash
+  ExpectScansMatchTruth(ReadAll(path));
+}
+
+TEST(BagReader, LateScansStillInterpolated) {
+  TempDir dir;
+  const std::string path = dir / "late.bag";
+  WriteBag(path, /*use_tf=*/false, "/scan", /*scan_delay_s=*/0.8);
   ExpectScansMatchTruth(ReadAll(path));
 }
 

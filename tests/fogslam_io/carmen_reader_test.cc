@@ -233,8 +233,8 @@ TEST(CarmenReaderCompression, DetectedByMagicBytesNotByName) {
   const std::string plain = dir / "aces.clf";
   const std::string gz_named_plain = dir / "aces-gz.log";
   const std::string bz2_named_gz = dir / "aces-bz2.clf.gz";
-  ASSERT_EQ(RunShell("zcat '" + gz + "' > '" + plain + "' && cp '" + gz + "' '" +
-                     gz_named_plain + "' && bzip2 -c '" + plain + "' > '" + bz2_named_gz + "'")
+  ASSERT_EQ(RunShell("zcat '" + gz + "' > '" + plain + "' && cp '" + gz + "' '" + gz_named_plain +
+                     "' && bzip2 -c '" + plain + "' > '" + bz2_named_gz + "'")
                 .exit_code,
             0);
   ExpectSameStream(plain, gz_named_plain);
@@ -249,7 +249,8 @@ TEST(CarmenReaderCompression, ConcatenatedStreamsAndCrlf) {
   const std::string multi_bz2 = dir / "multi.clf.bz2";
   const std::string multi_gz = dir / "multi.clf.gz";
   // Two compressed streams back to back (what pbzip2 and `cat a.gz b.gz` produce).
-  ASSERT_EQ(RunShell("cd '" + dir.path() + "' && zcat '" + gz + "' | head -n 3000 > part.clf"
+  ASSERT_EQ(RunShell("cd '" + dir.path() + "' && zcat '" + gz +
+                     "' | head -n 3000 > part.clf"
                      " && head -n 1500 part.clf > a && tail -n +1501 part.clf > b"
                      " && bzip2 -c a > multi.clf.bz2 && bzip2 -c b >> multi.clf.bz2"
                      " && gzip -c a > multi.clf.gz && gzip -c b >> multi.clf.gz"
@@ -268,8 +269,8 @@ TEST(CarmenReaderCompression, TruncatedCompressedFilesAreErrors) {
   TempDir dir;
   const std::string cut_gz = dir / "cut.clf.gz";
   const std::string cut_bz2 = dir / "cut.clf.bz2";
-  ASSERT_EQ(RunShell("head -c 300000 '" + gz + "' > '" + cut_gz + "' && head -c 300000 '" +
-                     bz2 + "' > '" + cut_bz2 + "'")
+  ASSERT_EQ(RunShell("head -c 300000 '" + gz + "' > '" + cut_gz + "' && head -c 300000 '" + bz2 +
+                     "' > '" + cut_bz2 + "'")
                 .exit_code,
             0);
   for (const std::string& path : {cut_gz, cut_bz2}) {
@@ -296,8 +297,8 @@ TEST(CarmenReader, ParamsRobotLaserOdomAndHeader) {
   const std::string path = dir / "log.clf";
   // Laser 0.1 m ahead of the base: laser pose = odom (+) (0.1, 0, 0).
   const double ox = 1.0, oy = 2.0, ot = M_PI / 2;
-  const std::string laser_pose = std::to_string(ox) + " " + std::to_string(oy + 0.1) + " " +
-                                 std::to_string(ot);
+  const std::string laser_pose =
+      std::to_string(ox) + " " + std::to_string(oy + 0.1) + " " + std::to_string(ot);
   const std::string odom_pose =
       std::to_string(ox) + " " + std::to_string(oy) + " " + std::to_string(ot);
   WriteFile(path, std::string(kHeader) +
@@ -307,14 +308,18 @@ TEST(CarmenReader, ParamsRobotLaserOdomAndHeader) {
                       "# a comment after the first message is not header\n"
                       "ODOM 1 2 0.5 0 0 0 100.0 host 0.0\n"
                       "SYNC tag 100.0 host 0.0\n"
-                      "FLASER 4 1.0 30.0 31.0 2.0 " + laser_pose + " " + odom_pose +
+                      "FLASER 4 1.0 30.0 31.0 2.0 " +
+                      laser_pose + " " + odom_pose +
                       " 100.5 host 0.5\n"
                       "\n"
-                      "FLASER 3 1 2 3 " + laser_pose + " " + odom_pose + " 100.6 host 0.6\n"
-                      "ROBOTLASER1 0 -1.5 3.0 0.75 5.0 0.01 0 5 1 2 5 6 7 0 " + laser_pose +
-                      " " + odom_pose + " 0 0 0.5 0.5 0.0 101.0 host 1.0\n"
-                      "ROBOTLASER1 0 -1.5 3.0 1.5 5.0 0.01 0 3 1 2 9 2 0.5 0.5 " + laser_pose +
-                      " " + odom_pose + " 0 0 0.5 0.5 101.5 host 1.5\n");
+                      "FLASER 3 1 2 3 " +
+                      laser_pose + " " + odom_pose +
+                      " 100.6 host 0.6\n"
+                      "ROBOTLASER1 0 -1.5 3.0 0.75 5.0 0.01 0 5 1 2 5 6 7 0 " +
+                      laser_pose + " " + odom_pose +
+                      " 0 0 0.5 0.5 0.0 101.0 host 1.0\n"
+                      "ROBOTLASER1 0 -1.5 3.0 1.5 5.0 0.01 0 3 1 2 9 2 0.5 0.5 " +
+                      laser_pose + " " + odom_pose + " 0 0 0.5 0.5 101.5 host 1.5\n");
   std::vector<OdometryReading> odometry;
   ReaderOptions options;
   options.on_odometry = [&](const OdometryReading& r) { odometry.push_back(r); };
@@ -362,8 +367,7 @@ TEST(CarmenReader, ParamsRobotLaserOdomAndHeader) {
 TEST(CarmenReader, NoReturnReadingsStayInRangesButAreMarked) {
   TempDir dir;
   const std::string path = dir / "log.clf";
-  WriteFile(path,
-            "FLASER 8 1.5 81.83 0.0 -1.0 nan inf 49.99 50.0 0 0 0 0 0 0 1.0 host 0\n");
+  WriteFile(path, "FLASER 8 1.5 81.83 0.0 -1.0 nan inf 49.99 50.0 0 0 0 0 0 0 1.0 host 0\n");
   const auto scans = ReadAll(path);
   ASSERT_EQ(scans.size(), 1u);
   const LaserScan& s = scans[0];

@@ -1,10 +1,11 @@
 // OpenLog and `fogslam inspect`: every shared log end to end through the command line.
+#include "fogslam_io/log_reader.h"
+
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <string>
 
-#include "fogslam_io/log_reader.h"
 #include "test_util.h"
 
 namespace fogslam_io {
@@ -30,8 +31,8 @@ std::string JsonField(const std::string& json, const std::string& key) {
 
 struct Expected {
   const char* file;
-  const char* scans;      // SOURCES.md
-  const char* no_returns; // counted with awk over the FLASER ranges
+  const char* scans;       // SOURCES.md
+  const char* no_returns;  // counted with awk over the FLASER ranges
   const char* beams;
   const char* offset_x;
 };

@@ -1,12 +1,6 @@
 // MRPT rawlog reader: a piece of a CARMEN log written as a rawlog with MRPT's own
 // classes, in both rawlog layouts, plain and gzip-compressed, read back.
 #include <gtest/gtest.h>
-
-#include <cmath>
-#include <fstream>
-#include <string>
-#include <vector>
-
 #include <mrpt/io/CFileGZOutputStream.h>
 #include <mrpt/io/CFileOutputStream.h>
 #include <mrpt/obs/CActionCollection.h>
@@ -17,6 +11,11 @@
 #include <mrpt/poses/CPose2D.h>
 #include <mrpt/poses/CPose3D.h>
 #include <mrpt/serialization/CArchive.h>
+
+#include <cmath>
+#include <fstream>
+#include <string>
+#include <vector>
 
 #include "fogslam_io/geometry.h"
 #include "fogslam_io/log_reader.h"
@@ -59,8 +58,8 @@ mrpt::obs::CObservation2DRangeScan::Ptr ToMrpt(const LaserScan& s, bool right_to
   obs->aperture = static_cast<float>(s.angle_increment_rad * (n - 1));
   obs->rightToLeft = right_to_left;
   obs->maxRange = static_cast<float>(s.max_range_m);
-  obs->sensorPose = mrpt::poses::CPose3D(s.laser_offset.x, s.laser_offset.y, 0.0,
-                                         s.laser_offset.theta, 0.0, 0.0);
+  obs->sensorPose =
+      mrpt::poses::CPose3D(s.laser_offset.x, s.laser_offset.y, 0.0, s.laser_offset.theta, 0.0, 0.0);
   obs->timestamp = mrpt::Clock::fromDouble(s.ipc_timestamp);
   obs->sensorLabel = "LASER";
   return obs;
@@ -68,8 +67,7 @@ mrpt::obs::CObservation2DRangeScan::Ptr ToMrpt(const LaserScan& s, bool right_to
 
 // Observation-only layout: CObservationOdometry then CObservation2DRangeScan per scan.
 template <class Stream>
-void WriteObservationOnly(Stream& stream, const std::vector<LaserScan>& scans,
-                          bool right_to_left) {
+void WriteObservationOnly(Stream& stream, const std::vector<LaserScan>& scans, bool right_to_left) {
   auto archive = mrpt::serialization::archiveFrom(stream);
   for (const LaserScan& s : scans) {
     auto odometry = mrpt::obs::CObservationOdometry::Create();
@@ -80,8 +78,8 @@ void WriteObservationOnly(Stream& stream, const std::vector<LaserScan>& scans,
   }
 }
 
-void ExpectSameScans(const std::vector<LaserScan>& expected,
-                     const std::vector<LaserScan>& actual, double pose_tolerance) {
+void ExpectSameScans(const std::vector<LaserScan>& expected, const std::vector<LaserScan>& actual,
+                     double pose_tolerance) {
   ASSERT_EQ(actual.size(), expected.size());
   for (size_t k = 0; k < expected.size(); ++k) {
     const LaserScan& e = expected[k];
@@ -95,7 +93,8 @@ void ExpectSameScans(const std::vector<LaserScan>& expected,
     EXPECT_NEAR(a.laser_offset.theta, e.laser_offset.theta, 1e-12);
     EXPECT_EQ(a.ranges_m, e.ranges_m);
     EXPECT_EQ(a.valid, e.valid);
-    EXPECT_FLOAT_EQ(static_cast<float>(a.max_range_m), static_cast<float>(e.max_range_m));  // MRPT: float
+    EXPECT_FLOAT_EQ(static_cast<float>(a.max_range_m),
+                    static_cast<float>(e.max_range_m));  // MRPT: float
     const double aperture = e.angle_increment_rad * (e.ranges_m.size() - 1);
     EXPECT_NEAR(a.angle_increment_rad, e.angle_increment_rad, 1e-7);
     EXPECT_NEAR(a.angle_min_rad, -aperture / 2, 1e-7);
@@ -108,7 +107,8 @@ TEST(RawlogReader, ObservationOnlyRoundTripPlainAndGz) {
   const auto scans = FirstScans(carmen, 200);
   ASSERT_EQ(scans.size(), 200u);
   long carmen_no_returns = 0;
-  for (const auto& s : scans) for (uint8_t v : s.valid) carmen_no_returns += !v;
+  for (const auto& s : scans)
+    for (uint8_t v : s.valid) carmen_no_returns += !v;
   ASSERT_GT(carmen_no_returns, 0);  // the piece exercises no-return marking
   TempDir dir;
   const std::string plain = dir / "intel.rawlog";

@@ -20,11 +20,21 @@ std::string JsonString(const std::string& s) {
   std::string out = "\"";
   for (const char c : s) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
       default:
         if (static_cast<unsigned char>(c) < 0x20) {
           char buf[8];
@@ -92,8 +102,8 @@ int RunInspect(int argc, char** argv, int first) {
   size_t min_beams = std::numeric_limits<size_t>::max();
   size_t max_beams = 0;
   double range_min = std::numeric_limits<double>::infinity();
-  double range_max = -std::numeric_limits<double>::infinity();      // over all readings
-  double hit_max = -std::numeric_limits<double>::infinity();        // over valid ones
+  double range_max = -std::numeric_limits<double>::infinity();  // over all readings
+  double hit_max = -std::numeric_limits<double>::infinity();    // over valid ones
   double t_first = 0.0;
   double t_last = 0.0;
   double scan_max_range_min = std::numeric_limits<double>::infinity();
@@ -138,7 +148,8 @@ int RunInspect(int argc, char** argv, int first) {
     scan_max_range_min = scan_max_range_max = 0.0;
   }
   if (!std::isfinite(hit_max)) hit_max = 0.0;
-  const double fov_deg = scans > 0 ? scan.angle_increment_rad * (scan.ranges_m.size() - 1) * 180.0 / M_PI : 0.0;
+  const double fov_deg =
+      scans > 0 ? scan.angle_increment_rad * (scan.ranges_m.size() - 1) * 180.0 / M_PI : 0.0;
 
   if (json) {
     std::cout << "{\"log\":" << JsonString(log) << ",\"format\":" << JsonString(info.format)
@@ -147,11 +158,9 @@ int RunInspect(int argc, char** argv, int first) {
               << ",\"fov_deg\":" << JsonNumber(fov_deg)
               << ",\"range_min_m\":" << JsonNumber(range_min)
               << ",\"range_max_m\":" << JsonNumber(range_max)
-              << ",\"hit_range_max_m\":" << JsonNumber(hit_max)
-              << ",\"no_returns\":" << no_returns
+              << ",\"hit_range_max_m\":" << JsonNumber(hit_max) << ",\"no_returns\":" << no_returns
               << ",\"max_range_m\":" << JsonNumber(scan_max_range_max)
-              << ",\"max_range_source\":"
-              << JsonString(fogslam_io::ToString(info.max_range_source))
+              << ",\"max_range_source\":" << JsonString(fogslam_io::ToString(info.max_range_source))
               << ",\"front_laser_max_m\":" << JsonNumber(info.front_laser_max_m)
               << ",\"t_first\":" << JsonNumber(t_first) << ",\"t_last\":" << JsonNumber(t_last)
               << ",\"duration_s\":" << JsonNumber(t_last - t_first)
@@ -161,8 +170,8 @@ int RunInspect(int argc, char** argv, int first) {
               << ",\"laser_offset_constant\":" << (offset_constant ? "true" : "false")
               << ",\"laser_pose_mismatches\":" << info.laser_pose_mismatches
               << ",\"odometry_readings\":" << info.odometry_readings
-              << ",\"header\":" << JsonString(info.header)
-              << ",\"read_s\":" << JsonNumber(seconds) << "}\n";
+              << ",\"header\":" << JsonString(info.header) << ",\"read_s\":" << JsonNumber(seconds)
+              << "}\n";
     return 0;
   }
   std::cout << std::fixed;
@@ -173,19 +182,18 @@ int RunInspect(int argc, char** argv, int first) {
   if (max_beams != min_beams) std::cout << ".." << max_beams;
   std::cout << std::setprecision(2) << "  (field of view " << fov_deg << " deg)\n"
             << "beams total:      " << beams << "\n"
-            << std::setprecision(3)
-            << "range min/max:    " << range_min << " / " << range_max << " m (largest hit "
-            << hit_max << " m)\n"
-            << "no-return:        " << no_returns << " readings ("
-            << std::setprecision(2) << (beams > 0 ? 100.0 * no_returns / beams : 0.0)
-            << " %) at or beyond " << std::setprecision(3) << scan_max_range_min;
+            << std::setprecision(3) << "range min/max:    " << range_min << " / " << range_max
+            << " m (largest hit " << hit_max << " m)\n"
+            << "no-return:        " << no_returns << " readings (" << std::setprecision(2)
+            << (beams > 0 ? 100.0 * no_returns / beams : 0.0) << " %) at or beyond "
+            << std::setprecision(3) << scan_max_range_min;
   if (scan_max_range_max != scan_max_range_min) std::cout << ".." << scan_max_range_max;
   std::cout << " m (from " << fogslam_io::ToString(info.max_range_source) << ")\n";
   if (info.front_laser_max_m > 0.0) {
     std::cout << "log's laser max:  " << info.front_laser_max_m << " m\n";
   }
-  std::cout << std::setprecision(6) << "time span:        " << t_first << " .. " << t_last
-            << " (" << std::setprecision(3) << (t_last - t_first) << " s)\n"
+  std::cout << std::setprecision(6) << "time span:        " << t_first << " .. " << t_last << " ("
+            << std::setprecision(3) << (t_last - t_first) << " s)\n"
             << std::setprecision(4) << "laser offset:     x " << first_offset.x << " y "
             << first_offset.y << " theta " << first_offset.theta << " (base frame"
             << (offset_constant ? "" : ", varies between scans")
@@ -195,8 +203,7 @@ int RunInspect(int argc, char** argv, int first) {
     std::cout << "warning:          " << info.laser_pose_mismatches
               << " scans' laser pose is not odometry (+) the stated laser offset\n";
   }
-  std::cout
-            << std::setprecision(3) << "read time:        " << seconds << " s\n";
+  std::cout << std::setprecision(3) << "read time:        " << seconds << " s\n";
   return 0;
 }
 

@@ -14,6 +14,12 @@
 // /tf), when one was seen before the scan; the identity when the scan's frame is the
 // base frame or no such transform exists. max_range_m: ReaderOptions::max_range_m when
 // > 0, else the message's range_max. Beams outside [range_min, max_range) are no return.
+#include <nav_msgs/Odometry.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <sensor_msgs/LaserScan.h>
+#include <tf2_msgs/TFMessage.h>
+
 #include <algorithm>
 #include <cmath>
 #include <deque>
@@ -21,12 +27,6 @@
 #include <set>
 #include <string>
 #include <vector>
-
-#include <nav_msgs/Odometry.h>
-#include <rosbag/bag.h>
-#include <rosbag/view.h>
-#include <sensor_msgs/LaserScan.h>
-#include <tf2_msgs/TFMessage.h>
 
 #include "fogslam_io/geometry.h"
 #include "fogslam_io/log_reader.h"
@@ -80,14 +80,15 @@ class BagReader final : public LogReaderInterface {
     if (topics.count(scan_topic_) == 0) {
       throw LogError(path, 0, "no topic '" + scan_topic_ + "' in the bag");
     }
-    use_odom_topic_ = !options_.odom_topic.empty() &&
-                      topics.count(Absolute(options_.odom_topic)) > 0;
+    use_odom_topic_ =
+        !options_.odom_topic.empty() && topics.count(Absolute(options_.odom_topic)) > 0;
     if (!use_odom_topic_ && topics.count("/tf") == 0) {
-      throw LogError(path, 0, "no odometry: neither '" + Absolute(options_.odom_topic) +
-                                  "' nor /tf in the bag");
+      throw LogError(
+          path, 0,
+          "no odometry: neither '" + Absolute(options_.odom_topic) + "' nor /tf in the bag");
     }
-    std::vector<std::string> wanted = {scan_topic_, scan_topic_.substr(1), "/tf",
-                                       "/tf_static", "tf", "tf_static"};
+    std::vector<std::string> wanted = {
+        scan_topic_, scan_topic_.substr(1), "/tf", "/tf_static", "tf", "tf_static"};
     if (use_odom_topic_) {
       wanted.push_back(Absolute(options_.odom_topic));
       wanted.push_back(Absolute(options_.odom_topic).substr(1));
@@ -191,8 +192,7 @@ class BagReader final : public LogReaderInterface {
       const double span = b.t - a.t;
       const double f = span > 0.0 ? (t - a.t) / span : 1.0;
       return Pose2D{a.pose.x + f * (b.pose.x - a.pose.x), a.pose.y + f * (b.pose.y - a.pose.y),
-                    NormalizeAngle(a.pose.theta +
-                                   f * NormalizeAngle(b.pose.theta - a.pose.theta))};
+                    NormalizeAngle(a.pose.theta + f * NormalizeAngle(b.pose.theta - a.pose.theta))};
     }
     return samples_.back().pose;
   }
@@ -248,8 +248,7 @@ class BagReader final : public LogReaderInterface {
 
 }  // namespace
 
-std::unique_ptr<LogReaderInterface> OpenBag(const std::string& path,
-                                            const ReaderOptions& options) {
+std::unique_ptr<LogReaderInterface> OpenBag(const std::string& path, const ReaderOptions& options) {
   return std::make_unique<BagReader>(path, options);
 }
 

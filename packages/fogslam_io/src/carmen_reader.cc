@@ -32,7 +32,7 @@
 namespace fogslam_io {
 namespace {
 
-constexpr double kOffsetSnapM = 1e-3;     // print precision is 1e-6; be generous
+constexpr double kOffsetSnapM = 1e-3;  // print precision is 1e-6; be generous
 constexpr double kOffsetSnapRad = 1e-3;
 
 void Split(std::string_view line, std::vector<std::string_view>* tokens) {
@@ -127,16 +127,16 @@ class CarmenReader final : public LogReaderInterface {
     const double value = Number(index, field);
     if (!(value >= 0.0) || value != std::floor(value) || value > static_cast<double>(max)) {
       Fail(std::string(tokens_[0]) + ": field " + std::to_string(index) + " (" + field +
-           ") is not a count in 0.." + std::to_string(max) + ": '" +
-           std::string(tokens_[index]) + "'");
+           ") is not a count in 0.." + std::to_string(max) + ": '" + std::string(tokens_[index]) +
+           "'");
     }
     return static_cast<long>(value);
   }
 
   void ExpectFields(size_t expected, const char* layout) const {
     if (tokens_.size() != expected) {
-      Fail(std::string(tokens_[0]) + ": expected " + std::to_string(expected) +
-           " fields (" + layout + "), got " + std::to_string(tokens_.size()));
+      Fail(std::string(tokens_[0]) + ": expected " + std::to_string(expected) + " fields (" +
+           layout + "), got " + std::to_string(tokens_.size()));
     }
   }
 
@@ -219,8 +219,8 @@ class CarmenReader final : public LogReaderInterface {
     const size_t tail = remissions + 1 + static_cast<size_t>(k);
     const size_t rest = tokens_.size() > tail ? tokens_.size() - tail : 0;
     if (rest != 13 && rest != 14) {
-      Fail("ROBOTLASER1: expected " + std::to_string(tail + 14) + " fields (" +
-           std::to_string(n) + " readings, " + std::to_string(k) + " remissions), got " +
+      Fail("ROBOTLASER1: expected " + std::to_string(tail + 14) + " fields (" + std::to_string(n) +
+           " readings, " + std::to_string(k) + " remissions), got " +
            std::to_string(tokens_.size()));
     }
     if (!(resolution > 0.0) && n > 1) Fail("ROBOTLASER1: angular_resolution must be > 0");

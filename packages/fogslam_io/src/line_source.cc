@@ -52,8 +52,8 @@ LineSource::LineSource(const std::string& path)
     impl_->bz = BZ2_bzReadOpen(&error, impl_->file, 0, 0, nullptr, 0);
     if (error != BZ_OK) {
       impl_->bz = nullptr;
-      throw LogError(path, 0, "cannot start bzip2 decompression (error " +
-                                  std::to_string(error) + ")");
+      throw LogError(path, 0,
+                     "cannot start bzip2 decompression (error " + std::to_string(error) + ")");
     }
   } else {
     impl_->gz = gzopen(path.c_str(), "rb");
@@ -81,9 +81,9 @@ size_t LineSource::Read(char* out, size_t capacity) {
       int code = 0;
       const char* message = gzerror(impl_->gz, &code);
       if (code != Z_OK && code != Z_STREAM_END) {
-        throw LogError(path_, line_number_ + 1,
-                       std::string("gzip data is corrupt or truncated: ") +
-                           (message ? message : "unknown"));
+        throw LogError(
+            path_, line_number_ + 1,
+            std::string("gzip data is corrupt or truncated: ") + (message ? message : "unknown"));
       }
     }
     return static_cast<size_t>(n);
@@ -91,8 +91,7 @@ size_t LineSource::Read(char* out, size_t capacity) {
   size_t total = 0;
   while (total < capacity && !impl_->bz_end) {
     int error = BZ_OK;
-    const int n = BZ2_bzRead(&error, impl_->bz, out + total,
-                             static_cast<int>(capacity - total));
+    const int n = BZ2_bzRead(&error, impl_->bz, out + total, static_cast<int>(capacity - total));
     if (error == BZ_OK || error == BZ_STREAM_END) {
       total += static_cast<size_t>(n);
       if (error == BZ_STREAM_END) {
@@ -111,8 +110,7 @@ size_t LineSource::Read(char* out, size_t capacity) {
           break;
         }
         if (next != EOF) std::ungetc(next, impl_->file);
-        impl_->bz = BZ2_bzReadOpen(&error, impl_->file, 0, 0,
-                                   rest.empty() ? nullptr : rest.data(),
+        impl_->bz = BZ2_bzReadOpen(&error, impl_->file, 0, 0, rest.empty() ? nullptr : rest.data(),
                                    static_cast<int>(rest.size()));
         if (error != BZ_OK) {
           impl_->bz = nullptr;

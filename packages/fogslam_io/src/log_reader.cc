@@ -11,8 +11,7 @@ namespace fogslam_io {
 namespace {
 
 std::string Format(const std::string& file, long line, const std::string& message) {
-  return line > 0 ? file + ":" + std::to_string(line) + ": " + message
-                  : file + ": " + message;
+  return line > 0 ? file + ":" + std::to_string(line) + ": " + message : file + ": " + message;
 }
 
 bool EndsWith(const std::string& s, const std::string& suffix) {
@@ -66,8 +65,7 @@ void MarkNoReturns(LaserScan* scan) {
   }
 }
 
-std::unique_ptr<LogReaderInterface> OpenLog(const std::string& path,
-                                            const ReaderOptions& options) {
+std::unique_ptr<LogReaderInterface> OpenLog(const std::string& path, const ReaderOptions& options) {
   const std::string problem = options.Validate();
   if (!problem.empty()) throw LogError(path, 0, "bad reader options: " + problem);
   {

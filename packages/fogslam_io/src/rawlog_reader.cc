@@ -9,9 +9,6 @@
 // reversed so that angles always increase with the index. Frames: sensorPose (x, y,
 // yaw) is the laser in the base frame. A beam is valid when MRPT says so and it is a
 // hit by MarkNoReturns with max_range_m = ReaderOptions::max_range_m, else maxRange.
-#include <deque>
-#include <string>
-
 #include <mrpt/io/CFileGZInputStream.h>
 #include <mrpt/obs/CActionCollection.h>
 #include <mrpt/obs/CActionRobotMovement2D.h>
@@ -20,6 +17,9 @@
 #include <mrpt/obs/CSensoryFrame.h>
 #include <mrpt/serialization/CArchive.h>
 #include <mrpt/system/datetime.h>
+
+#include <deque>
+#include <string>
 
 #include "fogslam_io/geometry.h"
 #include "fogslam_io/log_reader.h"
@@ -112,9 +112,9 @@ class RawlogReader final : public LogReaderInterface {
     if (!laser) return;
     const size_t n = laser->getScanSize();
     if (n < 2) {
-      throw LogError(path_, 0, "object #" + std::to_string(index_ - 1) +
-                                   ": CObservation2DRangeScan with " + std::to_string(n) +
-                                   " beams");
+      throw LogError(path_, 0,
+                     "object #" + std::to_string(index_ - 1) + ": CObservation2DRangeScan with " +
+                         std::to_string(n) + " beams");
     }
     LaserScan scan;
     scan.ipc_timestamp = mrpt::Clock::toDouble(laser->timestamp);

@@ -41,7 +41,7 @@ const char* ToString(MaxRangeSource source);  // "default", "option", "log"
 
 // What a log says about its robot, from CARMEN PARAM lines, a rawlog or a bag.
 struct LogInfo {
-  std::string format;              // "carmen", "rawlog" or "bag"
+  std::string format;  // "carmen", "rawlog" or "bag"
   // Laser pose in the base frame: CARMEN PARAM robot_frontlaser_offset (x),
   // robot_frontlaser_side_offset (y), robot_frontlaser_angular_offset (theta); the
   // first MRPT scan's sensorPose; the bag's base->laser tf. Zero when absent. Each
@@ -59,7 +59,7 @@ struct LogInfo {
   // The log's leading comment lines (CARMEN '#' lines before the first message, each
   // with its '#' and a '\n'), for config auto-selection. Empty for rawlogs and bags.
   std::string header;
-  long odometry_readings = 0;      // ODOM lines / CObservationOdometry / odometry msgs
+  long odometry_readings = 0;  // ODOM lines / CObservationOdometry / odometry msgs
   // CARMEN: scans whose line's laser pose is not odom (+) front_laser_offset (to 1 mm,
   // 1e-3 rad); those keep the offset the line implies, Between(odom, laser pose). Non-zero
   // means the log's laser poses are not plain odometry (a corrected log, or a laser
