@@ -1,5 +1,6 @@
 // fogslam inspect: reads a log end to end and prints what it holds.
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -48,20 +49,17 @@ std::string JsonString(const std::string& s) {
   return out + "\"";
 }
 
-// Shortest text that reads back as the same double; JSON has no nan/inf.
-std::string JsonNumber(double v) {
+// Shortest text that reads back as the same double (or float, for ranges); JSON has no
+// nan/inf.
+template <class T>
+std::string JsonShortest(T v) {
   if (!std::isfinite(v)) return "null";
-  std::ostringstream s;
-  s << std::setprecision(17) << v;
-  double back = 0.0;
-  for (int p = 6; p <= 17; ++p) {
-    std::ostringstream t;
-    t << std::setprecision(p) << v;
-    back = std::stod(t.str());
-    if (back == v) return t.str();
-  }
-  return s.str();
+  char buf[64];
+  const auto result = std::to_chars(buf, buf + sizeof(buf), v);
+  return std::string(buf, result.ptr);
 }
+std::string JsonNumber(double v) { return JsonShortest(v); }
+std::string JsonFloat(double v) { return JsonShortest(static_cast<float>(v)); }
 
 }  // namespace
 
@@ -156,9 +154,9 @@ int RunInspect(int argc, char** argv, int first) {
               << ",\"scans\":" << scans << ",\"beams_total\":" << beams
               << ",\"beams_min\":" << min_beams << ",\"beams_max\":" << max_beams
               << ",\"fov_deg\":" << JsonNumber(fov_deg)
-              << ",\"range_min_m\":" << JsonNumber(range_min)
-              << ",\"range_max_m\":" << JsonNumber(range_max)
-              << ",\"hit_range_max_m\":" << JsonNumber(hit_max) << ",\"no_returns\":" << no_returns
+              << ",\"range_min_m\":" << JsonFloat(range_min)
+              << ",\"range_max_m\":" << JsonFloat(range_max)
+              << ",\"hit_range_max_m\":" << JsonFloat(hit_max) << ",\"no_returns\":" << no_returns
               << ",\"max_range_m\":" << JsonNumber(scan_max_range_max)
               << ",\"max_range_source\":" << JsonString(fogslam_io::ToString(info.max_range_source))
               << ",\"front_laser_max_m\":" << JsonNumber(info.front_laser_max_m)
