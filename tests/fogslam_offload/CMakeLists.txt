@@ -1,1 +1,7 @@
+fogslam_add_gtest(offload_json_test SOURCES json_test.cc LIBS fogslam_offload)
+fogslam_add_gtest(offload_model_test SOURCES model_test.cc LIBS fogslam_offload)
 fogslam_add_gtest(offload_solver_test SOURCES solver_test.cc LIBS fogslam_offload)
+fogslam_add_gtest(offload_policy_test SOURCES policy_test.cc LIBS fogslam_offload)
+fogslam_add_gtest(offload_profiler_test SOURCES profiler_test.cc LIBS fogslam_offload)
+fogslam_add_gtest(offload_cli_test SOURCES offload_cli_test.cc LIBS fogslam_offload)
+add_dependencies(offload_cli_test fogslam)

@@ -44,38 +44,45 @@ struct Workspace {
   int64_t n = 0;
   bool migrating = false;
   std::vector<int> order;  // tiers by (cost, index)
-  std::vector<double> time, cost, move_s;
+  std::vector<double> time, cost, move_s, inv_time, inv_move;
   std::vector<int64_t> cap, current, max_move;
   std::vector<int64_t> x, lo, hi, best;
   std::vector<Box> stack;
 
   void Resize(int tiers) {
     k = tiers;
-    for (auto* v : {&time, &cost, &move_s}) v->assign(tiers, 0.0);
+    for (auto* v : {&time, &cost, &move_s, &inv_time, &inv_move}) v->assign(tiers, 0.0);
     for (auto* v : {&cap, &current, &max_move, &x, &lo, &hi, &best}) v->assign(tiers, 0);
     order.resize(tiers);
   }
 
-  // Largest lattice point n*coef[k] <= t (n <= limit[k]), or 0.
-  static double Floor(const std::vector<double>& coef, const std::vector<int64_t>& limit, double t) {
-    double f = 0.0;
-    for (size_t i = 0; i < coef.size(); ++i) {
-      if (coef[i] <= 0 || limit[i] <= 0) continue;
-      const int64_t c = LargestCount(coef[i], t, limit[i]);
-      f = std::max(f, static_cast<double>(c) * coef[i]);
-    }
-    return f;
+  // Largest n <= cap with double(n) * coef <= t, for coef > 0 and t >= 0; `inv` is
+  // 1 / coef. Same result as LargestCount (the estimate is settled on the product), but
+  // a multiplication instead of a division.
+  static int64_t Count(double coef, double inv, double t, int64_t cap) {
+    const double q = t * inv;
+    if (q >= static_cast<double>(cap) + 1.0) return cap;
+    int64_t n = static_cast<int64_t>(q);
+    if (n > cap) n = cap;
+    while (n < cap && static_cast<double>(n + 1) * coef <= t) ++n;
+    while (n > 0 && static_cast<double>(n) * coef > t) --n;
+    return n;
   }
 
-  // Smallest lattice point > t, or +inf.
-  static double Next(const std::vector<double>& coef, const std::vector<int64_t>& limit, double t) {
-    double f = kInf;
+  // The largest lattice point n*coef[i] <= t (n <= limit[i]; 0 is always one) into *floor
+  // and the smallest one > t (+inf if none) into *next. Both in one pass: no lattice point
+  // lies in (*floor, t], so the counts at t are the counts at *floor.
+  static void FloorNext(const std::vector<double>& coef, const std::vector<double>& inv,
+                        const std::vector<int64_t>& limit, double t, double* floor, double* next) {
+    double f = 0.0, nx = kInf;
     for (size_t i = 0; i < coef.size(); ++i) {
       if (coef[i] <= 0 || limit[i] <= 0) continue;
-      const int64_t c = LargestCount(coef[i], t, limit[i]);
-      if (c < limit[i]) f = std::min(f, static_cast<double>(c + 1) * coef[i]);
+      const int64_t c = Count(coef[i], inv[i], t, limit[i]);
+      f = std::max(f, static_cast<double>(c) * coef[i]);
+      if (c < limit[i]) nx = std::min(nx, static_cast<double>(c + 1) * coef[i]);
     }
-    return f;
+    *floor = f;
+    *next = nx;
   }
 
   // The cheapest split with makespan <= t and migration <= m, into x. False if none.
@@ -84,9 +91,9 @@ struct Workspace {
     for (int i = 0; i < k; ++i) {
       int64_t l = 0;
       int64_t h = cap[i];
-      if (time[i] > 0 && t < kInf) h = LargestCount(time[i], t, h);
+      if (time[i] > 0 && t < kInf) h = Count(time[i], inv_time[i], t, h);
       if (migrating) {
-        const int64_t mv = (move_s[i] > 0 && m < kInf) ? LargestCount(move_s[i], m, max_move[i])
+        const int64_t mv = (move_s[i] > 0 && m < kInf) ? Count(move_s[i], inv_move[i], m, max_move[i])
                                                         : kUnbounded;
         l = std::max<int64_t>(0, current[i] - mv);
         h = std::min(h, current[i] + mv);
@@ -198,6 +205,7 @@ SolveResult Solve(const Model& model, const SolveOptions& options, const Migrati
   int64_t total_cap = 0;
   for (int i = 0; i < k; ++i) {
     ws.time[i] = model.tiers[i].time_s;
+    ws.inv_time[i] = ws.time[i] > 0 ? 1.0 / ws.time[i] : 0.0;
     ws.cost[i] = model.tiers[i].cost;
     ws.cap[i] = TierCapacity(model, i);
     total_cap += ws.cap[i];
@@ -231,6 +239,7 @@ SolveResult Solve(const Model& model, const SolveOptions& options, const Migrati
     for (int i = 0; i < k; ++i) {
       ws.current[i] = model.tiers[i].available ? migration->current[i] : 0;
       ws.move_s[i] = migration->migrate_s[i];
+      ws.inv_move[i] = ws.move_s[i] > 0 ? 1.0 / ws.move_s[i] : 0.0;
       ws.max_move[i] = std::max(ws.current[i], ws.cap[i] - ws.current[i]);
     }
   }
@@ -251,8 +260,11 @@ SolveResult Solve(const Model& model, const SolveOptions& options, const Migrati
   int64_t nodes = 1;
   const double horizon = best_time + best_move;
   ws.stack.clear();
-  ws.stack.push_back({0.0, Workspace::Floor(ws.time, ws.cap, horizon), 0.0,
-                      ws.migrating ? Workspace::Floor(ws.move_s, ws.max_move, horizon) : 0.0});
+  double top1, top2, unused;
+  Workspace::FloorNext(ws.time, ws.inv_time, ws.cap, horizon, &top1, &unused);
+  Workspace::FloorNext(ws.move_s, ws.inv_move, ws.max_move, horizon, &top2, &unused);
+  Box root{0.0, top1, 0.0, ws.migrating ? top2 : 0.0};
+  ws.stack.push_back(root);
   bool limited = false;
   while (!ws.stack.empty()) {
     if (nodes >= options.node_limit) {
@@ -297,16 +309,18 @@ SolveResult Solve(const Model& model, const SolveOptions& options, const Migrati
     Box upper = box, lower = box;
     if (split_time) {
       const double mid = box.a1 + (box.b1 - box.a1) / 2;
-      double f = Workspace::Floor(ws.time, ws.cap, mid);
+      double f, next;
+      Workspace::FloorNext(ws.time, ws.inv_time, ws.cap, mid, &f, &next);
       // Adjacent lattice points can round mid onto the top; both halves must shrink.
-      if (f >= box.b1) f = box.a1;
-      upper.a1 = Workspace::Next(ws.time, ws.cap, f);
+      if (f >= box.b1) Workspace::FloorNext(ws.time, ws.inv_time, ws.cap, box.a1, &f, &next);
+      upper.a1 = next;
       lower.b1 = f;
     } else {
       const double mid = box.a2 + (box.b2 - box.a2) / 2;
-      double f = Workspace::Floor(ws.move_s, ws.max_move, mid);
-      if (f >= box.b2) f = box.a2;
-      upper.a2 = Workspace::Next(ws.move_s, ws.max_move, f);
+      double f, next;
+      Workspace::FloorNext(ws.move_s, ws.inv_move, ws.max_move, mid, &f, &next);
+      if (f >= box.b2) Workspace::FloorNext(ws.move_s, ws.inv_move, ws.max_move, box.a2, &f, &next);
+      upper.a2 = next;
       lower.b2 = f;
     }
     lower.top_known = false;
