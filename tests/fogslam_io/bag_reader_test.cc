@@ -203,6 +203,17 @@ TEST(BagReader, MaxRangeOptionAndTopicErrors) {
   EXPECT_THROW(OpenLog(path, no_odom), LogError);
 }
 
+TEST(BagReader, InspectReadsABag) {
+  TempDir dir;
+  const std::string path = dir / "odom.bag";
+  WriteBag(path, false);
+  const auto r = fogslam_test::RunFogslam("inspect --json --log '" + path + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("\"format\":\"bag\",\"scans\":30,"), std::string::npos) << r.output;
+  // 4 no-return beams per scan (at range_max, inf, nan, below range_min).
+  EXPECT_NE(r.output.find("\"no_returns\":120,"), std::string::npos) << r.output;
+}
+
 TEST(BagReader, NotABag) {
   TempDir dir;
   const std::string path = dir / "fake.bag";

@@ -136,6 +136,12 @@ TEST(RawlogReader, ObservationOnlyRoundTripPlainAndGz) {
     EXPECT_EQ(info.max_range_source, MaxRangeSource::kLog);
     ASSERT_FALSE(back.empty());
     EXPECT_EQ(back[0].source, path + "#1");  // object 0 is the odometry
+    const auto r = fogslam_test::RunFogslam("inspect --json --log '" + path + "'");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("\"format\":\"rawlog\",\"scans\":200,"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("\"no_returns\":" + std::to_string(carmen_no_returns) + ","),
+              std::string::npos)
+        << r.output;
   }
 }
 

@@ -15,3 +15,5 @@ target_include_directories(bag_reader_test SYSTEM PRIVATE ${rosbag_INCLUDE_DIRS}
 fogslam_add_gtest(log_reader_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/log_reader_test.cc
   LIBS fogslam_io)
 add_dependencies(log_reader_test fogslam)
+add_dependencies(rawlog_reader_test fogslam)
+add_dependencies(bag_reader_test fogslam)
