@@ -55,7 +55,7 @@ TEST(SimulatorTest, LogReadsBackThroughTheCarmenReader) {
   EXPECT_LT(run.scans.size(), 2000u);
   EXPECT_GT(run.path_length_m, 105.0);
   EXPECT_LT(run.path_length_m, 130.0);
-  EXPECT_GT(run.max_range_beams, 1000u) << "long corridors must give no-return beams";
+  EXPECT_GT(run.max_range_beams, 300u) << "long corridors must give no-return beams";
 
   auto reader = OpenLog(dir / "sim.clf");
   LaserScan s;
@@ -116,6 +116,42 @@ TEST(SimulatorTest, RouteStaysInFreeSpaceClosesTheLoopAndEntersARoom) {
   }
   EXPECT_GT(run.relations.size(), 200u);
   EXPECT_GE(loops, 5u);
+}
+
+TEST(SimulatorTest, HitsFromTheTruePoseLandOnWallsOfTheWorld) {
+  SimulatorOptions o;
+  o.laser_offset_x_m = 0.2;  // also checks the laser offset is applied
+  const auto world = BuildOfficeWorld(o.resolution_m);
+  const auto run = Simulate(o);
+  size_t hits = 0, on_wall = 0, no_return_in_free_space = 0, no_return = 0;
+  for (size_t k = 0; k < run.scans.size(); k += 25) {
+    const LaserScan& s = run.scans[k];
+    const Pose2D laser = Compose(run.truth[k].pose, s.laser_offset);
+    for (size_t b = 0; b < s.ranges_m.size(); ++b) {
+      const double a = laser.theta + s.angle_min_rad + b * s.angle_increment_rad;
+      if (!s.valid[b]) {
+        // A no-return beam sees only free space up to the max range (or leaves the
+        // map); beams grazing a wall far away may differ from this coarser trace.
+        ++no_return;
+        bool blocked = false;
+        for (double r = 0.1; r < s.max_range_m - 0.1; r += 0.025) {
+          const float v = world.getPos(laser.x + r * std::cos(a), laser.y + r * std::sin(a));
+          if (v < 0.5f) blocked = true;
+          if (v == 0.5f || blocked) break;  // unknown margin: out of the building
+        }
+        no_return_in_free_space += !blocked;
+        continue;
+      }
+      ++hits;
+      // 2 cm beyond the measured range (noise std 1 cm) lies inside an obstacle.
+      const double r = s.ranges_m[b] + 0.02;
+      on_wall += world.getPos(laser.x + r * std::cos(a), laser.y + r * std::sin(a)) < 0.5f;
+    }
+  }
+  EXPECT_GT(hits, 5000u);
+  EXPECT_GT(on_wall, 0.95 * hits) << on_wall << " of " << hits;
+  EXPECT_GT(no_return, 10u);
+  EXPECT_GE(no_return_in_free_space, 0.8 * no_return) << no_return_in_free_space << " of " << no_return;
 }
 
 TEST(SimulatorTest, NoiseFreeRangesMatchTheGeometry) {

@@ -223,10 +223,15 @@ SimulatedRun Simulate(const SimulatorOptions& o) {
   obs.maxRange = static_cast<float>(o.max_range_m);
   obs.sensorPose = mrpt::poses::CPose3D(o.laser_offset_x_m, 0, 0, -step / 2, 0, 0);
 
-  // Finer ray steps than MRPT's default, so ranges are not quantised to whole cells.
-  // (A process-wide static; restored below.)
+  // Finer ray steps than MRPT's default (0.8 cells), so ranges are quantised to 1 cm
+  // rather than 4 cm. (A process-wide static; restored below.) MRPT 2.5 counts its
+  // range limit in steps of one cell, not in ray steps, so a ray would stop at
+  // max_range * step: ask for max_range / step and cut at max_range ourselves below,
+  // which is right whether or not a later MRPT fixes that.
+  constexpr double kRayStepCells = 0.2;
   const double saved_step = mrpt::maps::COccupancyGridMap2D::RAYTRACE_STEP_SIZE_IN_CELL_UNITS;
-  mrpt::maps::COccupancyGridMap2D::RAYTRACE_STEP_SIZE_IN_CELL_UNITS = 0.2;
+  mrpt::maps::COccupancyGridMap2D::RAYTRACE_STEP_SIZE_IN_CELL_UNITS = kRayStepCells;
+  obs.maxRange = static_cast<float>(o.max_range_m / kRayStepCells + 1.0);
   struct Restore {
     double v;
     ~Restore() { mrpt::maps::COccupancyGridMap2D::RAYTRACE_STEP_SIZE_IN_CELL_UNITS = v; }
