@@ -312,8 +312,8 @@ SimulatedRun Simulate(const SimulatorOptions& o) {
   }
 
   // Relations, as Kümmerle's are made: between scans about 1 m or 0.5 rad apart along the
-  // path (and each anchor to the one after next), plus, for every anchor, the nearest
-  // earlier anchor at least 30 s before it that is within 1.5 m and 45 deg (loop closures).
+  // path (and each anchor to the one after next), plus, for every anchor, every earlier
+  // anchor at least 30 s before it within 2 m and 45 deg (loop closures).
   std::vector<size_t> anchors{0};
   double travelled = 0.0, turned = 0.0;
   for (size_t i = 1; i < run.truth.size(); ++i) {
@@ -331,19 +331,13 @@ SimulatedRun Simulate(const SimulatorOptions& o) {
   }
   for (size_t b = 0; b < anchors.size(); ++b) {
     const auto& pb = run.truth[anchors[b]];
-    double best = 1e9;
-    size_t best_a = anchors.size();
     for (size_t a = 0; a < b; ++a) {
       const auto& pa = run.truth[anchors[a]];
       if (pb.ipc_timestamp - pa.ipc_timestamp < 30.0) break;  // anchors are in time order
       const double dist = std::hypot(pa.pose.x - pb.pose.x, pa.pose.y - pb.pose.y);
-      if (dist < 1.5 && std::fabs(NormalizeAngle(pa.pose.theta - pb.pose.theta)) < 45 * kDeg &&
-          dist < best) {
-        best = dist;
-        best_a = a;
-      }
+      if (dist < 2.0 && std::fabs(NormalizeAngle(pa.pose.theta - pb.pose.theta)) < 45 * kDeg)
+        run.relations.push_back(MakeRelation(run.truth, anchors[a], anchors[b]));
     }
-    if (best_a < anchors.size()) run.relations.push_back(MakeRelation(run.truth, anchors[best_a], anchors[b]));
   }
   return run;
 }
