@@ -22,7 +22,8 @@ std::string ErrorOf(const std::string& text) {
 
 TEST(JsonTest, ParsesEveryValueType) {
   const JsonValue v = ParseJson(
-      " {\"a\": [1, -2.5e3, 0, true, false, null], \"b\": {\"c\": \"x\\n\\\"y\\u00e9\\ud83d\\ude00\"}}\n");
+      " {\"a\": [1, -2.5e3, 0, true, false, null], \"b\": {\"c\": "
+      "\"x\\n\\\"y\\u00e9\\ud83d\\ude00\"}}\n");
   ASSERT_TRUE(v.IsObject());
   const auto& a = v.object().at("a").array();
   ASSERT_EQ(a.size(), 6u);

@@ -16,11 +16,11 @@ namespace {
 // A valid instance; `replace` swaps the text of one key's value ("" removes the key).
 std::string Instance(const std::map<std::string, std::string>& replace = {}) {
   const std::map<std::string, std::string> base = {
-      {"X", "120"},        {"X_min", "60"},    {"rho", "10"},      {"Pr", "0.006"},
-      {"Pe", "0.002"},     {"Pc", "0.001"},    {"Ore", "0.0003"},  {"Oec", "0.002"},
-      {"Ler", "0.0001"},   {"Lce", "0.0005"},  {"Er", "0.03"},     {"Eo", "0.002"},
-      {"omega", "1.0"},    {"Ethr", "40"},     {"Ce", "0.01"},     {"Cc", "0.004"},
-      {"alpha", "1"},      {"beta", "1.5"},    {"Tres", "0.5"},    {"cloud_available", "true"}};
+      {"X", "120"},      {"X_min", "60"},   {"rho", "10"},     {"Pr", "0.006"},
+      {"Pe", "0.002"},   {"Pc", "0.001"},   {"Ore", "0.0003"}, {"Oec", "0.002"},
+      {"Ler", "0.0001"}, {"Lce", "0.0005"}, {"Er", "0.03"},    {"Eo", "0.002"},
+      {"omega", "1.0"},  {"Ethr", "40"},    {"Ce", "0.01"},    {"Cc", "0.004"},
+      {"alpha", "1"},    {"beta", "1.5"},   {"Tres", "0.5"},   {"cloud_available", "true"}};
   std::string s = "{";
   bool first = true;
   for (const char* key : kPaperInputKeys) {
@@ -58,7 +58,8 @@ TEST(ModelTest, ParsesAValidInstance) {
   EXPECT_EQ(in.cloud_cost_weight, 1.5);
   EXPECT_EQ(in.deadline_s, 0.5);
   EXPECT_TRUE(in.cloud_available);
-  const PaperInputs none = ParsePaperInputs(Instance({{"X_min", "null"}, {"cloud_available", "false"}}));
+  const PaperInputs none =
+      ParsePaperInputs(Instance({{"X_min", "null"}, {"cloud_available", "false"}}));
   EXPECT_FALSE(none.min_particles.has_value());
   EXPECT_FALSE(none.cloud_available);
   // Integral values written with an exponent are integers too.
@@ -93,7 +94,8 @@ TEST(ModelTest, EveryNegativeOrNonFiniteValueIsNamed) {
 }
 
 TEST(ModelTest, OtherBadValuesAreNamed) {
-  EXPECT_NE(ErrorOf(Instance({{"X", "12.5"}})).find("key \"X\" must be an integer"), std::string::npos);
+  EXPECT_NE(ErrorOf(Instance({{"X", "12.5"}})).find("key \"X\" must be an integer"),
+            std::string::npos);
   EXPECT_NE(ErrorOf(Instance({{"X_min", "3.5"}})).find("key \"X_min\" must be an integer"),
             std::string::npos);
   EXPECT_NE(ErrorOf(Instance({{"X", "null"}})).find("key \"X\": expected an integer, got null"),
@@ -102,13 +104,15 @@ TEST(ModelTest, OtherBadValuesAreNamed) {
             std::string::npos);
   EXPECT_NE(ErrorOf(Instance({{"X", "2e9"}})).find("key \"X\" must be <= 1000000000"),
             std::string::npos);
-  EXPECT_NE(ErrorOf(Instance({{"cloud_available", "1"}})).find("key \"cloud_available\": expected true or false"),
+  EXPECT_NE(ErrorOf(Instance({{"cloud_available", "1"}}))
+                .find("key \"cloud_available\": expected true or false"),
             std::string::npos);
   EXPECT_NE(ErrorOf(Instance({{"rho", "[1]"}})).find("key \"rho\": expected a number, got array"),
             std::string::npos);
   EXPECT_EQ(ErrorOf(Instance({{"gamma", "1"}})), "unknown key \"gamma\"");
   EXPECT_EQ(ErrorOf("[1, 2]"), "instance must be a JSON object, got array");
-  EXPECT_NE(ErrorOf("{\"X\": 1,").find("line 1, column 9"), std::string::npos) << ErrorOf("{\"X\": 1,");
+  EXPECT_NE(ErrorOf("{\"X\": 1,").find("line 1, column 9"), std::string::npos)
+      << ErrorOf("{\"X\": 1,");
   EXPECT_NE(ErrorOf(Instance({{"Tres", "0.5, \"Tres\": 1"}})).find("duplicate key \"Tres\""),
             std::string::npos);
 }
@@ -120,12 +124,12 @@ TEST(ModelTest, DerivesTheThreeTiers) {
   EXPECT_EQ(m.tiers[0].name, "robot");
   EXPECT_EQ(m.tiers[1].name, "edge");
   EXPECT_EQ(m.tiers[2].name, "cloud");
-  EXPECT_DOUBLE_EQ(m.tiers[0].time_s, 0.006);                                // Pr
-  EXPECT_DOUBLE_EQ(m.tiers[1].time_s, 0.002 + 0.0003 + 0.0001);              // Te
+  EXPECT_DOUBLE_EQ(m.tiers[0].time_s, 0.006);                                     // Pr
+  EXPECT_DOUBLE_EQ(m.tiers[1].time_s, 0.002 + 0.0003 + 0.0001);                   // Te
   EXPECT_DOUBLE_EQ(m.tiers[2].time_s, 0.001 + 0.0003 + 0.002 + 0.0005 + 0.0001);  // Tc
-  EXPECT_DOUBLE_EQ(m.tiers[0].cost, 0.03);                                   // Er
-  EXPECT_DOUBLE_EQ(m.tiers[1].cost, 0.002 + 1 * 0.01);                       // We
-  EXPECT_DOUBLE_EQ(m.tiers[2].cost, 0.002 + 1.5 * 0.004);                    // Wc
+  EXPECT_DOUBLE_EQ(m.tiers[0].cost, 0.03);                                        // Er
+  EXPECT_DOUBLE_EQ(m.tiers[1].cost, 0.002 + 1 * 0.01);                            // We
+  EXPECT_DOUBLE_EQ(m.tiers[2].cost, 0.002 + 1.5 * 0.004);                         // Wc
   EXPECT_EQ(m.particles, 120);
   EXPECT_EQ(*m.min_particles, 60);
   EXPECT_EQ(m.deadline_s, 0.5);

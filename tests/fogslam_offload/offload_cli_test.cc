@@ -30,7 +30,8 @@ std::string DocumentedInstance() {
   return doc.substr(begin + 8, end - begin - 8);
 }
 
-std::string WriteFile(const fogslam_test::TempDir& dir, const std::string& name, const std::string& text) {
+std::string WriteFile(const fogslam_test::TempDir& dir, const std::string& name,
+                      const std::string& text) {
   const std::string path = dir / name;
   std::ofstream(path) << text;
   return path;
@@ -40,20 +41,23 @@ TEST(OffloadCliTest, HelpAndUsageErrors) {
   for (const char* args : {"offload --help", "offload solve --help", "offload bench --help"}) {
     const CommandResult r = RunFogslam(args);
     EXPECT_EQ(r.exit_code, 0) << args << ": " << r.output;
-    EXPECT_NE(r.output.find("usage: fogslam offload"), std::string::npos) << args << ": " << r.output;
+    EXPECT_NE(r.output.find("usage: fogslam offload"), std::string::npos)
+        << args << ": " << r.output;
   }
   for (const char* args : {"offload --no-such-flag 3", "offload solve --no-such-flag 3",
                            "offload bench --no-such-flag 3"}) {
     const CommandResult r = RunFogslam(args);
     EXPECT_EQ(r.exit_code, 2) << args << ": " << r.output;
-    EXPECT_NE(r.output.find("unknown flag '--no-such-flag'"), std::string::npos) << args << ": " << r.output;
+    EXPECT_NE(r.output.find("unknown flag '--no-such-flag'"), std::string::npos)
+        << args << ": " << r.output;
   }
   CommandResult r = RunFogslam("offload");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("missing subcommand"), std::string::npos) << r.output;
   r = RunFogslam("offload frobnicate");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find("unknown offload subcommand 'frobnicate'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("unknown offload subcommand 'frobnicate'"), std::string::npos)
+      << r.output;
   r = RunFogslam("offload solve");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("missing required flag '--instance'"), std::string::npos) << r.output;
@@ -71,7 +75,8 @@ TEST(OffloadCliTest, SolvesTheDocumentedExample) {
   ASSERT_TRUE(out.IsObject());
   // Exactly the result keys of the issue.
   EXPECT_EQ(out.object().size(), 7u);
-  for (const char* key : {"status", "x", "particles", "objective", "makespan_s", "nodes", "solve_us"}) {
+  for (const char* key :
+       {"status", "x", "particles", "objective", "makespan_s", "nodes", "solve_us"}) {
     EXPECT_EQ(out.object().count(key), 1u) << key;
   }
   EXPECT_EQ(out.object().at("status").string_value(), "optimal");
@@ -97,7 +102,8 @@ TEST(OffloadCliTest, SolvesTheDocumentedExample) {
       << cloud.output;
   const CommandResult unknown = RunFogslam("offload solve --policy nope --instance " + path);
   EXPECT_EQ(unknown.exit_code, 2);
-  EXPECT_NE(unknown.output.find("unknown offload policy 'nope'"), std::string::npos) << unknown.output;
+  EXPECT_NE(unknown.output.find("unknown offload policy 'nope'"), std::string::npos)
+      << unknown.output;
 }
 
 TEST(OffloadCliTest, InfeasibleInstancePrintsStatus) {
@@ -105,12 +111,15 @@ TEST(OffloadCliTest, InfeasibleInstancePrintsStatus) {
   const auto pos = text.find("\"Tres\": ");
   ASSERT_NE(pos, std::string::npos);
   text.replace(pos, text.find(',', pos) - pos, "\"Tres\": 0");
-  text.replace(text.find("\"X_min\": "), text.find(',', text.find("\"X_min\": ")) - text.find("\"X_min\": "),
+  text.replace(text.find("\"X_min\": "),
+               text.find(',', text.find("\"X_min\": ")) - text.find("\"X_min\": "),
                "\"X_min\": null");
   fogslam_test::TempDir dir;
-  const CommandResult r = RunFogslam("offload solve --instance " + WriteFile(dir, "inf.json", text));
+  const CommandResult r =
+      RunFogslam("offload solve --instance " + WriteFile(dir, "inf.json", text));
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("\"status\": \"infeasible\", \"x\": null"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("\"status\": \"infeasible\", \"x\": null"), std::string::npos)
+      << r.output;
 }
 
 TEST(OffloadCliTest, BadInstancesNameTheFileAndKey) {

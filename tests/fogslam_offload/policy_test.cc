@@ -93,7 +93,9 @@ TEST(PolicyTest, StaticEdgeSplitsAmongSeveralEdges) {
   ASSERT_EQ(r.status, SolveStatus::kOptimal);
   int used = 0;
   for (size_t k = 0; k < m.tiers.size(); ++k) {
-    if (m.tiers[k].kind != TierKind::kEdge) EXPECT_EQ(r.x[k], 0) << k;
+    if (m.tiers[k].kind != TierKind::kEdge) {
+      EXPECT_EQ(r.x[k], 0) << k;
+    }
     used += m.tiers[k].kind == TierKind::kEdge && r.x[k] > 0;
   }
   EXPECT_GE(used, 2);
@@ -135,13 +137,17 @@ class FixedPolicy : public PolicyInterface {
 };
 
 TEST(PolicyTest, RegisterAddsAPolicy) {
-  RegisterPolicy("test_all_on_cloud", [](const SolveOptions&) { return std::make_unique<FixedPolicy>(); });
+  RegisterPolicy("test_all_on_cloud",
+                 [](const SolveOptions&) { return std::make_unique<FixedPolicy>(); });
   const Model m = BuildModel(ToOffloadInputs(Inputs()));
-  EXPECT_EQ(CreatePolicy("test_all_on_cloud")->Decide(m, nullptr).x, (std::vector<int64_t>{0, 0, 50}));
-  EXPECT_THROW(RegisterPolicy("ilp", [](const SolveOptions&) { return std::make_unique<FixedPolicy>(); }),
-               std::invalid_argument);
-  EXPECT_THROW(RegisterPolicy("", [](const SolveOptions&) { return std::make_unique<FixedPolicy>(); }),
-               std::invalid_argument);
+  EXPECT_EQ(CreatePolicy("test_all_on_cloud")->Decide(m, nullptr).x,
+            (std::vector<int64_t>{0, 0, 50}));
+  EXPECT_THROW(
+      RegisterPolicy("ilp", [](const SolveOptions&) { return std::make_unique<FixedPolicy>(); }),
+      std::invalid_argument);
+  EXPECT_THROW(
+      RegisterPolicy("", [](const SolveOptions&) { return std::make_unique<FixedPolicy>(); }),
+      std::invalid_argument);
 }
 
 }  // namespace

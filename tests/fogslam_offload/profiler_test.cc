@@ -25,7 +25,7 @@ TEST(ProfilerTest, ProcessingTimeIsAnExponentialMovingMean) {
   EXPECT_DOUBLE_EQ(*p.ProcessingTime(0), 0.004);
   p.AddComputeSample(0, 0.8, 100);  // 8 ms: 0.75 * 4 + 0.25 * 8 = 5 ms
   EXPECT_DOUBLE_EQ(*p.ProcessingTime(0), 0.005);
-  p.AddComputeSample(0, 0.0, 10);   // 0.75 * 5 = 3.75 ms
+  p.AddComputeSample(0, 0.0, 10);  // 0.75 * 5 = 3.75 ms
   EXPECT_DOUBLE_EQ(*p.ProcessingTime(0), 0.00375);
   EXPECT_FALSE(p.ProcessingTime(1).has_value());
   // Converges to a new steady value.

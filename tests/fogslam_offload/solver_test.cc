@@ -119,7 +119,8 @@ std::string Compare(const Model& m, const SolveResult& r, const Enumerated& e,
   if (std::fabs(own - r.objective) > 1e-12 * std::fabs(own)) return "objective is not the split's";
   if (std::fabs(r.objective - e.objective) > 1e-9 * std::fabs(e.objective) + 1e-300) {
     char buf[160];
-    std::snprintf(buf, sizeof(buf), "objective %.17g vs enumerated %.17g", r.objective, e.objective);
+    std::snprintf(buf, sizeof(buf), "objective %.17g vs enumerated %.17g", r.objective,
+                  e.objective);
     return buf;
   }
   return "";
@@ -150,7 +151,9 @@ class Draw {
     return scale * Uniform();
   }
   double Uniform() { return std::uniform_real_distribution<double>(0.0, 1.0)(rng_); }
-  int64_t Int(int64_t lo, int64_t hi) { return std::uniform_int_distribution<int64_t>(lo, hi)(rng_); }
+  int64_t Int(int64_t lo, int64_t hi) {
+    return std::uniform_int_distribution<int64_t>(lo, hi)(rng_);
+  }
   bool Chance(double p) { return Uniform() < p; }
 
  private:
@@ -273,7 +276,8 @@ TEST(SolverTest, MigrationAwareMatchesEnumeration) {
     Migration mig;
     // A current split of X particles over the tiers (any tier, also an unavailable one).
     mig.current.assign(m.tiers.size(), 0);
-    for (int64_t p = 0; p < x; ++p) ++mig.current[d.Int(0, static_cast<int64_t>(m.tiers.size()) - 1)];
+    for (int64_t p = 0; p < x; ++p)
+      ++mig.current[d.Int(0, static_cast<int64_t>(m.tiers.size()) - 1)];
     for (size_t k = 0; k < m.tiers.size(); ++k) {
       mig.migrate_s.push_back(k == 1 ? 0.0 : d.Value(0.05));  // tier 1 is the hub
     }
@@ -394,8 +398,8 @@ TEST(SolverTest, InfeasibleWithoutMinimumAndDegradedWithIt) {
 
 TEST(SolverTest, RobotEnergyBudgetCapsTheRobot) {
   PaperInputs in = Basic();
-  in.robot_energy_j = 0.0;    // the robot is free...
-  in.energy_factor = 2.5;     // ...but x1 * 2.5 <= 10 J
+  in.robot_energy_j = 0.0;  // the robot is free...
+  in.energy_factor = 2.5;   // ...but x1 * 2.5 <= 10 J
   in.energy_budget_j = 10.0;
   in.rho = 0.0;
   const Model m = BuildModel(ToOffloadInputs(in));
@@ -460,8 +464,8 @@ TEST(SolverTest, RejectsBadOptionsAndMigration) {
 TEST(SolverTest, ResultJsonHasTheIssueKeys) {
   const Model m = BuildModel(ToOffloadInputs(Basic()));
   const std::string j = SolveResultToJson(Solve(m));
-  for (const char* key : {"\"status\": \"optimal\"", "\"x\": [", "\"particles\": 30", "\"objective\": ",
-                          "\"makespan_s\": ", "\"nodes\": ", "\"solve_us\": "}) {
+  for (const char* key : {"\"status\": \"optimal\"", "\"x\": [", "\"particles\": 30",
+                          "\"objective\": ", "\"makespan_s\": ", "\"nodes\": ", "\"solve_us\": "}) {
     EXPECT_NE(j.find(key), std::string::npos) << key << " in " << j;
   }
   PaperInputs in = Basic();

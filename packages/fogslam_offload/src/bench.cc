@@ -42,7 +42,8 @@ Model BenchInstance(int tiers, int64_t particles, uint64_t seed) {
   in.robot.energy_factor = uniform(0.5, 1.5);
   // The robot's budget holds 10-60 % of the particles.
   const double robot_share = uniform(0.1, 0.6) * static_cast<double>(particles);
-  in.robot.energy_budget_j = robot_share * std::max(in.robot.energy_factor, in.robot.energy_per_particle_j);
+  in.robot.energy_budget_j =
+      robot_share * std::max(in.robot.energy_factor, in.robot.energy_per_particle_j);
   const double ore = uniform(0.0001, 0.0005);  // 100 Mb/s link, a scan and odometry
   const double ler = uniform(0.00005, 0.0002);
   double inverse_time_sum = 1.0 / in.robot.process_s;
@@ -89,8 +90,10 @@ std::vector<BenchRow> RunBench(const BenchOptions& options) {
       std::vector<double> times;
       std::vector<int64_t> nodes;
       for (int i = 0; i < options.instances; ++i) {
-        const Model m = BenchInstance(k, x, options.seed * 1000003 + static_cast<uint64_t>(i) * 7919 +
-                                                static_cast<uint64_t>(k) * 131 + static_cast<uint64_t>(x));
+        const Model m =
+            BenchInstance(k, x,
+                          options.seed * 1000003 + static_cast<uint64_t>(i) * 7919 +
+                              static_cast<uint64_t>(k) * 131 + static_cast<uint64_t>(x));
         for (int r = 0; r < options.repeats; ++r) {
           const auto t0 = std::chrono::steady_clock::now();
           const SolveResult res = Solve(m);

@@ -47,9 +47,11 @@ int64_t ReadCount(const JsonValue& v, const char* key) {
   }
   const double d = v.number();
   const std::string name = std::string("key \"") + key + "\"";
-  if (!std::isfinite(d)) throw std::invalid_argument(name + " must be finite, got " + v.number_text());
+  if (!std::isfinite(d))
+    throw std::invalid_argument(name + " must be finite, got " + v.number_text());
   if (d < 0) throw std::invalid_argument(name + " must be >= 0, got " + v.number_text());
-  if (d != std::floor(d)) throw std::invalid_argument(name + " must be an integer, got " + v.number_text());
+  if (d != std::floor(d))
+    throw std::invalid_argument(name + " must be an integer, got " + v.number_text());
   if (d > static_cast<double>(kMaxParticles)) {
     throw std::invalid_argument(name + " must be <= " + std::to_string(kMaxParticles) + ", got " +
                                 v.number_text());
@@ -59,9 +61,9 @@ int64_t ReadCount(const JsonValue& v, const char* key) {
 
 }  // namespace
 
-const char* const kPaperInputKeys[20] = {"X",   "X_min", "rho",   "Pr",   "Pe",   "Pc",   "Ore",
-                                         "Oec", "Ler",   "Lce",   "Er",   "Eo",   "omega", "Ethr",
-                                         "Ce",  "Cc",    "alpha", "beta", "Tres", "cloud_available"};
+const char* const kPaperInputKeys[20] = {
+    "X",  "X_min", "rho",   "Pr",   "Pe", "Pc", "Ore",   "Oec",  "Ler",  "Lce",
+    "Er", "Eo",    "omega", "Ethr", "Ce", "Cc", "alpha", "beta", "Tres", "cloud_available"};
 
 PaperInputs ParsePaperInputs(const std::string& json_text) {
   const JsonValue doc = ParseJson(json_text);
@@ -107,8 +109,9 @@ PaperInputs ParsePaperInputs(const std::string& json_text) {
   in.deadline_s = ReadNumber(obj, "Tres");
   const JsonValue& cloud = obj.at("cloud_available");
   if (!cloud.IsBool()) {
-    throw std::invalid_argument(std::string("key \"cloud_available\": expected true or false, got ") +
-                                JsonValue::TypeName(cloud.type()));
+    throw std::invalid_argument(
+        std::string("key \"cloud_available\": expected true or false, got ") +
+        JsonValue::TypeName(cloud.type()));
   }
   in.cloud_available = cloud.bool_value();
   return in;
@@ -116,18 +119,22 @@ PaperInputs ParsePaperInputs(const std::string& json_text) {
 
 std::string PaperInputsToJson(const PaperInputs& in) {
   std::ostringstream s;
-  s << "{\"X\": " << in.particles << ", \"X_min\": "
-    << (in.min_particles ? std::to_string(*in.min_particles) : "null")
+  s << "{\"X\": " << in.particles
+    << ", \"X_min\": " << (in.min_particles ? std::to_string(*in.min_particles) : "null")
     << ", \"rho\": " << JsonNumber(in.rho) << ", \"Pr\": " << JsonNumber(in.robot_process_s)
-    << ", \"Pe\": " << JsonNumber(in.edge_process_s) << ", \"Pc\": " << JsonNumber(in.cloud_process_s)
+    << ", \"Pe\": " << JsonNumber(in.edge_process_s)
+    << ", \"Pc\": " << JsonNumber(in.cloud_process_s)
     << ", \"Ore\": " << JsonNumber(in.robot_to_edge_s)
     << ", \"Oec\": " << JsonNumber(in.edge_to_cloud_s)
     << ", \"Ler\": " << JsonNumber(in.edge_to_robot_s)
-    << ", \"Lce\": " << JsonNumber(in.cloud_to_edge_s) << ", \"Er\": " << JsonNumber(in.robot_energy_j)
-    << ", \"Eo\": " << JsonNumber(in.comm_energy_j) << ", \"omega\": " << JsonNumber(in.energy_factor)
+    << ", \"Lce\": " << JsonNumber(in.cloud_to_edge_s)
+    << ", \"Er\": " << JsonNumber(in.robot_energy_j) << ", \"Eo\": " << JsonNumber(in.comm_energy_j)
+    << ", \"omega\": " << JsonNumber(in.energy_factor)
     << ", \"Ethr\": " << JsonNumber(in.energy_budget_j) << ", \"Ce\": " << JsonNumber(in.edge_cost)
-    << ", \"Cc\": " << JsonNumber(in.cloud_cost) << ", \"alpha\": " << JsonNumber(in.edge_cost_weight)
-    << ", \"beta\": " << JsonNumber(in.cloud_cost_weight) << ", \"Tres\": " << JsonNumber(in.deadline_s)
+    << ", \"Cc\": " << JsonNumber(in.cloud_cost)
+    << ", \"alpha\": " << JsonNumber(in.edge_cost_weight)
+    << ", \"beta\": " << JsonNumber(in.cloud_cost_weight)
+    << ", \"Tres\": " << JsonNumber(in.deadline_s)
     << ", \"cloud_available\": " << (in.cloud_available ? "true" : "false") << "}";
   return s.str();
 }
@@ -267,7 +274,8 @@ int64_t TierCapacity(const Model& model, int k) {
 
 double SplitCost(const Model& model, const std::vector<int64_t>& x) {
   double c = 0.0;
-  for (size_t k = 0; k < model.tiers.size(); ++k) c += model.tiers[k].cost * static_cast<double>(x[k]);
+  for (size_t k = 0; k < model.tiers.size(); ++k)
+    c += model.tiers[k].cost * static_cast<double>(x[k]);
   return c;
 }
 

@@ -62,7 +62,8 @@ std::map<std::string, PolicyFactory>& Registry() {
 
 }  // namespace
 
-std::unique_ptr<PolicyInterface> CreatePolicy(const std::string& name, const SolveOptions& options) {
+std::unique_ptr<PolicyInterface> CreatePolicy(const std::string& name,
+                                              const SolveOptions& options) {
   const std::string err = options.Validate();
   if (!err.empty()) throw std::invalid_argument(err);
   const auto& registry = Registry();

@@ -22,7 +22,8 @@ bool Moved(double now, double then, double fraction, double floor = 0.0) {
 }  // namespace
 
 std::string ProfilerOptions::Validate() const {
-  if (!(smoothing > 0 && smoothing <= 1)) return "smoothing must be in (0, 1], got " + Num(smoothing);
+  if (!(smoothing > 0 && smoothing <= 1))
+    return "smoothing must be in (0, 1], got " + Num(smoothing);
   if (!(drift_fraction > 0 && std::isfinite(drift_fraction))) {
     return "drift_fraction must be finite and > 0, got " + Num(drift_fraction);
   }
@@ -58,14 +59,17 @@ void OnlineProfiler::CheckLink(int link) const {
 void OnlineProfiler::AddComputeSample(int tier, double seconds, int64_t particles) {
   CheckTier(tier);
   if (!(seconds >= 0 && std::isfinite(seconds))) {
-    throw std::invalid_argument("compute sample: seconds must be finite and >= 0, got " + Num(seconds));
+    throw std::invalid_argument("compute sample: seconds must be finite and >= 0, got " +
+                                Num(seconds));
   }
   if (particles <= 0) {
-    throw std::invalid_argument("compute sample: particles must be > 0, got " + std::to_string(particles));
+    throw std::invalid_argument("compute sample: particles must be > 0, got " +
+                                std::to_string(particles));
   }
   TierState& t = tiers_[tier];
   const double v = seconds / static_cast<double>(particles);
-  t.per_particle_s = t.samples == 0 ? v : (1 - options_.smoothing) * t.per_particle_s + options_.smoothing * v;
+  t.per_particle_s =
+      t.samples == 0 ? v : (1 - options_.smoothing) * t.per_particle_s + options_.smoothing * v;
   ++t.samples;
 }
 
@@ -75,7 +79,8 @@ void OnlineProfiler::AddTransferSample(int link, double bytes, double seconds) {
     throw std::invalid_argument("transfer sample: bytes must be finite and > 0, got " + Num(bytes));
   }
   if (!(seconds >= 0 && std::isfinite(seconds))) {
-    throw std::invalid_argument("transfer sample: seconds must be finite and >= 0, got " + Num(seconds));
+    throw std::invalid_argument("transfer sample: seconds must be finite and >= 0, got " +
+                                Num(seconds));
   }
   LinkState& l = links_[link];
   const double a = l.samples == 0 ? 1.0 : options_.smoothing;
@@ -109,7 +114,8 @@ std::optional<LinkEstimate> OnlineProfiler::Link(int link) const {
     e.latency_s = latency;
   } else {
     e.latency_s = 0.0;
-    e.bandwidth_bytes_per_s = l.mean_t > 0 ? l.mean_b / l.mean_t : std::numeric_limits<double>::infinity();
+    e.bandwidth_bytes_per_s =
+        l.mean_t > 0 ? l.mean_b / l.mean_t : std::numeric_limits<double>::infinity();
   }
   return e;
 }
@@ -211,10 +217,14 @@ void ApplyEstimates(const OnlineProfiler& profiler, const PaperIds& ids, double 
   if (const auto v = profiler.ProcessingTime(ids.robot)) in->robot_process_s = *v;
   if (const auto v = profiler.ProcessingTime(ids.edge)) in->edge_process_s = *v;
   if (const auto v = profiler.ProcessingTime(ids.cloud)) in->cloud_process_s = *v;
-  if (const auto v = profiler.TransferTime(ids.robot_to_edge, observation_bytes)) in->robot_to_edge_s = *v;
-  if (const auto v = profiler.TransferTime(ids.edge_to_cloud, observation_bytes)) in->edge_to_cloud_s = *v;
-  if (const auto v = profiler.TransferTime(ids.edge_to_robot, update_bytes)) in->edge_to_robot_s = *v;
-  if (const auto v = profiler.TransferTime(ids.cloud_to_edge, update_bytes)) in->cloud_to_edge_s = *v;
+  if (const auto v = profiler.TransferTime(ids.robot_to_edge, observation_bytes))
+    in->robot_to_edge_s = *v;
+  if (const auto v = profiler.TransferTime(ids.edge_to_cloud, observation_bytes))
+    in->edge_to_cloud_s = *v;
+  if (const auto v = profiler.TransferTime(ids.edge_to_robot, update_bytes))
+    in->edge_to_robot_s = *v;
+  if (const auto v = profiler.TransferTime(ids.cloud_to_edge, update_bytes))
+    in->cloud_to_edge_s = *v;
   if (trigger != nullptr) in->cloud_available = trigger->TierAvailable(ids.cloud);
 }
 

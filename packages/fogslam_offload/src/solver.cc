@@ -93,8 +93,9 @@ struct Workspace {
       int64_t h = cap[i];
       if (time[i] > 0 && t < kInf) h = Count(time[i], inv_time[i], t, h);
       if (migrating) {
-        const int64_t mv = (move_s[i] > 0 && m < kInf) ? Count(move_s[i], inv_move[i], m, max_move[i])
-                                                        : kUnbounded;
+        const int64_t mv = (move_s[i] > 0 && m < kInf)
+                               ? Count(move_s[i], inv_move[i], m, max_move[i])
+                               : kUnbounded;
         l = std::max<int64_t>(0, current[i] - mv);
         h = std::min(h, current[i] + mv);
         if (l > h) return false;
@@ -231,7 +232,9 @@ SolveResult Solve(const Model& model, const SolveOptions& options, const Migrati
       result.degraded = true;
     } else {
       result.status = SolveStatus::kInfeasible;
-      result.solve_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+      result.solve_us =
+          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start)
+              .count();
       return result;
     }
   }
@@ -304,8 +307,7 @@ SolveResult Solve(const Model& model, const SolveOptions& options, const Migrati
       return !(bound >= best_obj - tol && a1 >= best_time);
     };
     if (!open(box.a1, box.a2)) continue;
-    const bool split_time =
-        time > box.a1 && (move <= box.a2 || box.b1 - box.a1 >= box.b2 - box.a2);
+    const bool split_time = time > box.a1 && (move <= box.a2 || box.b1 - box.a1 >= box.b2 - box.a2);
     Box upper = box, lower = box;
     if (split_time) {
       const double mid = box.a1 + (box.b1 - box.a1) / 2;

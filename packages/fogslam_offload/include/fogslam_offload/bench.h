@@ -10,10 +10,10 @@
 namespace fogslam_offload {
 
 struct BenchOptions {
-  std::vector<int> tiers = {3, 8};                         // K values
+  std::vector<int> tiers = {3, 8};                          // K values
   std::vector<int64_t> particles = {10, 120, 1000, 10000};  // X values
-  int instances = 200;   // random instances per (K, X) cell
-  int repeats = 5;       // timed solves per instance
+  int instances = 200;                                      // random instances per (K, X) cell
+  int repeats = 5;                                          // timed solves per instance
   uint64_t seed = 1;
 
   std::string Validate() const;  // "" when valid
@@ -24,9 +24,9 @@ struct BenchRow {
   int64_t particles = 0;
   double median_us = 0.0;  // over all timed solves of the cell
   double p99_us = 0.0;
-  int64_t nodes = 0;       // median nodes per solve
+  int64_t nodes = 0;  // median nodes per solve
   int64_t max_nodes = 0;
-  int optimal = 0;         // solves that returned kOptimal (all, for feasible instances)
+  int optimal = 0;  // solves that returned kOptimal (all, for feasible instances)
   int solves = 0;
 };
 

@@ -11,26 +11,26 @@ namespace fogslam_offload {
 // The paper's inputs (DESIGN.md section 5) for the three-tier case, one field per JSON
 // instance key; the key is named in each comment. All times in seconds, energies in J.
 struct PaperInputs {
-  int64_t particles = 0;                   // X: particles to place
-  std::optional<int64_t> min_particles;    // X_min: smallest acceptable count, or none
-  double rho = 0.0;                        // rho: weight of time against cost
-  double robot_process_s = 0.0;            // Pr
-  double edge_process_s = 0.0;             // Pe
-  double cloud_process_s = 0.0;            // Pc
-  double robot_to_edge_s = 0.0;            // Ore: odometry+scan robot -> edge
-  double edge_to_cloud_s = 0.0;            // Oec: odometry+scan edge -> cloud
-  double edge_to_robot_s = 0.0;            // Ler: location update edge -> robot
-  double cloud_to_edge_s = 0.0;            // Lce: location update cloud -> edge
-  double robot_energy_j = 0.0;             // Er: robot energy per particle processed
-  double comm_energy_j = 0.0;              // Eo: energy to send observations / receive
-  double energy_factor = 0.0;              // omega: energy factor per robot particle
-  double energy_budget_j = 0.0;            // Ethr: robot energy budget per period
-  double edge_cost = 0.0;                  // Ce
-  double cloud_cost = 0.0;                 // Cc
-  double edge_cost_weight = 0.0;           // alpha
-  double cloud_cost_weight = 0.0;          // beta
-  double deadline_s = 0.0;                 // Tres
-  bool cloud_available = true;             // cloud_available
+  int64_t particles = 0;                 // X: particles to place
+  std::optional<int64_t> min_particles;  // X_min: smallest acceptable count, or none
+  double rho = 0.0;                      // rho: weight of time against cost
+  double robot_process_s = 0.0;          // Pr
+  double edge_process_s = 0.0;           // Pe
+  double cloud_process_s = 0.0;          // Pc
+  double robot_to_edge_s = 0.0;          // Ore: odometry+scan robot -> edge
+  double edge_to_cloud_s = 0.0;          // Oec: odometry+scan edge -> cloud
+  double edge_to_robot_s = 0.0;          // Ler: location update edge -> robot
+  double cloud_to_edge_s = 0.0;          // Lce: location update cloud -> edge
+  double robot_energy_j = 0.0;           // Er: robot energy per particle processed
+  double comm_energy_j = 0.0;            // Eo: energy to send observations / receive
+  double energy_factor = 0.0;            // omega: energy factor per robot particle
+  double energy_budget_j = 0.0;          // Ethr: robot energy budget per period
+  double edge_cost = 0.0;                // Ce
+  double cloud_cost = 0.0;               // Cc
+  double edge_cost_weight = 0.0;         // alpha
+  double cloud_cost_weight = 0.0;        // beta
+  double deadline_s = 0.0;               // Tres
+  bool cloud_available = true;           // cloud_available
 };
 
 // The JSON instance keys, in the order the docs list them.

@@ -11,8 +11,8 @@
 namespace fogslam_offload {
 
 struct ProfilerOptions {
-  double smoothing = 0.2;        // weight of a new sample in every moving estimate, (0, 1]
-  double drift_fraction = 0.2;   // re-decide when an estimate moved by more than this
+  double smoothing = 0.2;       // weight of a new sample in every moving estimate, (0, 1]
+  double drift_fraction = 0.2;  // re-decide when an estimate moved by more than this
   // Latencies are compared against max(latency at the decision, this), so that a link
   // measured at ~0 latency does not trigger on microseconds of jitter.
   double latency_floor_s = 0.001;

@@ -38,15 +38,15 @@ struct Migration {
 
 struct SolveResult {
   SolveStatus status = SolveStatus::kInfeasible;
-  int64_t particles = 0;      // particles placed: X, or the degraded N in [X_min, X]
-  bool degraded = false;      // particles < X because X was infeasible
-  std::vector<int64_t> x;     // one per tier; empty when infeasible
-  double objective = 0.0;     // cost + rho * makespan (+ rho * migration)
-  double cost = 0.0;          // sum_k W_k x_k
-  double makespan_s = 0.0;    // max_k T_k x_k
-  double migration_s = 0.0;   // max_k migrate_s[k] |x_k - current_k|, 0 without migration
-  int64_t nodes = 0;          // branch-and-bound nodes examined
-  double solve_us = 0.0;      // wall time of Solve
+  int64_t particles = 0;     // particles placed: X, or the degraded N in [X_min, X]
+  bool degraded = false;     // particles < X because X was infeasible
+  std::vector<int64_t> x;    // one per tier; empty when infeasible
+  double objective = 0.0;    // cost + rho * makespan (+ rho * migration)
+  double cost = 0.0;         // sum_k W_k x_k
+  double makespan_s = 0.0;   // max_k T_k x_k
+  double migration_s = 0.0;  // max_k migrate_s[k] |x_k - current_k|, 0 without migration
+  int64_t nodes = 0;         // branch-and-bound nodes examined
+  double solve_us = 0.0;     // wall time of Solve
 };
 
 // Solves the model exactly. When X particles cannot be placed and the model has
