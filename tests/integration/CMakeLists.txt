@@ -15,3 +15,8 @@ set_tests_properties(monitor_cli_test PROPERTIES TIMEOUT 60)
 
 add_test(NAME ros_workspace_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/ros_workspace_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+
+add_test(NAME testbed_test
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/testbed_test.sh ${CMAKE_SOURCE_DIR}
+          ${FOGSLAM_BIN_DIR}/fogslam $<TARGET_FILE:lcm_publish_sample>)
+set_tests_properties(testbed_test PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
