@@ -145,7 +145,8 @@ TEST(EvaluatorTest, RelationTimestampsNotInTheLogAreNamed) {
 }
 
 TEST(EvaluatorTest, AteAfterRigidAlignment) {
-  std::vector<TrajectoryRow> truth = {{1, {0, 0, 0}}, {2, {1, 0, 0}}, {3, {1, 1, 0}}, {4, {3, 2, 0}}};
+  std::vector<TrajectoryRow> truth = {
+      {1, {0, 0, 0}}, {2, {1, 0, 0}}, {3, {1, 1, 0}}, {4, {3, 2, 0}}};
   std::vector<TrajectoryRow> moved;
   const Pose2D g{-7.0, 2.0, 2.5};
   for (const auto& r : truth) moved.push_back({r.ipc_timestamp, Compose(g, r.pose)});
@@ -216,7 +217,8 @@ void ExpectAgreement(const std::string& log, const std::string& traj, const std:
   const auto ours = RunFogslam("eval " + args);
   ASSERT_EQ(ours.exit_code, 0) << ours.output;
   const std::string theirs = PythonEval(args);
-  std::vector<std::string> keys = {"relations", "trans_mean_m", "trans_std_m", "rot_mean_deg", "rot_std_deg"};
+  std::vector<std::string> keys = {"relations", "trans_mean_m", "trans_std_m", "rot_mean_deg",
+                                   "rot_std_deg"};
   if (!truth.empty()) keys.push_back("ate_rmse_m");
   for (const auto& k : keys)
     EXPECT_NEAR(JsonField(ours.output, k), JsonField(theirs, k), 1e-3)
@@ -238,8 +240,9 @@ class SimWorld : public ::testing::Test {
 TempDir* SimWorld::dir_ = nullptr;
 
 TEST_F(SimWorld, TruthAsTrajectoryGivesZero) {
-  const auto r = RunFogslam("eval --log " + P("sim.clf") + " --traj " + P("truth.txt") +
-                            " --relations " + P("sim.relations") + " --truth " + P("truth.txt") + " --json");
+  const auto r =
+      RunFogslam("eval --log " + P("sim.clf") + " --traj " + P("truth.txt") + " --relations " +
+                 P("sim.relations") + " --truth " + P("truth.txt") + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(r.output.find('\n'), r.output.size() - 1) << "exactly one line";
   EXPECT_EQ(r.output.rfind("{\"relations\":", 0), 0u) << r.output;
@@ -256,8 +259,9 @@ TEST_F(SimWorld, OdometryOnlyHasErrorAndAgreesWithPython) {
                             " --relations " + P("sim.relations") + " --truth " + P("truth.txt"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::cout << r.output;
-  const auto j = RunFogslam("eval --log " + P("sim.clf") + " --traj " + P("odom.txt") +
-                            " --relations " + P("sim.relations") + " --truth " + P("truth.txt") + " --json");
+  const auto j =
+      RunFogslam("eval --log " + P("sim.clf") + " --traj " + P("odom.txt") + " --relations " +
+                 P("sim.relations") + " --truth " + P("truth.txt") + " --json");
   EXPECT_GT(JsonField(j.output, "trans_mean_m"), 0.05) << "drifting odometry must show error";
   EXPECT_GT(JsonField(j.output, "ate_rmse_m"), 0.3);
   ExpectAgreement(P("sim.clf"), P("odom.txt"), P("sim.relations"), P("truth.txt"));

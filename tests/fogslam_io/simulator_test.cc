@@ -151,7 +151,8 @@ TEST(SimulatorTest, HitsFromTheTruePoseLandOnWallsOfTheWorld) {
   EXPECT_GT(hits, 5000u);
   EXPECT_GT(on_wall, 0.95 * hits) << on_wall << " of " << hits;
   EXPECT_GT(no_return, 10u);
-  EXPECT_GE(no_return_in_free_space, 0.8 * no_return) << no_return_in_free_space << " of " << no_return;
+  EXPECT_GE(no_return_in_free_space, 0.8 * no_return)
+      << no_return_in_free_space << " of " << no_return;
 }
 
 TEST(SimulatorTest, NoiseFreeRangesMatchTheGeometry) {

@@ -1,5 +1,3 @@
-#include "fogslam_io/map_writers.h"
-
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
@@ -9,6 +7,7 @@
 #include <sstream>
 
 #include "fogslam_io/log_reader.h"
+#include "fogslam_io/map_writers.h"
 #include "fogslam_io/stats_writer.h"
 #include "test_util.h"
 
@@ -28,9 +27,9 @@ mrpt::maps::COccupancyGridMap2D TestGrid() {
     for (unsigned cx = 0; cx < g.getSizeX(); ++cx)
       if (g.idx2x(cx) < 0.0) g.setCell(cx, cy, 1.0f);
   for (int i = 0; i < 10; ++i) g.setCell(g.x2idx(0.025 + 0.05 * i), g.y2idx(0.025), 0.0f);
-  g.setCell(g.x2idx(0.525), g.y2idx(0.525), 0.3f);   // occupancy 0.7: occupied
-  g.setCell(g.x2idx(0.575), g.y2idx(0.525), 0.6f);   // occupancy 0.4: unknown
-  g.setCell(g.x2idx(0.625), g.y2idx(0.525), 0.9f);   // occupancy 0.1: free
+  g.setCell(g.x2idx(0.525), g.y2idx(0.525), 0.3f);  // occupancy 0.7: occupied
+  g.setCell(g.x2idx(0.575), g.y2idx(0.525), 0.6f);  // occupancy 0.4: unknown
+  g.setCell(g.x2idx(0.625), g.y2idx(0.525), 0.9f);  // occupancy 0.1: free
   return g;
 }
 
@@ -169,7 +168,8 @@ TEST(MapWritersTest, OctomapEqualsTheTreeBuiltVoxelByVoxel) {
     for (unsigned cx = 0; cx < g.getSizeX(); ++cx) {
       const double x = g.idx2x(cx), y = g.idx2y(cy);
       if (x * x + y * y < 4.0) g.setCell(cx, cy, 1.0f);
-      if (std::fabs(x * x + y * y - 4.0) < 0.2 || (cx * 7 + cy * 3) % 23 == 0) g.setCell(cx, cy, 0.0f);
+      if (std::fabs(x * x + y * y - 4.0) < 0.2 || (cx * 7 + cy * 3) % 23 == 0)
+        g.setCell(cx, cy, 0.0f);
     }
   TempDir dir;
   const double height = 0.8;
@@ -181,10 +181,10 @@ TEST(MapWritersTest, OctomapEqualsTheTreeBuiltVoxelByVoxel) {
       const CellClass c = ClassifyCell(g.getCell(cx, cy));
       if (c == CellClass::kUnknown) continue;
       for (int k = 0; k < layers; ++k)
-        ref.setNodeValue(g.idx2x(cx), g.idx2y(cy), (k + 0.5) * 0.05,
-                         c == CellClass::kOccupied ? ref.getClampingThresMaxLog()
-                                                   : ref.getClampingThresMinLog(),
-                         true);
+        ref.setNodeValue(
+            g.idx2x(cx), g.idx2y(cy), (k + 0.5) * 0.05,
+            c == CellClass::kOccupied ? ref.getClampingThresMaxLog() : ref.getClampingThresMinLog(),
+            true);
     }
   ref.updateInnerOccupancy();
   ASSERT_TRUE(ref.writeBinary(dir / "ref.bt"));
@@ -262,7 +262,8 @@ TEST(JsonTest, EscapesAndNumbers) {
   EXPECT_THROW(JsonObject().Add("v", std::vector<double>{1.0, NAN}), std::invalid_argument);
   EXPECT_THROW(JsonObject().Add("x", 1).Add("x", 2), std::invalid_argument);
   // Shortest round trip: parsing the text gives the same double.
-  for (double v : {1.0 / 3.0, 2.0e22, 123456.789, 5e-324}) EXPECT_EQ(std::strtod(JsonNumber(v).c_str(), nullptr), v);
+  for (double v : {1.0 / 3.0, 2.0e22, 123456.789, 5e-324})
+    EXPECT_EQ(std::strtod(JsonNumber(v).c_str(), nullptr), v);
 }
 
 TEST(StatsWriterTest, LinesParseAsJsonAndOnlyCloseCommits) {

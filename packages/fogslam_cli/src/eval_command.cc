@@ -20,10 +20,13 @@ int RunEval(int argc, char** argv, int first) {
       "latest processed scan before them (scans before the first processed one: from the "
       "first). With --truth, also the absolute trajectory error: RMSE of the processed "
       "positions after the best rigid SE(2) alignment to the truth.");
-  flags.AddString("log", &o.log_path, "the log the trajectory was made from (timestamps, odometry)", true);
+  flags.AddString("log", &o.log_path, "the log the trajectory was made from (timestamps, odometry)",
+                  true);
   flags.AddString("traj", &o.trajectory_path, "trajectory file", true);
-  flags.AddString("relations", &o.relations_path, "relations file (t1 t2 x y z roll pitch yaw)", true);
-  flags.AddString("truth", &o.truth_path, "ground-truth poses (ipc_timestamp x y theta), for the ATE");
+  flags.AddString("relations", &o.relations_path, "relations file (t1 t2 x y z roll pitch yaw)",
+                  true);
+  flags.AddString("truth", &o.truth_path,
+                  "ground-truth poses (ipc_timestamp x y theta), for the ATE");
   flags.AddBool("json", &json, "print one JSON line instead of text");
   if (auto code = ParseOrExit(flags, argc, argv, first)) return *code;
   const fogslam_io::EvalResult r = fogslam_io::Evaluate(o);
@@ -33,10 +36,15 @@ int RunEval(int argc, char** argv, int first) {
   }
   const auto& e = r.relations;
   std::printf("scans %zu, processed %zu, relations %zu", r.scans, r.processed, e.relations);
-  if (e.before_first_processed) std::printf(" (%zu before the first processed scan)", e.before_first_processed);
-  std::printf("\ntranslational error: %.4f +- %.4f m (max %.4f)\n", e.trans_mean_m, e.trans_std_m, e.trans_max_m);
-  std::printf("rotational error:    %.4f +- %.4f deg (max %.4f)\n", e.rot_mean_deg, e.rot_std_deg, e.rot_max_deg);
-  if (r.has_ate) std::printf("absolute trajectory error (RMSE, SE(2)-aligned, %zu poses): %.4f m\n", r.ate.poses, r.ate.rmse_m);
+  if (e.before_first_processed)
+    std::printf(" (%zu before the first processed scan)", e.before_first_processed);
+  std::printf("\ntranslational error: %.4f +- %.4f m (max %.4f)\n", e.trans_mean_m, e.trans_std_m,
+              e.trans_max_m);
+  std::printf("rotational error:    %.4f +- %.4f deg (max %.4f)\n", e.rot_mean_deg, e.rot_std_deg,
+              e.rot_max_deg);
+  if (r.has_ate)
+    std::printf("absolute trajectory error (RMSE, SE(2)-aligned, %zu poses): %.4f m\n", r.ate.poses,
+                r.ate.rmse_m);
   return 0;
 }
 

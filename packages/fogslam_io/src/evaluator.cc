@@ -95,7 +95,8 @@ std::vector<Relation> ReadRelations(const std::string& path) {
       p = end;
     }
     while (*p == ' ' || *p == '\t' || *p == '\r') ++p;
-    if (*p != '\0') throw LogError(path, line_no, "trailing text after 't1 t2 x y z roll pitch yaw'");
+    if (*p != '\0')
+      throw LogError(path, line_no, "trailing text after 't1 t2 x y z roll pitch yaw'");
     Relation r;
     r.t1 = v[0];
     r.t2 = v[1];
@@ -112,8 +113,8 @@ void WriteRelations(const std::vector<Relation>& relations, const std::string& p
   FILE* f = std::fopen(tmp.c_str(), "wb");
   if (f == nullptr) throw std::runtime_error(path + ": cannot open for writing");
   for (const auto& r : relations)
-    std::fprintf(f, "%.6f %.6f %.6f %.6f 0.000000 0.000000 0.000000 %.6f\n", r.t1, r.t2,
-                 r.delta.x, r.delta.y, r.delta.theta);
+    std::fprintf(f, "%.6f %.6f %.6f %.6f 0.000000 0.000000 0.000000 %.6f\n", r.t1, r.t2, r.delta.x,
+                 r.delta.y, r.delta.theta);
   if (std::ferror(f) || std::fclose(f) != 0) {
     std::remove(tmp.c_str());
     throw std::runtime_error(path + ": write failed");
@@ -192,7 +193,8 @@ RelationErrors EvaluateRelations(const std::vector<ScanOdometry>& scans,
     out.rot_deg.push_back(std::fabs(NormalizeAngle(e.theta)) * kRadToDeg);
   }
   if (!missing.empty()) {
-    std::string msg = std::to_string(missing.size()) + " relation(s) name timestamps that match no scan of the log (";
+    std::string msg = std::to_string(missing.size()) +
+                      " relation(s) name timestamps that match no scan of the log (";
     for (size_t i = 0; i < missing.size() && i < 5; ++i) msg += (i ? "; " : "") + missing[i];
     msg += missing.size() > 5 ? "; ...)" : ")";
     throw std::invalid_argument(msg);
@@ -221,9 +223,15 @@ AbsoluteTrajectoryError ComputeAte(const std::vector<TrajectoryRow>& trajectory,
   const size_t n = est.size();
   double ex = 0, ey = 0, rx = 0, ry = 0;
   for (size_t i = 0; i < n; ++i) {
-    ex += est[i].x; ey += est[i].y; rx += ref[i].x; ry += ref[i].y;
+    ex += est[i].x;
+    ey += est[i].y;
+    rx += ref[i].x;
+    ry += ref[i].y;
   }
-  ex /= n; ey /= n; rx /= n; ry /= n;
+  ex /= n;
+  ey /= n;
+  rx /= n;
+  ry /= n;
   // R(θ) minimising Σ |R (e_i - ē) - (r_i - r̄)|²: θ = atan2(Σ e×r, Σ e·r).
   double sc = 0, ss = 0;
   for (size_t i = 0; i < n; ++i) {
@@ -251,9 +259,11 @@ EvalResult Evaluate(const EvalOptions& o) {
     if (p->empty()) throw std::invalid_argument("eval needs a log, a trajectory and relations");
   EvalResult result;
   const auto relations = ReadRelations(o.relations_path);
-  if (relations.empty()) throw std::invalid_argument(o.relations_path + ": no relations in the file");
+  if (relations.empty())
+    throw std::invalid_argument(o.relations_path + ": no relations in the file");
   const auto trajectory = ReadTrajectory(o.trajectory_path);
-  if (trajectory.empty()) throw std::invalid_argument(o.trajectory_path + ": the trajectory has no rows");
+  if (trajectory.empty())
+    throw std::invalid_argument(o.trajectory_path + ": the trajectory has no rows");
   std::vector<TrajectoryRow> truth;
   if (!o.truth_path.empty()) truth = ReadTrajectory(o.truth_path);
   const auto scans = ReadScanOdometry(o.log_path);
@@ -272,7 +282,8 @@ EvalResult Evaluate(const EvalOptions& o) {
   }
   const TimeIndex index(scans);
   for (const auto& r : relations) {
-    if (index.Find(r.t1) < first || index.Find(r.t2) < first) ++result.relations.before_first_processed;
+    if (index.Find(r.t1) < first || index.Find(r.t2) < first)
+      ++result.relations.before_first_processed;
   }
   result.scans = scans.size();
   result.processed = trajectory.size();

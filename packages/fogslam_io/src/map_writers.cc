@@ -1,5 +1,7 @@
 #include "fogslam_io/map_writers.h"
 
+#include <octomap/OcTree.h>
+
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -10,15 +12,14 @@
 #include <sstream>
 #include <stdexcept>
 
-#include <octomap/OcTree.h>
-
 #include "fogslam_io/log_reader.h"
 
 namespace fogslam_io {
 namespace {
 
 std::runtime_error IoError(const std::string& path, const std::string& what) {
-  return std::runtime_error(path + ": " + what + (errno ? std::string(" (") + std::strerror(errno) + ")" : ""));
+  return std::runtime_error(path + ": " + what +
+                            (errno ? std::string(" (") + std::strerror(errno) + ")" : ""));
 }
 
 // Renames `from` to `to`, removing `from` when that fails.
@@ -58,8 +59,8 @@ CellClass ClassifyCell(float mrpt_cell_value) {
 void WriteMapPgmYaml(const mrpt::maps::COccupancyGridMap2D& grid, const std::string& stem) {
   const unsigned w = grid.getSizeX(), h = grid.getSizeY();
   if (w == 0 || h == 0) throw std::runtime_error(stem + ".pgm: the grid is empty");
-  std::string pgm = "P5\n# fogslam occupancy grid\n" + std::to_string(w) + " " +
-                    std::to_string(h) + "\n255\n";
+  std::string pgm =
+      "P5\n# fogslam occupancy grid\n" + std::to_string(w) + " " + std::to_string(h) + "\n255\n";
   const size_t header = pgm.size();
   pgm.resize(header + size_t{w} * h);
   for (unsigned row = 0; row < h; ++row) {
@@ -67,9 +68,15 @@ void WriteMapPgmYaml(const mrpt::maps::COccupancyGridMap2D& grid, const std::str
     for (unsigned cx = 0; cx < w; ++cx) {
       uint8_t v = 205;
       switch (ClassifyCell(grid.getCell(cx, cy))) {
-        case CellClass::kOccupied: v = 0; break;
-        case CellClass::kFree: v = 254; break;
-        case CellClass::kUnknown: v = 205; break;
+        case CellClass::kOccupied:
+          v = 0;
+          break;
+        case CellClass::kFree:
+          v = 254;
+          break;
+        case CellClass::kUnknown:
+          v = 205;
+          break;
       }
       pgm[header + size_t{row} * w + cx] = static_cast<char>(v);
     }
@@ -219,12 +226,12 @@ void WriteTrajectory(const std::vector<TrajectoryRow>& rows, const std::string& 
   out.reserve(rows.size() * 56);
   char buf[160];
   for (const auto& r : rows) {
-    if (!std::isfinite(r.ipc_timestamp) || !std::isfinite(r.pose.x) ||
-        !std::isfinite(r.pose.y) || !std::isfinite(r.pose.theta))
+    if (!std::isfinite(r.ipc_timestamp) || !std::isfinite(r.pose.x) || !std::isfinite(r.pose.y) ||
+        !std::isfinite(r.pose.theta))
       throw std::invalid_argument(path + ": non-finite trajectory value at timestamp " +
                                   std::to_string(r.ipc_timestamp));
-    std::snprintf(buf, sizeof(buf), "%.6f %.6f %.6f %.6f\n", r.ipc_timestamp, r.pose.x,
-                  r.pose.y, r.pose.theta);
+    std::snprintf(buf, sizeof(buf), "%.6f %.6f %.6f %.6f\n", r.ipc_timestamp, r.pose.x, r.pose.y,
+                  r.pose.theta);
     out += buf;
   }
   CommitFile(WriteTemp(path, out), path);
@@ -253,8 +260,7 @@ std::vector<TrajectoryRow> ReadTrajectory(const std::string& path) {
       p = end;
     }
     while (*p == ' ' || *p == '\t' || *p == '\r') ++p;
-    if (*p != '\0')
-      throw LogError(path, line_no, "trailing text after 'ipc_timestamp x y theta'");
+    if (*p != '\0') throw LogError(path, line_no, "trailing text after 'ipc_timestamp x y theta'");
     rows.push_back({v[0], {v[1], v[2], v[3]}});
   }
   if (in.bad()) throw LogError(path, line_no, "read error");

@@ -1,15 +1,15 @@
 #include "fogslam_io/simulator.h"
 
+#include <mrpt/obs/CObservation2DRangeScan.h>
+#include <mrpt/poses/CPose2D.h>
+#include <mrpt/poses/CPose3D.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <random>
 #include <sstream>
 #include <stdexcept>
-
-#include <mrpt/obs/CObservation2DRangeScan.h>
-#include <mrpt/poses/CPose2D.h>
-#include <mrpt/poses/CPose3D.h>
 
 #include "fogslam_io/geometry.h"
 
@@ -54,8 +54,10 @@ struct Box {
 };
 
 void Fill(mrpt::maps::COccupancyGridMap2D* g, const Box& b, float p) {
-  const int cx0 = std::max(0, g->x2idx(b.x0)), cx1 = std::min<int>(g->getSizeX() - 1, g->x2idx(b.x1));
-  const int cy0 = std::max(0, g->y2idx(b.y0)), cy1 = std::min<int>(g->getSizeY() - 1, g->y2idx(b.y1));
+  const int cx0 = std::max(0, g->x2idx(b.x0)),
+            cx1 = std::min<int>(g->getSizeX() - 1, g->x2idx(b.x1));
+  const int cy0 = std::max(0, g->y2idx(b.y0)),
+            cy1 = std::min<int>(g->getSizeY() - 1, g->y2idx(b.y1));
   for (int cy = cy0; cy <= cy1; ++cy)
     for (int cx = cx0; cx <= cx1; ++cx) {
       const double x = g->idx2x(cx), y = g->idx2y(cy);
@@ -64,19 +66,25 @@ void Fill(mrpt::maps::COccupancyGridMap2D* g, const Box& b, float p) {
 }
 
 void WallH(mrpt::maps::COccupancyGridMap2D* g, double x0, double x1, double y) {
-  Fill(g, {x0 - kWallThicknessM / 2, y - kWallThicknessM / 2, x1 + kWallThicknessM / 2,
-           y + kWallThicknessM / 2}, kWall);
+  Fill(g,
+       {x0 - kWallThicknessM / 2, y - kWallThicknessM / 2, x1 + kWallThicknessM / 2,
+        y + kWallThicknessM / 2},
+       kWall);
 }
 void WallV(mrpt::maps::COccupancyGridMap2D* g, double x, double y0, double y1) {
-  Fill(g, {x - kWallThicknessM / 2, y0 - kWallThicknessM / 2, x + kWallThicknessM / 2,
-           y1 + kWallThicknessM / 2}, kWall);
+  Fill(g,
+       {x - kWallThicknessM / 2, y0 - kWallThicknessM / 2, x + kWallThicknessM / 2,
+        y1 + kWallThicknessM / 2},
+       kWall);
 }
 // Doors are cut through a wall after all walls are drawn.
 void DoorH(mrpt::maps::COccupancyGridMap2D* g, double xc, double y) {
-  Fill(g, {xc - kDoorWidthM / 2, y - kWallThicknessM, xc + kDoorWidthM / 2, y + kWallThicknessM}, kFree);
+  Fill(g, {xc - kDoorWidthM / 2, y - kWallThicknessM, xc + kDoorWidthM / 2, y + kWallThicknessM},
+       kFree);
 }
 void DoorV(mrpt::maps::COccupancyGridMap2D* g, double x, double yc) {
-  Fill(g, {x - kWallThicknessM, yc - kDoorWidthM / 2, x + kWallThicknessM, yc + kDoorWidthM / 2}, kFree);
+  Fill(g, {x - kWallThicknessM, yc - kDoorWidthM / 2, x + kWallThicknessM, yc + kDoorWidthM / 2},
+       kFree);
 }
 
 // The robot's route: start in the south corridor heading east, `laps` times round the
@@ -85,12 +93,19 @@ std::vector<Pose2D> Route(const SimulatorOptions& o) {
   std::vector<Pose2D> w;
   w.push_back({8.0, 5.0, 0.0});
   for (int lap = 0; lap < o.laps; ++lap) {
-    for (const auto& p : std::vector<Pose2D>{{39, 5, 0}, {39, 19, 0}, {5, 19, 0}, {5, 5, 0}, {8, 5, 0}})
+    for (const auto& p :
+         std::vector<Pose2D>{{39, 5, 0}, {39, 19, 0}, {5, 19, 0}, {5, 5, 0}, {8, 5, 0}})
       w.push_back(p);
   }
   if (o.enter_room) {
-    for (const auto& p : std::vector<Pose2D>{{10, 5, 0}, {10, 8, 0}, {12, 9.2, 0}, {10, 10.3, 0},
-                                            {8.3, 9.0, 0}, {10, 7.8, 0}, {10, 5, 0}, {16, 5, 0}})
+    for (const auto& p : std::vector<Pose2D>{{10, 5, 0},
+                                             {10, 8, 0},
+                                             {12, 9.2, 0},
+                                             {10, 10.3, 0},
+                                             {8.3, 9.0, 0},
+                                             {10, 7.8, 0},
+                                             {10, 5, 0},
+                                             {16, 5, 0}})
       w.push_back(p);
   }
   return w;
@@ -119,25 +134,37 @@ std::string SimulatorOptions::Validate() const {
     s << name << " = " << v << ": " << why;
     return s.str();
   };
-  if (!(resolution_m >= 0.01 && resolution_m <= 0.5)) return bad("resolution_m", resolution_m, "must be in [0.01, 0.5]");
+  if (!(resolution_m >= 0.01 && resolution_m <= 0.5))
+    return bad("resolution_m", resolution_m, "must be in [0.01, 0.5]");
   if (laps < 1 || laps > 20) return bad("laps", laps, "must be in [1, 20]");
-  if (!(speed_mps > 0.0 && speed_mps <= 3.0)) return bad("speed_mps", speed_mps, "must be in (0, 3]");
+  if (!(speed_mps > 0.0 && speed_mps <= 3.0))
+    return bad("speed_mps", speed_mps, "must be in (0, 3]");
   if (!(max_turn_rate_radps > 0.0 && max_turn_rate_radps <= 6.0))
     return bad("max_turn_rate_radps", max_turn_rate_radps, "must be in (0, 6]");
-  if (!(scan_rate_hz >= 0.5 && scan_rate_hz <= 50.0)) return bad("scan_rate_hz", scan_rate_hz, "must be in [0.5, 50]");
+  if (!(scan_rate_hz >= 0.5 && scan_rate_hz <= 50.0))
+    return bad("scan_rate_hz", scan_rate_hz, "must be in [0.5, 50]");
   if (beams < 2 || beams > 2000) return bad("beams", beams, "must be in [2, 2000]");
-  if (!(max_range_m >= 1.0 && max_range_m <= 200.0)) return bad("max_range_m", max_range_m, "must be in [1, 200]");
-  if (!(range_noise_m >= 0.0 && range_noise_m <= 1.0)) return bad("range_noise_m", range_noise_m, "must be in [0, 1]");
-  if (!(std::fabs(laser_offset_x_m) <= 0.5)) return bad("laser_offset_x_m", laser_offset_x_m, "must be in [-0.5, 0.5]");
-  if (!(std::fabs(odom_drift_trans) <= 0.5)) return bad("odom_drift_trans", odom_drift_trans, "must be in [-0.5, 0.5]");
-  if (!(std::fabs(odom_drift_rot) <= 0.5)) return bad("odom_drift_rot", odom_drift_rot, "must be in [-0.5, 0.5]");
+  if (!(max_range_m >= 1.0 && max_range_m <= 200.0))
+    return bad("max_range_m", max_range_m, "must be in [1, 200]");
+  if (!(range_noise_m >= 0.0 && range_noise_m <= 1.0))
+    return bad("range_noise_m", range_noise_m, "must be in [0, 1]");
+  if (!(std::fabs(laser_offset_x_m) <= 0.5))
+    return bad("laser_offset_x_m", laser_offset_x_m, "must be in [-0.5, 0.5]");
+  if (!(std::fabs(odom_drift_trans) <= 0.5))
+    return bad("odom_drift_trans", odom_drift_trans, "must be in [-0.5, 0.5]");
+  if (!(std::fabs(odom_drift_rot) <= 0.5))
+    return bad("odom_drift_rot", odom_drift_rot, "must be in [-0.5, 0.5]");
   if (!(std::fabs(odom_drift_curvature_deg_per_m) <= 10.0))
-    return bad("odom_drift_curvature_deg_per_m", odom_drift_curvature_deg_per_m, "must be in [-10, 10]");
-  if (!(odom_noise_trans >= 0.0 && odom_noise_trans <= 0.5)) return bad("odom_noise_trans", odom_noise_trans, "must be in [0, 0.5]");
-  if (!(odom_noise_rot >= 0.0 && odom_noise_rot <= 0.5)) return bad("odom_noise_rot", odom_noise_rot, "must be in [0, 0.5]");
+    return bad("odom_drift_curvature_deg_per_m", odom_drift_curvature_deg_per_m,
+               "must be in [-10, 10]");
+  if (!(odom_noise_trans >= 0.0 && odom_noise_trans <= 0.5))
+    return bad("odom_noise_trans", odom_noise_trans, "must be in [0, 0.5]");
+  if (!(odom_noise_rot >= 0.0 && odom_noise_rot <= 0.5))
+    return bad("odom_noise_rot", odom_noise_rot, "must be in [0, 0.5]");
   if (!(odom_noise_rot_deg_per_m >= 0.0 && odom_noise_rot_deg_per_m <= 10.0))
     return bad("odom_noise_rot_deg_per_m", odom_noise_rot_deg_per_m, "must be in [0, 10]");
-  if (!(start_time_s >= 0.0 && start_time_s < 1e10)) return bad("start_time_s", start_time_s, "must be in [0, 1e10)");
+  if (!(start_time_s >= 0.0 && start_time_s < 1e10))
+    return bad("start_time_s", start_time_s, "must be in [0, 1e10)");
   return "";
 }
 
@@ -191,10 +218,10 @@ mrpt::maps::COccupancyGridMap2D BuildOfficeWorld(double res) {
   Fill(&g, {4.0, 11.0, 4.3, 11.3}, kWall);
   // Furniture: a table and a cabinet in every inner room, tables in the outer rooms.
   for (double x0 : {6.0, 14.0, 22.0, 30.0}) {
-    Fill(&g, {x0 + 1.0, 10.0, x0 + 2.6, 10.8}, kWall);    // south row table
-    Fill(&g, {x0 + 6.5, 11.4, x0 + 7.8, 11.85}, kWall);   // south row cabinet
-    Fill(&g, {x0 + 4.5, 13.2, x0 + 6.1, 14.0}, kWall);    // north row table
-    Fill(&g, {x0 + 0.2, 16.0, x0 + 0.65, 17.5}, kWall);   // north row cabinet
+    Fill(&g, {x0 + 1.0, 10.0, x0 + 2.6, 10.8}, kWall);   // south row table
+    Fill(&g, {x0 + 6.5, 11.4, x0 + 7.8, 11.85}, kWall);  // south row cabinet
+    Fill(&g, {x0 + 4.5, 13.2, x0 + 6.1, 14.0}, kWall);   // north row table
+    Fill(&g, {x0 + 0.2, 16.0, x0 + 0.65, 17.5}, kWall);  // north row cabinet
   }
   for (double x0 : {1.0, 14.0, 24.0, 34.0}) {
     Fill(&g, {x0 + 1.0, 1.0, x0 + 2.2, 2.0}, kWall);
@@ -254,9 +281,10 @@ SimulatedRun Simulate(const SimulatorOptions& o) {
       Pose2D m;
       m.x = d.x * (1.0 + o.odom_drift_trans) + rng.Gaussian() * o.odom_noise_trans * dist;
       m.y = d.y * (1.0 + o.odom_drift_trans) + rng.Gaussian() * o.odom_noise_trans * dist;
-      m.theta = d.theta * (1.0 + o.odom_drift_rot) + o.odom_drift_curvature_deg_per_m * kDeg * dist +
-                rng.Gaussian() * (o.odom_noise_rot * std::fabs(d.theta) +
-                                  o.odom_noise_rot_deg_per_m * kDeg * dist);
+      m.theta =
+          d.theta * (1.0 + o.odom_drift_rot) + o.odom_drift_curvature_deg_per_m * kDeg * dist +
+          rng.Gaussian() *
+              (o.odom_noise_rot * std::fabs(d.theta) + o.odom_noise_rot_deg_per_m * kDeg * dist);
       odom = Compose(odom, m);
       run.path_length_m += dist;
     }
@@ -327,7 +355,8 @@ SimulatedRun Simulate(const SimulatorOptions& o) {
   }
   for (size_t a = 0; a + 1 < anchors.size(); ++a) {
     run.relations.push_back(MakeRelation(run.truth, anchors[a], anchors[a + 1]));
-    if (a + 2 < anchors.size()) run.relations.push_back(MakeRelation(run.truth, anchors[a], anchors[a + 2]));
+    if (a + 2 < anchors.size())
+      run.relations.push_back(MakeRelation(run.truth, anchors[a], anchors[a + 2]));
   }
   for (size_t b = 0; b < anchors.size(); ++b) {
     const auto& pb = run.truth[anchors[b]];

@@ -14,13 +14,27 @@ std::string JsonQuote(const std::string& s) {
   for (const char ch : s) {
     const unsigned char c = static_cast<unsigned char>(ch);
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\b': out += "\\b"; break;
-      case '\f': out += "\\f"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\b':
+        out += "\\b";
+        break;
+      case '\f':
+        out += "\\f";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
       default:
         if (c < 0x20 || c == 0x7f) {
           char buf[8];
@@ -111,8 +125,7 @@ JsonObject& JsonObject::AddNull(const std::string& key) {
   return *this;
 }
 
-StatsWriter::StatsWriter(const std::string& path)
-    : path_(path), partial_path_(path + ".partial") {
+StatsWriter::StatsWriter(const std::string& path) : path_(path), partial_path_(path + ".partial") {
   file_ = std::fopen(partial_path_.c_str(), "wb");
   if (file_ == nullptr)
     throw std::runtime_error(path + ": cannot open statistics file for writing (" +
@@ -140,8 +153,8 @@ void StatsWriter::Close() {
   file_ = nullptr;
   if (!ok || std::rename(partial_path_.c_str(), path_.c_str()) != 0) {
     std::remove(partial_path_.c_str());
-    throw std::runtime_error(path_ + ": cannot finish statistics file (" +
-                             std::strerror(errno) + ")");
+    throw std::runtime_error(path_ + ": cannot finish statistics file (" + std::strerror(errno) +
+                             ")");
   }
 }
 

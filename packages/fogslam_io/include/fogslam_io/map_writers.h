@@ -1,10 +1,10 @@
 #ifndef FOGSLAM_IO_MAP_WRITERS_H_
 #define FOGSLAM_IO_MAP_WRITERS_H_
 
+#include <mrpt/maps/COccupancyGridMap2D.h>
+
 #include <string>
 #include <vector>
-
-#include <mrpt/maps/COccupancyGridMap2D.h>
 
 #include "fogslam_io/types.h"
 

@@ -1,11 +1,11 @@
 #ifndef FOGSLAM_IO_SIMULATOR_H_
 #define FOGSLAM_IO_SIMULATOR_H_
 
+#include <mrpt/maps/COccupancyGridMap2D.h>
+
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <mrpt/maps/COccupancyGridMap2D.h>
 
 #include "fogslam_io/evaluator.h"
 #include "fogslam_io/map_writers.h"
@@ -18,16 +18,16 @@ namespace fogslam_io {
 // normal_distribution), so a seed gives the same files on every platform.
 struct SimulatorOptions {
   uint64_t seed = 1;
-  double resolution_m = 0.05;    // world raster
-  int laps = 1;                  // times round the ring corridor
-  bool enter_room = true;        // after the laps, drive into a room and out again
-  double speed_mps = 0.5;        // cruise speed
+  double resolution_m = 0.05;  // world raster
+  int laps = 1;                // times round the ring corridor
+  bool enter_room = true;      // after the laps, drive into a room and out again
+  double speed_mps = 0.5;      // cruise speed
   double max_turn_rate_radps = 0.8;
   double scan_rate_hz = 5.0;
-  int beams = 180;               // over 180 deg, beam i at -90 + i * 180/beams deg
-  double max_range_m = 30.0;     // beyond: "no return", written exactly as max_range_m
-  double range_noise_m = 0.01;   // Gaussian std added to every hit
-  double laser_offset_x_m = 0.0; // laser ahead of the base (PARAM robot_frontlaser_offset)
+  int beams = 180;                // over 180 deg, beam i at -90 + i * 180/beams deg
+  double max_range_m = 30.0;      // beyond: "no return", written exactly as max_range_m
+  double range_noise_m = 0.01;    // Gaussian std added to every hit
+  double laser_offset_x_m = 0.0;  // laser ahead of the base (PARAM robot_frontlaser_offset)
   // Odometry, per scan interval with true increment (dx, dy, dθ), d = |(dx, dy)|:
   // dx' = dx (1 + drift_trans) + N(0, noise_trans d), same for dy;
   // dθ' = dθ (1 + drift_rot) + drift_curvature d + N(0, noise_rot |dθ| + noise_rot_per_m d).
@@ -51,11 +51,11 @@ struct SimulatorOptions {
 mrpt::maps::COccupancyGridMap2D BuildOfficeWorld(double resolution_m = 0.05);
 
 struct SimulatedRun {
-  std::vector<LaserScan> scans;     // odom = drifting odometry; laser_offset set
-  std::vector<TrajectoryRow> truth; // true base pose per scan, same timestamps
-  std::vector<Relation> relations;  // from the truth: sequential + loop closures
+  std::vector<LaserScan> scans;      // odom = drifting odometry; laser_offset set
+  std::vector<TrajectoryRow> truth;  // true base pose per scan, same timestamps
+  std::vector<Relation> relations;   // from the truth: sequential + loop closures
   double path_length_m = 0.0;
-  size_t max_range_beams = 0;       // beams written as "no return"
+  size_t max_range_beams = 0;  // beams written as "no return"
 };
 
 // Drives the robot, ray-casts the scans (COccupancyGridMap2D::laserScanSimulator),
