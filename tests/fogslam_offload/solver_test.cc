@@ -34,6 +34,11 @@ struct Enumerated {
   int64_t particles = 0;
   double objective = 0.0;
   int64_t splits = 0;  // feasible splits of the chosen N
+  // Second pass (when tie_window is set): the smallest makespan among the splits whose
+  // objective is within the window of the optimum.
+  double tie_window = -1.0;
+  double tie_makespan = 0.0;
+  bool tie_found = false;
 };
 
 // Every split of `n` over the tiers, recursively; returns the minimum objective.
@@ -53,6 +58,14 @@ void Enumerate(const Model& m, const Migration* mig, int64_t n, int k, std::vect
       }
     }
     const double obj = cost + m.rho * time + m.rho * move;
+    if (best->tie_window >= 0) {
+      if (obj <= best->objective + best->tie_window &&
+          (!best->tie_found || time < best->tie_makespan)) {
+        best->tie_makespan = time;
+        best->tie_found = true;
+      }
+      return;
+    }
     if (!best->feasible || obj < best->objective) best->objective = obj;
     best->feasible = true;
     ++best->splits;
@@ -66,7 +79,8 @@ void Enumerate(const Model& m, const Migration* mig, int64_t n, int k, std::vect
 }
 
 // The enumerated optimum, with the degradation rule applied by trying N = X, X-1, ...
-Enumerated BruteForce(const Model& m, const Migration* mig = nullptr) {
+// With `with_ties`, also finds the smallest makespan among the optimal splits.
+Enumerated BruteForce(const Model& m, const Migration* mig = nullptr, bool with_ties = false) {
   const int tiers = static_cast<int>(m.tiers.size());
   std::vector<int64_t> max_count(tiers);
   for (int k = 0; k < tiers; ++k) {
@@ -81,6 +95,11 @@ Enumerated BruteForce(const Model& m, const Migration* mig = nullptr) {
     Enumerate(m, mig, n, 0, &x, &max_count, &best);
     if (best.feasible) {
       best.particles = n;
+      if (with_ties) {
+        best.tie_window = 1e-12 * std::fabs(best.objective);
+        std::vector<int64_t> y(tiers, 0);
+        Enumerate(m, mig, n, 0, &y, &max_count, &best);
+      }
       return best;
     }
   }
@@ -218,9 +237,14 @@ TEST(SolverTest, MatchesEnumerationOnRandomThreeTierInstances) {
     const int64_t x = i < 3000 ? d.Int(0, 12) : (i < 8000 ? d.Int(13, 200) : d.Int(201, 1200));
     const Model m = BuildModel(ToOffloadInputs(RandomPaperInputs(&d, x)));
     const SolveResult r = Solve(m);
-    const Enumerated e = BruteForce(m);
+    const Enumerated e = BruteForce(m, nullptr, /*with_ties=*/true);
     const std::string diff = Compare(m, r, e);
     ASSERT_EQ(diff, "") << "instance " << i << ": " << Describe(m);
+    // The documented tie rule: among optimal splits, the smallest makespan.
+    if (e.feasible) {
+      ASSERT_TRUE(e.tie_found);
+      ASSERT_EQ(r.makespan_s, e.tie_makespan) << "instance " << i << ": " << Describe(m);
+    }
     ++checked;
     infeasible += !e.feasible;
     degraded += r.degraded;
@@ -236,6 +260,7 @@ TEST(SolverTest, MatchesEnumerationOnRandomThreeTierInstances) {
 TEST(SolverTest, MatchesEnumerationAtLargeX) {
   Draw d(77);
   int feasible = 0;
+  int64_t max_splits = 0;
   for (int i = 0; i < 12; ++i) {
     const int64_t x = i < 6 ? 10000 : d.Int(3000, 10000);
     PaperInputs in = RandomPaperInputs(&d, x);
@@ -246,8 +271,10 @@ TEST(SolverTest, MatchesEnumerationAtLargeX) {
     const Enumerated e = BruteForce(m);
     ASSERT_EQ(Compare(m, r, e), "") << "instance " << i << ": " << Describe(m);
     feasible += e.feasible;
+    max_splits = std::max(max_splits, e.splits);
   }
   EXPECT_GE(feasible, 6);
+  EXPECT_GT(max_splits, 1000000) << "the large instances must have many splits to choose from";
 }
 
 TEST(SolverTest, MatchesEnumerationWithMoreTiers) {
@@ -258,8 +285,10 @@ TEST(SolverTest, MatchesEnumerationWithMoreTiers) {
     const int64_t max_x = workers <= 3 ? 60 : (workers <= 4 ? 30 : (workers <= 5 ? 18 : 11));
     const Model m = RandomKTierModel(&d, workers, d.Int(0, max_x));
     const SolveResult r = Solve(m);
-    const Enumerated e = BruteForce(m);
+    const Enumerated e = BruteForce(m, nullptr, /*with_ties=*/true);
     ASSERT_EQ(Compare(m, r, e), "") << "instance " << i << ": " << Describe(m);
+    if (e.feasible)
+      ASSERT_EQ(r.makespan_s, e.tie_makespan) << "instance " << i << ": " << Describe(m);
     choices += e.splits > 1;
   }
   EXPECT_GT(choices, 800) << "too few instances with a real choice";
