@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -488,6 +489,20 @@ TEST(SolverTest, RejectsBadOptionsAndMigration) {
   mig.current = {10, 10, 10};
   mig.migrate_s = {0, -1, 0};
   EXPECT_THROW(Solve(m, {}, &mig), std::invalid_argument);
+  // A hand-built model is checked too.
+  Model bad = m;
+  bad.tiers[2].time_s = -0.5;
+  try {
+    Solve(bad);
+    FAIL() << "expected an error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("model.tiers[2] (cloud).time_s must be >= 0"),
+              std::string::npos)
+        << e.what();
+  }
+  bad = m;
+  bad.tiers[0].budgets[0].budget = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(Solve(bad), std::invalid_argument);
 }
 
 TEST(SolverTest, ResultJsonHasTheIssueKeys) {

@@ -251,6 +251,36 @@ Model BuildModel(const OffloadInputs& inputs) {
   return m;
 }
 
+std::string Model::Validate() const {
+  // Solve calls this on every solve: check the numbers first, build text only on failure.
+  auto ok = [](double v) { return std::isfinite(v) && v >= 0; };
+  if (particles < 0 || particles > kMaxParticles) {
+    return "model.particles must be in [0, " + std::to_string(kMaxParticles) + "], got " +
+           std::to_string(particles);
+  }
+  if (min_particles && (*min_particles < 0 || *min_particles > particles)) {
+    return "model.min_particles must be in [0, particles], got " + std::to_string(*min_particles);
+  }
+  if (!ok(rho)) return CheckNonNegative("model.rho", rho);
+  if (!ok(deadline_s)) return CheckNonNegative("model.deadline_s", deadline_s);
+  for (size_t k = 0; k < tiers.size(); ++k) {
+    const Tier& t = tiers[k];
+    bool tier_ok = ok(t.time_s) && ok(t.cost);
+    for (const Budget& b : t.budgets) tier_ok = tier_ok && ok(b.per_particle) && ok(b.budget);
+    if (tier_ok) continue;
+    const std::string p = "model.tiers[" + std::to_string(k) + "] (" + t.name + ").";
+    if (!ok(t.time_s)) return CheckNonNegative(p + "time_s", t.time_s);
+    if (!ok(t.cost)) return CheckNonNegative(p + "cost", t.cost);
+    for (const Budget& b : t.budgets) {
+      if (!ok(b.per_particle)) {
+        return CheckNonNegative(p + "budget '" + b.what + "' per_particle", b.per_particle);
+      }
+      if (!ok(b.budget)) return CheckNonNegative(p + "budget '" + b.what + "' budget", b.budget);
+    }
+  }
+  return "";
+}
+
 int64_t LargestCount(double per_particle, double limit, int64_t cap) {
   if (cap <= 0 || limit < 0) return 0;
   if (per_particle <= 0) return cap;

@@ -195,6 +195,7 @@ SolveResult Solve(const Model& model, const SolveOptions& options, const Migrati
   const auto start = std::chrono::steady_clock::now();
   std::string err = options.Validate();
   if (!err.empty()) throw std::invalid_argument(err);
+  if (!(err = model.Validate()).empty()) throw std::invalid_argument(err);
   if (migration != nullptr && !(err = migration->Validate(model)).empty()) {
     throw std::invalid_argument(err);
   }

@@ -116,6 +116,10 @@ struct Model {
   double rho = 0.0;
   double deadline_s = 0.0;
   std::vector<Tier> tiers;  // tiers[0] is the robot
+
+  // "" when valid (what BuildModel makes always is), else one message naming the field:
+  // counts in range, every time, cost, weight and budget finite and >= 0.
+  std::string Validate() const;
 };
 
 // Derives Te, Tc, We, Wc and the budgets. Throws std::invalid_argument with

@@ -54,7 +54,7 @@ struct SolveResult {
 // Deterministic: the same model gives the same split. Among splits whose objectives tie
 // (within the tolerance) the one with the smaller makespan is preferred, and at equal
 // makespan tiers are filled cheapest first, the lower index first at equal cost.
-// Throws std::invalid_argument when the options or the migration are invalid.
+// Throws std::invalid_argument when the model, the options or the migration are invalid.
 SolveResult Solve(const Model& model, const SolveOptions& options = {},
                   const Migration* migration = nullptr);
 
