@@ -78,7 +78,10 @@ def read_log(path):
                     nr = int(tok[base])  # remission count
                     base += 1 + nr       # laser_x laser_y laser_theta robot_x robot_y robot_theta ...
                     odom.append([float(tok[base + 3]), float(tok[base + 4]), float(tok[base + 5])])
-                    ts.append(float(tok[base + 11]))
+                    # tv rv forward_safety side_safety [turn_axis] ipc_timestamp host logger
+                    if len(tok) - base not in (13, 14):
+                        raise ValueError('expected 13 or 14 fields after the remissions')
+                    ts.append(float(tok[-3]))
             except (ValueError, IndexError) as e:
                 sys.exit('%s:%d: malformed %s line (%s)' % (path, line_no, tok[0], e))
     if not ts:

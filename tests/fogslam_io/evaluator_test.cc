@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <sstream>
 
 #include "fogslam_io/geometry.h"
 #include "fogslam_io/log_reader.h"
@@ -265,6 +266,48 @@ TEST_F(SimWorld, OdometryOnlyHasErrorAndAgreesWithPython) {
   EXPECT_GT(JsonField(j.output, "trans_mean_m"), 0.05) << "drifting odometry must show error";
   EXPECT_GT(JsonField(j.output, "ate_rmse_m"), 0.3);
   ExpectAgreement(P("sim.clf"), P("odom.txt"), P("sim.relations"), P("truth.txt"));
+}
+
+TEST_F(SimWorld, RobotLaserLinesGiveTheSameResultAsFlaser) {
+  // The same log as ROBOTLASER1 lines (with and without turn_axis): both evaluators must
+  // read the odometry and timestamps from the other field layout.
+  std::ifstream in(P("sim.clf"));
+  std::ofstream out(P("robotlaser.clf"));
+  std::string line;
+  int k = 0;
+  while (std::getline(in, line)) {
+    if (line.rfind("FLASER ", 0) != 0) {
+      out << line << "\n";
+      continue;
+    }
+    std::istringstream tok(line);
+    std::string word;
+    std::vector<std::string> f;
+    while (tok >> word) f.push_back(word);
+    const size_t n = std::stoul(f[1]);
+    out << "ROBOTLASER1 0 -1.570796 3.141593 0.017453 30.0 0.01 0 " << n;
+    for (size_t i = 0; i < n; ++i) out << " " << f[2 + i];
+    out << " 0";                                                // no remissions
+    for (size_t i = 0; i < 6; ++i) out << " " << f[2 + n + i];  // laser pose, robot pose
+    out << " 0.5 0.0 0.3 0.3" << (k++ % 2 ? " 0.0" : "");       // tv rv safety [turn_axis]
+    out << " " << f[2 + n + 6] << " " << f[2 + n + 7] << " " << f[2 + n + 8] << "\n";
+  }
+  out.close();
+  WriteGatedOdometry(P("sim.clf"), P("odom_rl.txt"));
+  const std::string rest =
+      " --traj " + P("odom_rl.txt") + " --relations " + P("sim.relations") + " --json";
+  const auto flaser = RunFogslam("eval --log " + P("sim.clf") + rest);
+  const auto robotlaser = RunFogslam("eval --log " + P("robotlaser.clf") + rest);
+  ASSERT_EQ(flaser.exit_code, 0) << flaser.output;
+  ASSERT_EQ(robotlaser.exit_code, 0) << robotlaser.output;
+  const std::string py_flaser = PythonEval("--log " + P("sim.clf") + rest);
+  const std::string py_robotlaser = PythonEval("--log " + P("robotlaser.clf") + rest);
+  for (const char* key :
+       {"relations", "trans_mean_m", "trans_std_m", "rot_mean_deg", "rot_std_deg"}) {
+    EXPECT_NEAR(JsonField(robotlaser.output, key), JsonField(flaser.output, key), 1e-9) << key;
+    EXPECT_NEAR(JsonField(py_robotlaser, key), JsonField(py_flaser, key), 1e-9) << key;
+    EXPECT_NEAR(JsonField(py_robotlaser, key), JsonField(flaser.output, key), 1e-3) << key;
+  }
 }
 
 TEST_F(SimWorld, BadInputGivesClearErrors) {

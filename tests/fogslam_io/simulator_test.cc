@@ -199,6 +199,22 @@ TEST(SimulatorTest, ExactOdometryWithoutDriftOrNoise) {
   EXPECT_GT(std::hypot(end_odom.x - end_truth.x, end_odom.y - end_truth.y), 1.0);
 }
 
+TEST(SimulatorTest, MoreLapsMoreLoopClosures) {
+  SimulatorOptions one, two;
+  one.enter_room = two.enter_room = false;
+  two.laps = 2;
+  const auto a = Simulate(one), b = Simulate(two);
+  auto loops = [](const SimulatedRun& r) {
+    size_t n = 0;
+    for (const auto& rel : r.relations) n += rel.t2 - rel.t1 > 30.0;
+    return n;
+  };
+  // One lap of the ring's centre line is 2 * (34 + 14) = 96 m.
+  EXPECT_NEAR(a.path_length_m, 96.0, 2.0);
+  EXPECT_NEAR(b.path_length_m, 192.0, 4.0);
+  EXPECT_GT(loops(b), 10 * std::max<size_t>(loops(a), 1));
+}
+
 TEST(SimulatorTest, BadOptionsAndFlagsAreErrors) {
   SimulatorOptions o;
   o.laps = 0;
