@@ -345,6 +345,13 @@ void AgreeOnDataset(const std::string& log, const std::string& rel) {
   const size_t rows = WriteGatedOdometry(log, dir / "odom.txt");
   EXPECT_GT(rows, 100u);
   ExpectAgreement(log, dir / "odom.txt", rel);
+  // A trajectory that is not the odometry (a growing drift applied to each processed
+  // pose), so completing the skipped scans really composes x_p with odometry increments.
+  auto traj = ReadTrajectory(dir / "odom.txt");
+  for (size_t i = 0; i < traj.size(); ++i)
+    traj[i].pose = Compose({0.01 * i, -0.02 * i, 0.003 * i}, traj[i].pose);
+  WriteTrajectory(traj, dir / "drifted.txt");
+  ExpectAgreement(log, dir / "drifted.txt", rel);
 }
 
 TEST(EvalAgreementTest, Intel) {
