@@ -132,6 +132,10 @@ int RunSlam(int argc, char** argv, int first) {
     }
   } while ((max_scans == 0 || read < max_scans) && reader->Next(&scan));
   if (tty) std::fprintf(stderr, "\n");
+  // Filtering alone, before the exports (the OctoMap export has its own peak).
+  const double filter_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double filter_peak_rss_mb = PeakRssMb();
 
   std::vector<fogslam_io::TrajectoryRow> rows;
   for (const auto* node : filter.BestTrajectory()) rows.push_back({node->timestamp, node->pose});
@@ -149,6 +153,9 @@ int RunSlam(int argc, char** argv, int first) {
       .Add("read_scans", read)
       .Add("ms_per_scan", processed > 0 ? 1000.0 * wall_s / processed : 0.0)
       .Add("peak_rss_mb", PeakRssMb())
+      .Add("filter_s", filter_s)
+      .Add("filter_peak_rss_mb", filter_peak_rss_mb)
+      .Add("output_s", wall_s - filter_s)
       .Add("resamplings", filter.resamplings())
       .Add("final_neff", filter.last_neff())
       .Add("particles", particles)

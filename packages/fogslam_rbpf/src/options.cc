@@ -57,6 +57,8 @@ std::vector<std::string> FilterOptions::Validate() const {
         "must be in [0, 20]", &e);
   Check(match_max_iterations >= 1, "match_max_iterations", "must be >= 1", &e);
   Check(beam_skip >= 0, "beam_skip", "must be >= 0", &e);
+  Check(gmapping_motion_scale >= 0.0 && gmapping_motion_scale <= 1.0, "gmapping_motion_scale",
+        "must be in [0, 1]", &e);
   Check(proposal_half_steps >= 1 && proposal_half_steps <= 4, "proposal_half_steps",
         "must be in [1, 4]", &e);
   Check(proposal_linear_step_m > 0.0, "proposal_linear_step_m", "must be > 0", &e);
@@ -109,6 +111,7 @@ FilterOptions LoadOptions(const std::string& path) {
       {"null_likelihood", dbl(&o.null_likelihood)},
       {"kernel_size", integer(&o.kernel_size)},
       {"occupancy_threshold", dbl(&o.occupancy_threshold)},
+      {"free_cell_check", boolean(&o.free_cell_check)},
       {"match_linear_step_m", dbl(&o.match_linear_step_m)},
       {"match_angular_step_rad", dbl(&o.match_angular_step_rad)},
       {"match_refinements", integer(&o.match_refinements)},
@@ -122,6 +125,7 @@ FilterOptions LoadOptions(const std::string& path) {
          return false;
        })},
       {"proposal_half_steps", integer(&o.proposal_half_steps)},
+      {"gmapping_motion_scale", dbl(&o.gmapping_motion_scale)},
       {"proposal_linear_step_m", dbl(&o.proposal_linear_step_m)},
       {"proposal_angular_step_rad", dbl(&o.proposal_angular_step_rad)},
       {"proposal_min_sigma_m", dbl(&o.proposal_min_sigma_m)},

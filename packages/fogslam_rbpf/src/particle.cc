@@ -92,7 +92,7 @@ Proposal ComputeProposal(const TiledGrid& map, const PreparedScan& scan, const P
         const Eigen::Vector3d off(i * o.proposal_linear_step_m, j * o.proposal_linear_step_m,
                                   k * o.proposal_angular_step_rad);
         Pose2D p{match.x + off.x(), match.y + off.y(), match.theta + off.z()};
-        const double lt = EvaluateScan(map, scan, p, o).log_likelihood +
+        const double lt = ScanLogLikelihood(map, scan, p, o) +
                           MotionLogDensity(from, u, p, o);
         log_tau.push_back(lt);
         offsets.push_back(off);
@@ -126,8 +126,18 @@ StepResult StepParticle(const FilterOptions& o, const PreparedScan& scan, const 
                         uint64_t seed, uint64_t step, Particle* particle) {
   StepResult r;
   const Pose2D from = particle->pose;
-  // 1. Predict.
-  const Pose2D predicted = fogslam_io::Compose(from, u);
+  // 1. Predict. The paper matches from the odometry prediction; the GMapping code
+  // matches from a motion-model sample (so its particles differ at all).
+  Pose2D predicted = fogslam_io::Compose(from, u);
+  if (o.proposal == ProposalMode::kGmapping) {
+    CounterRng rng(seed, particle->id, step, kRngMotion);
+    FilterOptions scaled = o;
+    scaled.motion_srr *= o.gmapping_motion_scale;
+    scaled.motion_srt *= o.gmapping_motion_scale;
+    scaled.motion_str *= o.gmapping_motion_scale;
+    scaled.motion_stt *= o.gmapping_motion_scale;
+    predicted = SampleMotion(from, u, scaled, &rng);
+  }
   // 2. Match.
   ScanFit fit;
   const Pose2D match = MatchScan(particle->map, scan, predicted, o, &fit);
@@ -137,7 +147,7 @@ StepResult StepParticle(const FilterOptions& o, const PreparedScan& scan, const 
     // 3. The match failed: motion model and likelihood weighting.
     CounterRng rng(seed, particle->id, step, kRngMotion);
     x = SampleMotion(from, u, o, &rng);
-    r.log_increment = EvaluateScan(particle->map, scan, x, o).log_likelihood;
+    r.log_increment = ScanLogLikelihood(particle->map, scan, x, o);
   } else if (o.proposal == ProposalMode::kGmapping) {
     r.matched = true;
     x = match;

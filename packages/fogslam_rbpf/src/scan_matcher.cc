@@ -46,71 +46,155 @@ PreparedScan PrepareScan(const fogslam_io::LaserScan& scan, const FilterOptions&
     }
     p.beams.push_back(b);
   }
+  int n = 0;
+  for (const auto& b : p.beams) {
+    if (!b.use_in_match) continue;
+    p.centroid_x += b.ex;
+    p.centroid_y += b.ey;
+    ++n;
+  }
+  if (n > 0) {
+    p.centroid_x /= n;
+    p.centroid_y /= n;
+  }
   return p;
 }
 
-ScanFit EvaluateScan(const TiledGrid& map, const PreparedScan& scan, const Pose2D& pose,
-                     const FilterOptions& o) {
+namespace {
+
+// exp(-x) for x >= 0, deterministic and cheaper than std::exp: exp(-x) = 2^-n * exp(-r)
+// with r in [0, ln 2), exp(-r) by a degree-7 Taylor polynomial (relative error < 2e-7).
+inline double FastExpNeg(double x) {
+  if (x > 700.0) return 0.0;
+  const double kLn2 = 0.6931471805599453;
+  const int n = static_cast<int>(x * (1.0 / kLn2));
+  const double r = x - n * kLn2;
+  double p = 1.0 - r * (1.0 - r * (0.5 - r * (1.0 / 6 - r * (1.0 / 24 - r * (1.0 / 120 - r * (1.0 / 720 - r * (1.0 / 5040)))))));
+  return std::ldexp(p, -n);
+}
+
+// The nearest occupied cell mean within the kernel around the endpoint (hx, hy);
+// returns the squared distance, or a negative value when none is found.
+template <bool kCheckFree>
+inline double NearestMeanD2(const TiledGrid& map, double hx, double hy, int dfx, int dfy, int k,
+                            int thr) {
+  const double inv_res = 1.0 / map.resolution();
+  // Work in cell units: the cell (i, j) spans [i, i+1) x [j, j+1).
+  const double ux = hx * inv_res, uy = hy * inv_res;
+  const int ihx = static_cast<int>(std::floor(ux)), ihy = static_cast<int>(std::floor(uy));
+  double best = -1.0;
+  const int x0 = ihx - k, x1 = ihx + k, y0 = ihy - k, y1 = ihy + k;
+  if (!kCheckFree && (x0 >> kTileShift) == (x1 >> kTileShift) &&
+      (y0 >> kTileShift) == (y1 >> kTileShift)) {
+    // Fast path: the whole kernel lies in one tile.
+    const int tx = (x0 >> kTileShift) - map.tile_x0(), ty = (y0 >> kTileShift) - map.tile_y0();
+    if (static_cast<unsigned>(tx) >= static_cast<unsigned>(map.tiles_w()) ||
+        static_cast<unsigned>(ty) >= static_cast<unsigned>(map.tiles_h())) {
+      return -1.0;
+    }
+    const Tile* t = map.tile_slot(tx, ty).get();
+    if (!t) return -1.0;
+    for (int cy = y0; cy <= y1; ++cy) {
+      const Cell* row = t->cells() + (cy & kTileMask) * kTileSize;
+      for (int cx = x0; cx <= x1; ++cx) {
+        const Cell& cell = row[cx & kTileMask];
+        if (!cell.OccupiedQ(thr)) continue;
+        const double mx = cx + 0.5 + cell.MeanX() - ux, my = cy + 0.5 + cell.MeanY() - uy;
+        const double d2 = mx * mx + my * my;
+        if (best < 0.0 || d2 < best) best = d2;
+      }
+    }
+  } else {
+    for (int cy = y0; cy <= y1; ++cy) {
+      for (int cx = x0; cx <= x1; ++cx) {
+        const Cell& cell = map.At(cx, cy);
+        if (!cell.OccupiedQ(thr)) continue;
+        if (kCheckFree && map.At(cx + dfx, cy + dfy).OccupiedQ(thr)) continue;
+        const double mx = cx + 0.5 + cell.MeanX() - ux, my = cy + 0.5 + cell.MeanY() - uy;
+        const double d2 = mx * mx + my * my;
+        if (best < 0.0 || d2 < best) best = d2;
+      }
+    }
+  }
+  return best < 0.0 ? -1.0 : best * map.resolution() * map.resolution();
+}
+
+template <bool kCheckFree, bool kScore, bool kLikelihood>
+ScanFit Evaluate(const TiledGrid& map, const PreparedScan& scan, const Pose2D& pose,
+                 const FilterOptions& o) {
   ScanFit fit;
   const double c = std::cos(pose.theta), s = std::sin(pose.theta);
-  const double res = map.resolution();
   const double inv_score_sigma = 1.0 / o.score_sigma_m2;
   const double inv_lik_sigma = 1.0 / o.likelihood_sigma_m2;
   const double no_hit = o.null_likelihood * inv_lik_sigma;
   const int k = o.kernel_size;
-  const double thr = o.occupancy_threshold;
+  const int thr = static_cast<int>(std::lround(o.occupancy_threshold * 1024.0));
   for (const auto& b : scan.beams) {
     if (!b.use_in_match) continue;
     const double hx = pose.x + c * b.ex - s * b.ey, hy = pose.y + s * b.ex + c * b.ey;
-    const double fx = pose.x + c * b.fx - s * b.fy, fy = pose.y + s * b.fx + c * b.fy;
-    const int ihx = map.WorldToCell(hx), ihy = map.WorldToCell(hy);
-    const int dfx = map.WorldToCell(fx) - ihx, dfy = map.WorldToCell(fy) - ihy;
-    double best = std::numeric_limits<double>::max();
-    bool found = false;
-    for (int yy = -k; yy <= k; ++yy) {
-      for (int xx = -k; xx <= k; ++xx) {
-        const int cx = ihx + xx, cy = ihy + yy;
-        const Cell& cell = map.At(cx, cy);
-        // occupied: hits/visits > thr (never-visited cells have visits == 0)
-        if (!(cell.hits > thr * cell.visits) || cell.hits == 0) continue;
-        const Cell& fcell = map.At(cx + dfx, cy + dfy);
-        if (fcell.visits != 0 && fcell.hits > thr * fcell.visits) continue;
-        const double mx = (cx + 0.5) * res + cell.sum_dx / cell.hits;
-        const double my = (cy + 0.5) * res + cell.sum_dy / cell.hits;
-        const double d2 = (hx - mx) * (hx - mx) + (hy - my) * (hy - my);
-        if (d2 < best) best = d2;
-        found = true;
-      }
+    int dfx = 0, dfy = 0;
+    if (kCheckFree) {
+      const double fx = pose.x + c * b.fx - s * b.fy, fy = pose.y + s * b.fx + c * b.fy;
+      dfx = map.WorldToCell(fx) - map.WorldToCell(hx);
+      dfy = map.WorldToCell(fy) - map.WorldToCell(hy);
     }
-    if (found) {
-      fit.score += std::exp(-best * inv_score_sigma);
-      fit.log_likelihood += -best * inv_lik_sigma;
+    const double d2 = NearestMeanD2<kCheckFree>(map, hx, hy, dfx, dfy, k, thr);
+    if (d2 >= 0.0) {
+      if (kScore) fit.score += FastExpNeg(d2 * inv_score_sigma);
+      if (kLikelihood) fit.log_likelihood += -d2 * inv_lik_sigma;
       ++fit.matched_beams;
-    } else {
+    } else if (kLikelihood) {
       fit.log_likelihood += no_hit;
     }
   }
   return fit;
 }
 
+template <bool kScore, bool kLikelihood>
+ScanFit Dispatch(const TiledGrid& map, const PreparedScan& scan, const Pose2D& pose,
+                 const FilterOptions& o) {
+  return o.free_cell_check ? Evaluate<true, kScore, kLikelihood>(map, scan, pose, o)
+                           : Evaluate<false, kScore, kLikelihood>(map, scan, pose, o);
+}
+
+}  // namespace
+
+ScanFit EvaluateScan(const TiledGrid& map, const PreparedScan& scan, const Pose2D& pose,
+                     const FilterOptions& o) {
+  return Dispatch<true, true>(map, scan, pose, o);
+}
+
+double ScoreScan(const TiledGrid& map, const PreparedScan& scan, const Pose2D& pose,
+                 const FilterOptions& o) {
+  return Dispatch<true, false>(map, scan, pose, o).score;
+}
+
+double ScanLogLikelihood(const TiledGrid& map, const PreparedScan& scan, const Pose2D& pose,
+                         const FilterOptions& o) {
+  return Dispatch<false, true>(map, scan, pose, o).log_likelihood;
+}
+
 Pose2D MatchScan(const TiledGrid& map, const PreparedScan& scan, const Pose2D& start,
                  const FilterOptions& o, ScanFit* fit_out) {
   Pose2D current = start;
-  ScanFit current_fit = EvaluateScan(map, scan, current, o);
+  double current_score = ScoreScan(map, scan, current, o);
   double ldelta = o.match_linear_step_m, adelta = o.match_angular_step_rad;
   int refinement = 0;
   double best_score = -1.0;
   int iterations = 0;
   do {
-    if (best_score >= current_fit.score) {
+    if (best_score >= current_score) {
       ++refinement;
       ldelta *= 0.5;
       adelta *= 0.5;
     }
-    best_score = current_fit.score;
+    best_score = current_score;
     Pose2D best_local = current;
-    ScanFit best_local_fit = current_fit;
-    for (int move = 0; move < 6; ++move) {
+    double best_local_score = current_score;
+    const double cc = std::cos(current.theta), cs = std::sin(current.theta);
+    const double gx = current.x + cc * scan.centroid_x - cs * scan.centroid_y;
+    const double gy = current.y + cs * scan.centroid_x + cc * scan.centroid_y;
+    for (int move = 0; move < 8; ++move) {
       Pose2D p = current;
       switch (move) {
         case 0: p.x += ldelta; break;
@@ -118,20 +202,30 @@ Pose2D MatchScan(const TiledGrid& map, const PreparedScan& scan, const Pose2D& s
         case 2: p.y -= ldelta; break;
         case 3: p.y += ldelta; break;
         case 4: p.theta += adelta; break;
-        default: p.theta -= adelta; break;
+        case 5: p.theta -= adelta; break;
+        default: {
+          // Rotate by +-adelta about the centroid g: p' = g + R(d) (p - g).
+          const double d = move == 6 ? adelta : -adelta;
+          const double rc = std::cos(d), rs = std::sin(d);
+          const double vx = current.x - gx, vy = current.y - gy;
+          p.x = gx + rc * vx - rs * vy;
+          p.y = gy + rs * vx + rc * vy;
+          p.theta += d;
+          break;
+        }
       }
-      const ScanFit f = EvaluateScan(map, scan, p, o);
-      if (f.score > best_local_fit.score) {
-        best_local_fit = f;
+      const double sc = ScoreScan(map, scan, p, o);
+      if (sc > best_local_score) {
+        best_local_score = sc;
         best_local = p;
       }
     }
     current = best_local;
-    current_fit = best_local_fit;
-  } while ((current_fit.score > best_score || refinement < o.match_refinements) &&
+    current_score = best_local_score;
+  } while ((current_score > best_score || refinement < o.match_refinements) &&
            ++iterations < o.match_max_iterations);
   current.theta = std::atan2(std::sin(current.theta), std::cos(current.theta));
-  if (fit_out) *fit_out = current_fit;
+  if (fit_out) *fit_out = EvaluateScan(map, scan, current, o);
   return current;
 }
 
@@ -174,8 +268,7 @@ void InsertScan(const PreparedScan& scan, const Pose2D& pose, TiledGrid* map) {
         cur_tx = tx;
         cur_ty = ty;
       }
-      Cell& cell = tile->mutable_at(x & kTileMask, y & kTileMask);
-      if (cell.visits < 0xffff) ++cell.visits;
+      tile->mutable_at(x & kTileMask, y & kTileMask).Visit();
       const int e2 = 2 * err;
       if (e2 >= dy) {
         err += dy;
@@ -188,14 +281,9 @@ void InsertScan(const PreparedScan& scan, const Pose2D& pose, TiledGrid* map) {
     }
     Cell& cell = map->MutableAt(ex, ey);
     if (scan.beams[i].hit) {
-      if (cell.visits < 0xffff && cell.hits < 0xffff) {
-        ++cell.visits;
-        ++cell.hits;
-        cell.sum_dx += static_cast<float>(hits[2 * i] - (ex + 0.5) * res);
-        cell.sum_dy += static_cast<float>(hits[2 * i + 1] - (ey + 0.5) * res);
-      }
-    } else if (cell.visits < 0xffff) {
-      ++cell.visits;
+      cell.Hit(hits[2 * i] / res - (ex + 0.5), hits[2 * i + 1] / res - (ey + 0.5));
+    } else {
+      cell.Visit();
     }
   }
 }

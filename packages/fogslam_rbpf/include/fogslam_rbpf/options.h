@@ -8,7 +8,8 @@ namespace fogslam_rbpf {
 
 enum class ProposalMode {
   kPaper,     // Grisetti 2007: K poses around the match, draw from their Gaussian, w *= eta
-  kGmapping,  // published GMapping code: keep the match, w *= p(z | m, match)
+  kGmapping,  // published GMapping code: match from a motion-model sample, keep the
+              // match, w *= p(z | m, match)
 };
 
 // Every tunable of the filter, with units in the names. Defaults are GMapping's
@@ -28,6 +29,11 @@ struct FilterOptions {
   double null_likelihood = -0.5;  // per unmatched beam, before / likelihood_sigma_m2
   int kernel_size = 1;            // search (2k+1)^2 cells around each endpoint
   double occupancy_threshold = 0.25;
+  // Also require the cell one step back along the beam not to be occupied (GMapping's
+  // intent; its code computes that offset with world2map of a difference vector, which
+  // in effect disables the check). Off by default: on grazing beams it rejects the true
+  // wall cell and biases matches towards the robot.
+  bool free_cell_check = false;
   double match_linear_step_m = 0.05;
   double match_angular_step_rad = 0.05;
   int match_refinements = 3;
@@ -36,6 +42,10 @@ struct FilterOptions {
   double min_score = 0.0;          // below: the match failed -> motion model
   // Proposal.
   ProposalMode proposal = ProposalMode::kPaper;
+  // GMapping draws the motion sample once per laser reading, so over the n readings
+  // between processed scans its noise grows only as sqrt(n); the shortcut draws once per
+  // processed scan with the motion sigmas times this factor (~1/sqrt(10), intel-like).
+  double gmapping_motion_scale = 0.3;
   int proposal_half_steps = 1;     // K = (2h+1)^3 poses around the match
   double proposal_linear_step_m = 0.02;
   double proposal_angular_step_rad = 0.01;

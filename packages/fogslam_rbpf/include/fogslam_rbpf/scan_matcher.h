@@ -22,6 +22,9 @@ struct PreparedScan {
   };
   Pose2D laser_offset;  // laser origin in the base frame
   std::vector<Beam> beams;
+  // Centroid of the matching endpoints, base frame: the matcher also rotates about it,
+  // which a far wall constrains independently of a lateral shift.
+  double centroid_x = 0.0, centroid_y = 0.0;
   double timestamp = 0.0;
 };
 
@@ -41,8 +44,16 @@ struct ScanFit {
 ScanFit EvaluateScan(const TiledGrid& map, const PreparedScan& scan, const Pose2D& pose,
                      const FilterOptions& options);
 
+// The score alone (what hill climbing maximises) and the log-likelihood alone (what the
+// proposal and the weights use); each equals the matching field of EvaluateScan.
+double ScoreScan(const TiledGrid& map, const PreparedScan& scan, const Pose2D& pose,
+                 const FilterOptions& options);
+double ScanLogLikelihood(const TiledGrid& map, const PreparedScan& scan, const Pose2D& pose,
+                         const FilterOptions& options);
+
 // Hill climbing from `start` (GMapping's optimiser: six moves, step halving after
-// each non-improving round, match_refinements halvings). Returns the best pose and
+// each non-improving round, match_refinements halvings), plus two rotations about the
+// scan centroid, which follow the valley where heading and lateral offset trade off. Returns the best pose and
 // its fit in *fit.
 Pose2D MatchScan(const TiledGrid& map, const PreparedScan& scan, const Pose2D& start,
                  const FilterOptions& options, ScanFit* fit);

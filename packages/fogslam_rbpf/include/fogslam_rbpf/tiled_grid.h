@@ -2,6 +2,7 @@
 #define FOGSLAM_RBPF_TILED_GRID_H_
 
 #include <atomic>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -12,16 +13,53 @@
 namespace fogslam_rbpf {
 
 // One grid cell in GMapping's counting model: how often a beam ended here (hits) and
-// how often a beam touched it at all (visits); occupancy = hits / visits. The hit
-// positions are accumulated relative to the cell centre so the matcher can use their
-// mean (sub-cell accuracy).
+// how often a beam touched it at all (visits); occupancy = hits / visits. The mean hit
+// position (offset from the cell centre, in 1/256 of a cell) lets the matcher work
+// below the cell size. 4 bytes, so a tile is 4 KiB and a copy-on-write copy is cheap.
+// Counts saturate by halving both (the ratio is kept; the cell then weighs the last
+// ~255 observations, where GMapping's unbounded counts weigh all).
 struct Cell {
-  float sum_dx = 0.0f;  // metres, sum over hits of (hit.x - cell centre.x)
-  float sum_dy = 0.0f;
-  uint16_t hits = 0;    // saturating
-  uint16_t visits = 0;  // saturating; hits <= visits
+  int8_t mean_x = 0;
+  int8_t mean_y = 0;
+  uint8_t hits = 0;
+  uint8_t visits = 0;
+
+  // A beam passed through.
+  void Visit() {
+    if (visits == 255) Halve();
+    ++visits;
+  }
+  // A beam ended here, at (dx, dy) cells from the centre (each in [-0.5, 0.5]).
+  void Hit(double dx_cells, double dy_cells) {
+    if (visits == 255) Halve();
+    ++visits;
+    ++hits;
+    mean_x = Update(mean_x, dx_cells);
+    mean_y = Update(mean_y, dy_cells);
+  }
+  bool Occupied(double threshold) const { return hits > threshold * visits && hits > 0; }
+  // The same test with the threshold in 1/1024 (integer arithmetic, for the matcher).
+  bool OccupiedQ(int threshold_q10) const {
+    return hits > 0 && (static_cast<int>(hits) << 10) > threshold_q10 * static_cast<int>(visits);
+  }
+  // Mean hit offset from the centre, in cells.
+  double MeanX() const { return mean_x * (1.0 / 256.0); }
+  double MeanY() const { return mean_y * (1.0 / 256.0); }
+
+ private:
+  void Halve() {
+    visits = static_cast<uint8_t>((visits + 1) / 2);
+    hits = static_cast<uint8_t>((hits + 1) / 2);
+  }
+  int8_t Update(int8_t mean, double d_cells) const {
+    double q = d_cells * 256.0;
+    q = q < -128.0 ? -128.0 : (q > 127.0 ? 127.0 : q);
+    const double m = mean + (q - mean) / hits;
+    const long r = std::lround(m);
+    return static_cast<int8_t>(r < -128 ? -128 : (r > 127 ? 127 : r));
+  }
 };
-static_assert(sizeof(Cell) == 12, "Cell layout is serialised");
+static_assert(sizeof(Cell) == 4, "Cell layout is serialised");
 
 constexpr int kTileShift = 5;                // tiles of 32 x 32 cells
 constexpr int kTileSize = 1 << kTileShift;

@@ -1,0 +1,12 @@
+fogslam_add_gtest(rbpf_random_test SOURCES random_test.cc LIBS fogslam_rbpf)
+fogslam_add_gtest(rbpf_tiled_grid_test SOURCES tiled_grid_test.cc LIBS fogslam_rbpf)
+fogslam_add_gtest(rbpf_scan_matcher_test SOURCES scan_matcher_test.cc LIBS fogslam_rbpf)
+fogslam_add_gtest(rbpf_proposal_test SOURCES proposal_test.cc LIBS fogslam_rbpf)
+fogslam_add_gtest(rbpf_resampling_test SOURCES resampling_test.cc LIBS fogslam_rbpf)
+fogslam_add_gtest(rbpf_ancestry_test SOURCES ancestry_test.cc LIBS fogslam_rbpf)
+fogslam_add_gtest(rbpf_options_test SOURCES options_test.cc LIBS fogslam_rbpf)
+fogslam_add_gtest(rbpf_filter_test SOURCES filter_test.cc LIBS fogslam_rbpf)
+fogslam_add_gtest(rbpf_serialization_test SOURCES serialization_test.cc LIBS fogslam_rbpf)
+# Whole runs through the CLI: the simulated world and the intel log.
+fogslam_add_gtest(rbpf_slam_run_test SOURCES slam_run_test.cc LIBS fogslam_rbpf TIMEOUT 900)
+add_dependencies(rbpf_slam_run_test fogslam)

@@ -1,0 +1,74 @@
+#include "fogslam_rbpf/options.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "test_util.h"
+
+namespace fogslam_rbpf {
+namespace {
+
+std::string Write(const fogslam_test::TempDir& dir, const std::string& text) {
+  const std::string path = dir / "c.ini";
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(OptionsTest, DefaultsAreValid) { EXPECT_TRUE(FilterOptions().Validate().empty()); }
+
+TEST(OptionsTest, ValidateNamesTheBadField) {
+  FilterOptions o;
+  o.resample_threshold = 1.5;
+  o.kernel_size = -1;
+  const auto e = o.Validate();
+  ASSERT_EQ(e.size(), 2u);
+  EXPECT_NE(e[0].find("kernel_size"), std::string::npos);
+  EXPECT_NE(e[1].find("resample_threshold"), std::string::npos);
+}
+
+TEST(OptionsTest, LoadsKeysOverTheDefaults) {
+  fogslam_test::TempDir dir;
+  const auto o = LoadOptions(Write(dir, "[slam]\nusable_range_m = 12.5\nproposal = gmapping\n"
+                                        "kernel_size = 2\nno_return_clears = true\n"));
+  EXPECT_DOUBLE_EQ(o.usable_range_m, 12.5);
+  EXPECT_EQ(o.proposal, ProposalMode::kGmapping);
+  EXPECT_EQ(o.kernel_size, 2);
+  EXPECT_TRUE(o.no_return_clears);
+  EXPECT_DOUBLE_EQ(o.resolution_m, FilterOptions().resolution_m);
+}
+
+TEST(OptionsTest, UnknownKeysBadValuesAndInvalidFieldsAreNamed) {
+  fogslam_test::TempDir dir;
+  const std::string path =
+      Write(dir, "[slam]\nusable_rang_m = 1\nkernel_size = 1.5\nobs_gain = -1\n[other]\nx=1\n");
+  try {
+    LoadOptions(path);
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(path), std::string::npos) << m;
+    EXPECT_NE(m.find("unknown key 'usable_rang_m'"), std::string::npos) << m;
+    EXPECT_NE(m.find("'kernel_size'"), std::string::npos) << m;
+    EXPECT_NE(m.find("obs_gain"), std::string::npos) << m;
+    EXPECT_NE(m.find("[other]"), std::string::npos) << m;
+  }
+  EXPECT_THROW(LoadOptions(dir / "missing.ini"), std::runtime_error);
+}
+
+TEST(OptionsTest, ShippedConfigsLoadAndAreChosenByName) {
+  for (const char* n : {"intel", "aces", "fr079", "mit-killian", "sim"}) {
+    const std::string path = ShippedConfigDir() + "/" + n + ".ini";
+    EXPECT_NO_THROW(LoadOptions(path)) << path;
+  }
+  EXPECT_EQ(ChooseConfig("/data/intel.clf.gz", ""), ShippedConfigDir() + "/intel.ini");
+  EXPECT_EQ(ChooseConfig("/x/mit-killian.reconstructed.clf.gz", ""),
+            ShippedConfigDir() + "/mit-killian.ini");
+  EXPECT_EQ(ChooseConfig("/x/log.clf", "# mit-killian (MIT Killian Court)"),
+            ShippedConfigDir() + "/mit-killian.ini");
+  EXPECT_EQ(ChooseConfig("/x/run3/sim.clf", ""), ShippedConfigDir() + "/sim.ini");
+  EXPECT_EQ(ChooseConfig("/x/other.clf", "# CARMEN Logfile"), "");
+}
+
+}  // namespace
+}  // namespace fogslam_rbpf

@@ -1,0 +1,126 @@
+#include "fogslam_rbpf/scan_matcher.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "fogslam_io/geometry.h"
+#include "test_world.h"
+
+namespace fogslam_rbpf {
+namespace {
+
+using fogslam_rbpf_test::CastScan;
+using fogslam_rbpf_test::ExactMap;
+using fogslam_rbpf_test::RoomWorld;
+
+// A map built from a few scans at known poses.
+TiledGrid KnownMap(const FilterOptions& o) {
+  TiledGrid map(o.resolution_m);
+  const auto world = RoomWorld();
+  for (const Pose2D& p : {Pose2D{0, 0, 0}, Pose2D{0.5, -1, 1.5}, Pose2D{-3, 1, -2.5},
+                          Pose2D{1, 2.5, 3.0}, Pose2D{4.5, -1, 2.2}}) {
+    InsertScan(PrepareScan(CastScan(world, p), o), p, &map);
+  }
+  return map;
+}
+
+const Pose2D kOffsets[] = {{0.15, -0.1, 0.05}, {-0.12, 0.08, -0.06}, {0.0, 0.18, 0.0},
+                           {0.08, -0.05, 0.03}, {-0.05, 0.07, -0.04}};
+
+TEST(ScanMatcherTest, RecoversAKnownOffsetOnAnExactMap) {
+  FilterOptions o;
+  const TiledGrid map = ExactMap(o.resolution_m);
+  const Pose2D truth{0.3, -0.2, 0.1};
+  const PreparedScan scan = PrepareScan(CastScan(RoomWorld(), truth), o);
+  for (const Pose2D& off : kOffsets) {
+    const Pose2D start{truth.x + off.x, truth.y + off.y, truth.theta + off.theta};
+    ScanFit fit;
+    const Pose2D m = MatchScan(map, scan, start, o, &fit);
+    EXPECT_NEAR(m.x, truth.x, 0.015) << "offset " << off.x << "," << off.y << "," << off.theta;
+    EXPECT_NEAR(m.y, truth.y, 0.015) << "offset " << off.x << "," << off.y << "," << off.theta;
+    EXPECT_NEAR(m.theta, truth.theta, 0.006);
+    EXPECT_GT(fit.matched_beams, 170);
+    EXPECT_GT(fit.score, EvaluateScan(map, scan, start, o).score);
+  }
+}
+
+// The same on a map the filter itself built from a few scans (walls partly eroded by
+// grazing beams, as in GMapping's counting model): a looser bound.
+TEST(ScanMatcherTest, RecoversAKnownOffsetOnAnInsertedMap) {
+  FilterOptions o;
+  const TiledGrid map = KnownMap(o);
+  const Pose2D truth{0.3, -0.2, 0.1};
+  const PreparedScan scan = PrepareScan(CastScan(RoomWorld(), truth), o);
+  for (const Pose2D& off : kOffsets) {
+    const Pose2D start{truth.x + off.x, truth.y + off.y, truth.theta + off.theta};
+    ScanFit fit;
+    const Pose2D m = MatchScan(map, scan, start, o, &fit);
+    const double err = std::hypot(m.x - truth.x, m.y - truth.y);
+    EXPECT_LT(err, 0.5 * std::hypot(off.x, off.y) + 0.01) << off.x << "," << off.y;
+    EXPECT_LT(err, 0.04) << "offset " << off.x << "," << off.y << "," << off.theta;
+    EXPECT_NEAR(m.theta, truth.theta, 0.015);
+  }
+}
+
+TEST(ScanMatcherTest, ScoreAndLikelihoodPeakAtTheTruth) {
+  FilterOptions o;
+  const Pose2D truth{-1.0, 1.0, -0.4};
+  const PreparedScan scan = PrepareScan(CastScan(RoomWorld(), truth), o);
+  const TiledGrid map = ExactMap(o.resolution_m);
+  const ScanFit at = EvaluateScan(map, scan, truth, o);
+  const ScanFit off = EvaluateScan(map, scan, {truth.x + 0.05, truth.y, truth.theta}, o);
+  EXPECT_GT(at.score, off.score);
+  EXPECT_GT(at.log_likelihood, off.log_likelihood);
+  // An empty map matches nothing: every beam gets the null likelihood.
+  const ScanFit empty = EvaluateScan(TiledGrid(o.resolution_m), scan, truth, o);
+  EXPECT_EQ(empty.matched_beams, 0);
+  EXPECT_EQ(empty.score, 0.0);
+  int used = 0;
+  for (const auto& b : scan.beams) used += b.use_in_match;
+  EXPECT_NEAR(empty.log_likelihood, used * o.null_likelihood / o.likelihood_sigma_m2, 1e-9);
+}
+
+TEST(ScanMatcherTest, InsertMarksEndpointsOccupiedAndRaysFree) {
+  FilterOptions o;
+  TiledGrid map(o.resolution_m);
+  const Pose2D pose{0, 0, 0};
+  InsertScan(PrepareScan(CastScan(RoomWorld(), pose), o), pose, &map);
+  // Beam straight ahead (0 rad) hits the wall x = 6 at (6, 0): on the boundary, cell 120.
+  const Cell& wall = map.At(map.WorldToCell(6.0 - 1e-9), map.WorldToCell(0.0));
+  const Cell& wall2 = map.At(map.WorldToCell(6.0), map.WorldToCell(0.0));
+  EXPECT_GT(wall.hits + wall2.hits, 0);
+  const Cell& mid = map.At(map.WorldToCell(3.0), map.WorldToCell(0.0));
+  EXPECT_GT(mid.visits, 0);
+  EXPECT_EQ(mid.hits, 0);
+  // Nothing behind the wall.
+  EXPECT_EQ(map.At(map.WorldToCell(7.0), map.WorldToCell(0.0)).visits, 0);
+}
+
+TEST(ScanMatcherTest, NoReturnBeamsAreNeverHits) {
+  FilterOptions o;
+  o.usable_range_m = 30.0;
+  fogslam_io::LaserScan s = CastScan(RoomWorld(), {0, 0, 0}, 3.0);  // short range: many misses
+  int misses = 0;
+  for (auto v : s.valid) misses += v == 0;
+  ASSERT_GT(misses, 20);
+  PreparedScan skip = PrepareScan(s, o);
+  EXPECT_EQ(static_cast<int>(skip.beams.size()), 180 - misses);
+  o.no_return_clears = true;
+  PreparedScan clear = PrepareScan(s, o);
+  EXPECT_EQ(clear.beams.size(), 180u);
+  int hits = 0;
+  for (const auto& b : clear.beams) hits += b.hit;
+  EXPECT_EQ(hits, 180 - misses);
+  TiledGrid map(o.resolution_m);
+  InsertScan(clear, {0, 0, 0}, &map);
+  // The beam straight ahead is a miss at 3 m: free up to the usable range, no hit.
+  for (double x = 3.5; x < 5.9; x += 0.5) {
+    const Cell& c = map.At(map.WorldToCell(x), map.WorldToCell(0.01));
+    EXPECT_GT(c.visits, 0) << x;
+    EXPECT_EQ(c.hits, 0) << x;
+  }
+}
+
+}  // namespace
+}  // namespace fogslam_rbpf
