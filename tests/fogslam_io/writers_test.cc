@@ -257,6 +257,15 @@ TEST(JsonTest, EscapesAndNumbers) {
             "{\"s\":\"a\\\"b\\\\c\\n\\t\\u0001\\u007f\xc3\xa9\",\"d\":0.1,\"tiny\":1e-300,"
             "\"neg0\":0,\"i\":-9007199254740993,\"u\":18446744073709551615,\"b\":true,"
             "\"v\":[1,-2.5],\"o\":{\"k\":3},\"n\":null}");
+  EXPECT_EQ(JsonObject()
+                .Add("u", 7u)
+                .Add("ll", -5LL)
+                .Add("z", size_t{9})
+                .Add("s", short{-2})
+                .Add("f", 0.5f)
+                .Add("c", "x")
+                .str(),
+            "{\"u\":7,\"ll\":-5,\"z\":9,\"s\":-2,\"f\":0.5,\"c\":\"x\"}");
   EXPECT_THROW(JsonObject().Add("x", NAN), std::invalid_argument);
   EXPECT_THROW(JsonObject().Add("x", INFINITY), std::invalid_argument);
   EXPECT_THROW(JsonObject().Add("v", std::vector<double>{1.0, NAN}), std::invalid_argument);

@@ -74,13 +74,13 @@ JsonObject& JsonObject::Add(const std::string& key, double value) {
   return *this;
 }
 
-JsonObject& JsonObject::Add(const std::string& key, int64_t value) {
+JsonObject& JsonObject::AddSigned(const std::string& key, long long value) {
   AddKey(key);
   body_ += std::to_string(value);
   return *this;
 }
 
-JsonObject& JsonObject::Add(const std::string& key, uint64_t value) {
+JsonObject& JsonObject::AddUnsigned(const std::string& key, unsigned long long value) {
   AddKey(key);
   body_ += std::to_string(value);
   return *this;

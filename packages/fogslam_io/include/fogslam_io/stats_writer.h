@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace fogslam_io {
@@ -16,9 +17,16 @@ namespace fogslam_io {
 class JsonObject {
  public:
   JsonObject& Add(const std::string& key, double value);
-  JsonObject& Add(const std::string& key, int value) { return Add(key, int64_t{value}); }
-  JsonObject& Add(const std::string& key, int64_t value);
-  JsonObject& Add(const std::string& key, uint64_t value);
+  // Any integer type (int, unsigned, long long, size_t, ...), written exactly.
+  template <typename T,
+            std::enable_if_t<std::is_integral_v<T> && !std::is_same_v<T, bool>, int> = 0>
+  JsonObject& Add(const std::string& key, T value) {
+    if constexpr (std::is_signed_v<T>) {
+      return AddSigned(key, static_cast<long long>(value));
+    } else {
+      return AddUnsigned(key, static_cast<unsigned long long>(value));
+    }
+  }
   JsonObject& Add(const std::string& key, bool value);
   JsonObject& Add(const std::string& key, const std::string& value);
   JsonObject& Add(const std::string& key, const char* value) {
@@ -34,6 +42,8 @@ class JsonObject {
 
  private:
   void AddKey(const std::string& key);
+  JsonObject& AddSigned(const std::string& key, long long value);
+  JsonObject& AddUnsigned(const std::string& key, unsigned long long value);
   std::string body_;
   std::vector<std::string> keys_;
 };
