@@ -1,7 +1,16 @@
 # One folder per package, mirroring packages/; integration/ for multi-process tests.
 # FOGSLAM_DATASETS is where the shared CARMEN logs live; tests that need them fail when
 # CI=true and the folder is missing.
-set(FOGSLAM_DATASETS "${CMAKE_SOURCE_DIR}/../shared/datasets" CACHE PATH "Shared datasets folder")
+# Default: $FOGSLAM_DATASETS, else ../shared/datasets beside the checkout, else
+# /work/shared/datasets (where this project's machines keep them).
+set(_datasets_default "${CMAKE_SOURCE_DIR}/../shared/datasets")
+if(DEFINED ENV{FOGSLAM_DATASETS})
+  set(_datasets_default "$ENV{FOGSLAM_DATASETS}")
+elseif(NOT EXISTS "${_datasets_default}" AND EXISTS "/work/shared/datasets")
+  set(_datasets_default "/work/shared/datasets")
+endif()
+set(FOGSLAM_DATASETS "${_datasets_default}" CACHE PATH "Shared datasets folder")
+message(STATUS "fogslam tests read datasets from ${FOGSLAM_DATASETS}")
 
 # fogslam_add_gtest(NAME SOURCES... LIBS ... [TIMEOUT s] [NETNS]): one gtest binary,
 # registered with ctest, with FOGSLAM_DATASETS and the build's bin folder in its
