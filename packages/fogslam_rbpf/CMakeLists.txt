@@ -13,6 +13,7 @@ add_library(fogslam_rbpf
   src/filter.cc
   src/serialization.cc
   src/options.cc
+  src/coordination.cc
 )
 target_include_directories(fogslam_rbpf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fogslam_rbpf PUBLIC fogslam_io Eigen3::Eigen mrpt::maps mrpt::poses

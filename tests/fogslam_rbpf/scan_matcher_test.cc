@@ -77,7 +77,7 @@ TEST(ScanMatcherTest, ScoreAndLikelihoodPeakAtTheTruth) {
   EXPECT_EQ(empty.matched_beams, 0);
   EXPECT_EQ(empty.score, 0.0);
   int used = 0;
-  for (const auto& b : scan.beams) used += b.use_in_match;
+  for (const auto& b : scan.beams) used += b.use_in_likelihood;
   EXPECT_NEAR(empty.log_likelihood, used * o.null_likelihood / o.likelihood_sigma_m2, 1e-9);
 }
 

@@ -88,13 +88,7 @@ Filter::Filter(const FilterOptions& options, int num_particles, uint64_t seed, i
 
 Filter::~Filter() = default;
 
-int Filter::BestIndex() const {
-  int best = 0;
-  for (int i = 1; i < static_cast<int>(particles_.size()); ++i) {
-    if (particles_[i].log_weight > particles_[best].log_weight) best = i;
-  }
-  return best;
-}
+int Filter::BestIndex() const { return best_index_; }
 
 std::vector<const TrajectoryNode*> Filter::BestTrajectory() const {
   return LineageOf(particles_[BestIndex()].head.get());
@@ -158,9 +152,20 @@ ProcessResult Filter::Process(const fogslam_io::LaserScan& scan) {
   last_neff_ = res.neff;
   res.processed = true;
   res.step = step;
+  best_index_ = 0;
+  for (int i = 1; i < static_cast<int>(w.size()); ++i) {
+    if (w[i] > w[best_index_]) best_index_ = i;
+  }
   if (res.neff < options_.resample_threshold * particles_.size()) {
     CounterRng rng(seed_, 0, step, kRngResample);
     const auto parents = SystematicResample(w, rng.Uniform());
+    // The best particle is now its first child (it has one: it has the largest weight).
+    for (int k = 0; k < static_cast<int>(parents.size()); ++k) {
+      if (parents[k] == best_index_) {
+        best_index_ = k;
+        break;
+      }
+    }
     std::vector<Particle> children = Resample(particles_, parents, next_id_);
     next_id_ += children.size();
     particles_.swap(children);

@@ -57,6 +57,7 @@ std::vector<std::string> FilterOptions::Validate() const {
         "must be in [0, 20]", &e);
   Check(match_max_iterations >= 1, "match_max_iterations", "must be >= 1", &e);
   Check(beam_skip >= 0, "beam_skip", "must be >= 0", &e);
+  Check(likelihood_beam_skip >= 0, "likelihood_beam_skip", "must be >= 0", &e);
   Check(gmapping_motion_scale >= 0.0 && gmapping_motion_scale <= 1.0, "gmapping_motion_scale",
         "must be in [0, 1]", &e);
   Check(proposal_half_steps >= 1 && proposal_half_steps <= 4, "proposal_half_steps",
@@ -117,6 +118,7 @@ FilterOptions LoadOptions(const std::string& path) {
       {"match_refinements", integer(&o.match_refinements)},
       {"match_max_iterations", integer(&o.match_max_iterations)},
       {"beam_skip", integer(&o.beam_skip)},
+      {"likelihood_beam_skip", integer(&o.likelihood_beam_skip)},
       {"min_score", dbl(&o.min_score)},
       {"proposal",
        Setter([&o](const std::string& s) {

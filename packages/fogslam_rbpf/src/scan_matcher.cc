@@ -40,8 +40,10 @@ PreparedScan PrepareScan(const fogslam_io::LaserScan& scan, const FilterOptions&
     b.fy = b.ey - o.resolution_m * dy;
     b.hit = hit;
     b.use_in_match = false;
+    b.use_in_likelihood = false;
     if (hit) {
       b.use_in_match = (hit_index % (o.beam_skip + 1)) == 0;
+      b.use_in_likelihood = (hit_index % (o.likelihood_beam_skip + 1)) == 0;
       ++hit_index;
     }
     p.beams.push_back(b);
@@ -130,7 +132,7 @@ ScanFit Evaluate(const TiledGrid& map, const PreparedScan& scan, const Pose2D& p
   const int k = o.kernel_size;
   const int thr = static_cast<int>(std::lround(o.occupancy_threshold * 1024.0));
   for (const auto& b : scan.beams) {
-    if (!b.use_in_match) continue;
+    if (kLikelihood ? !b.use_in_likelihood : !b.use_in_match) continue;
     const double hx = pose.x + c * b.ex - s * b.ey, hy = pose.y + s * b.ex + c * b.ey;
     int dfx = 0, dfy = 0;
     if (kCheckFree) {

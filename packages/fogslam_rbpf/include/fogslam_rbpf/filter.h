@@ -57,7 +57,8 @@ class Filter {
   const std::vector<Particle>& particles() const { return particles_; }
   std::vector<Particle>& mutable_particles() { return particles_; }
   const FilterOptions& options() const { return options_; }
-  // Index of the particle with the largest log weight (lowest index on ties).
+  // Index of the particle with the largest weight at the last processed scan (lowest
+  // index on ties); after a resampling, the first child of that particle.
   int BestIndex() const;
   // The best particle's whole path: one pose per processed scan, oldest first.
   std::vector<const TrajectoryNode*> BestTrajectory() const;
@@ -84,6 +85,7 @@ class Filter {
   double acc_linear_ = 0.0, acc_angular_ = 0.0;
   fogslam_io::Pose2D prev_odom_;
   int resamplings_ = 0;
+  int best_index_ = 0;
   double last_neff_ = 0.0;
 };
 

@@ -38,7 +38,8 @@ struct FilterOptions {
   double match_angular_step_rad = 0.05;
   int match_refinements = 3;
   int match_max_iterations = 100;  // guard; GMapping has none
-  int beam_skip = 0;               // use every (beam_skip+1)-th beam for matching
+  int beam_skip = 0;               // hill climbing scores every (beam_skip+1)-th hit
+  int likelihood_beam_skip = 0;    // likelihood (proposal, weights): every (n+1)-th hit
   double min_score = 0.0;          // below: the match failed -> motion model
   // Proposal.
   ProposalMode proposal = ProposalMode::kPaper;

@@ -18,7 +18,8 @@ struct PreparedScan {
     double ex, ey;    // endpoint (clipped to the usable range), base frame
     double fx, fy;    // a point one cell before the endpoint along the beam
     bool hit;         // a real return within the usable range
-    bool use_in_match;  // a hit not skipped by beam_skip
+    bool use_in_match;  // a hit not skipped by beam_skip (hill climbing's score)
+    bool use_in_likelihood;  // a hit not skipped by likelihood_beam_skip
   };
   Pose2D laser_offset;  // laser origin in the base frame
   std::vector<Beam> beams;
@@ -31,8 +32,9 @@ struct PreparedScan {
 // Builds a PreparedScan (drops beams that are neither hits nor clearing beams).
 PreparedScan PrepareScan(const fogslam_io::LaserScan& scan, const FilterOptions& options);
 
-// GMapping's score and likelihood of a scan at `pose` in `map`: for every matching
-// beam, the nearest occupied cell mean within the kernel whose cell one step back
+// GMapping's score and likelihood of a scan at `pose` in `map` (the likelihood over
+// the use_in_likelihood beams, the score over the use_in_match beams; EvaluateScan,
+// which gives both, uses the likelihood's beams for both): for every such beam, the nearest occupied cell mean within the kernel whose cell one step back
 // along the beam is not occupied; score += exp(-d^2/score_sigma),
 // log_likelihood += -d^2/likelihood_sigma (or null_likelihood/likelihood_sigma when
 // none is found).

@@ -1,0 +1,66 @@
+#ifndef FOGSLAM_RBPF_COORDINATION_H_
+#define FOGSLAM_RBPF_COORDINATION_H_
+
+// The pieces of the coordinator loop (Filter::Process) that do not depend on where the
+// particles live: the motion gate, the first-scan initialisation of a particle, and the
+// "log weights -> N_eff -> resample? -> parents and child ids" rule. The single-process
+// filter and the distributed edge coordinator both use these, so they cannot diverge.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "fogslam_io/types.h"
+#include "fogslam_rbpf/options.h"
+#include "fogslam_rbpf/particle.h"
+
+namespace fogslam_rbpf {
+
+// GMapping-style motion gate: the first scan passes; afterwards a scan passes once the
+// odometry moved >= linear_update_m or turned >= angular_update_rad, accumulated over
+// consecutive scans since the last scan that passed.
+class MotionGate {
+ public:
+  explicit MotionGate(const FilterOptions& options);
+
+  // Offers the odometry of the next scan read. Returns true when that scan is to be
+  // processed; then *u is the odometry increment (robot frame) since the last processed
+  // scan (zero for the first) and *first tells whether it is the first scan.
+  bool Offer(const fogslam_io::Pose2D& odom, fogslam_io::Pose2D* u, bool* first);
+
+ private:
+  double linear_update_m_, angular_update_rad_;
+  bool started_ = false;
+  fogslam_io::Pose2D last_odom_, prev_odom_;
+  double acc_linear_ = 0.0, acc_angular_ = 0.0;
+};
+
+// The first scan: the particle starts at the scan's odometry, the scan goes into its
+// empty map, and its trajectory is one node at step 0.
+void InitParticle(const PreparedScan& scan, const fogslam_io::Pose2D& odom, double timestamp,
+                  Particle* particle);
+
+// What the coordinator decides from the particles' log weights after a step.
+struct ResampleDecision {
+  double neff = 0.0;          // of the normalised weights, before resampling
+  bool resample = false;      // neff < resample_threshold * N
+  std::vector<int> parents;   // when resampling: parent slot of every child slot
+};
+
+// log_weights in slot order. A -infinity weight marks a slot that must not be a parent
+// (its particle was lost); `force` resamples whatever N_eff is. Uses the stream
+// CounterRng(seed, 0, step, kRngResample) exactly as Filter::Process does.
+ResampleDecision DecideResampling(const std::vector<double>& log_weights,
+                                  const FilterOptions& options, uint64_t seed, uint64_t step,
+                                  bool force = false);
+
+// Slot with the largest log weight (lowest slot on ties), as Filter::BestIndex.
+int BestSlot(const std::vector<double>& log_weights);
+
+// Writes what `fogslam slam` writes about its best particle: DIR/trajectory.txt (one row
+// per processed scan: ipc_timestamp x y theta), DIR/map.pgm + map.yaml and DIR/map.bt.
+void WriteParticleOutputs(const Particle& best, const std::string& out_dir);
+
+}  // namespace fogslam_rbpf
+
+#endif  // FOGSLAM_RBPF_COORDINATION_H_

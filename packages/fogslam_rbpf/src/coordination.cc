@@ -1,0 +1,79 @@
+#include "fogslam_rbpf/coordination.h"
+
+#include <cmath>
+#include <limits>
+#include <memory>
+
+#include <mrpt/maps/COccupancyGridMap2D.h>
+
+#include "fogslam_io/geometry.h"
+#include "fogslam_io/map_writers.h"
+#include "fogslam_rbpf/random.h"
+#include "fogslam_rbpf/resampling.h"
+
+namespace fogslam_rbpf {
+
+MotionGate::MotionGate(const FilterOptions& options)
+    : linear_update_m_(options.linear_update_m), angular_update_rad_(options.angular_update_rad) {}
+
+bool MotionGate::Offer(const fogslam_io::Pose2D& odom, fogslam_io::Pose2D* u, bool* first) {
+  if (!started_) {
+    started_ = true;
+    last_odom_ = odom;
+    prev_odom_ = odom;
+    *u = fogslam_io::Pose2D{};
+    *first = true;
+    return true;
+  }
+  *first = false;
+  const fogslam_io::Pose2D move = fogslam_io::Between(prev_odom_, odom);
+  prev_odom_ = odom;
+  acc_linear_ += std::hypot(move.x, move.y);
+  acc_angular_ += std::fabs(move.theta);
+  if (acc_linear_ < linear_update_m_ && acc_angular_ < angular_update_rad_) return false;
+  acc_linear_ = acc_angular_ = 0.0;
+  *u = fogslam_io::Between(last_odom_, odom);
+  last_odom_ = odom;
+  return true;
+}
+
+void InitParticle(const PreparedScan& scan, const fogslam_io::Pose2D& odom, double timestamp,
+                  Particle* p) {
+  p->pose = odom;
+  InsertScan(scan, p->pose, &p->map);
+  p->head = std::make_shared<const TrajectoryNode>(nullptr, 0, timestamp, p->pose);
+}
+
+ResampleDecision DecideResampling(const std::vector<double>& log_weights,
+                                  const FilterOptions& options, uint64_t seed, uint64_t step,
+                                  bool force) {
+  ResampleDecision d;
+  const auto w = NormalizeLogWeights(log_weights, options.obs_gain * log_weights.size());
+  d.neff = EffectiveSampleSize(w);
+  d.resample = force || d.neff < options.resample_threshold * log_weights.size();
+  if (d.resample) {
+    CounterRng rng(seed, 0, step, kRngResample);
+    d.parents = SystematicResample(w, rng.Uniform());
+  }
+  return d;
+}
+
+int BestSlot(const std::vector<double>& log_weights) {
+  int best = 0;
+  for (int i = 1; i < static_cast<int>(log_weights.size()); ++i) {
+    if (log_weights[i] > log_weights[best]) best = i;
+  }
+  return best;
+}
+
+void WriteParticleOutputs(const Particle& best, const std::string& out_dir) {
+  std::vector<fogslam_io::TrajectoryRow> rows;
+  for (const auto* node : LineageOf(best.head.get())) rows.push_back({node->timestamp, node->pose});
+  mrpt::maps::COccupancyGridMap2D grid;
+  best.map.ExportTo(&grid);
+  fogslam_io::WriteTrajectory(rows, out_dir + "/trajectory.txt");
+  fogslam_io::WriteMapPgmYaml(grid, out_dir + "/map");
+  fogslam_io::WriteOctomapBt(grid, out_dir + "/map.bt");
+}
+
+}  // namespace fogslam_rbpf
