@@ -35,7 +35,7 @@ endfunction()
 
 add_subdirectory(common)
 
-foreach(dir fogslam_io fogslam_rbpf fogslam_offload fogslam_tiers fogslam_cli integration)
+foreach(dir fogslam_io fogslam_rbpf fogslam_offload fogslam_tiers fogslam_ros fogslam_cli integration)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -15,6 +15,8 @@ add_executable(fogslam
   src/slam_command.cc
   src/offload_command.cc
   src/monitor_command.cc
+  src/convert_command.cc
 )
-target_link_libraries(fogslam PRIVATE fogslam_cli_flags fogslam_io fogslam_rbpf fogslam_offload fogslam_tiers)
+target_link_libraries(fogslam PRIVATE fogslam_cli_flags fogslam_io fogslam_rbpf fogslam_offload fogslam_tiers
+  fogslam_ros)
 set_target_properties(fogslam PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${FOGSLAM_BIN_DIR})

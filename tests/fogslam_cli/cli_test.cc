@@ -9,7 +9,7 @@ namespace {
 using fogslam_test::CommandResult;
 using fogslam_test::RunFogslam;
 
-constexpr const char* kSubcommands[] = {"simulate", "slam", "eval", "inspect", "offload", "monitor"};
+constexpr const char* kSubcommands[] = {"simulate", "slam", "eval", "inspect", "offload", "monitor", "convert"};
 
 TEST(Cli, TopLevelHelpListsSubcommands) {
   const CommandResult r = RunFogslam("--help");

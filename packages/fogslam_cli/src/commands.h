@@ -11,6 +11,7 @@ int RunInspect(int argc, char** argv, int first);
 int RunSlam(int argc, char** argv, int first);
 int RunOffload(int argc, char** argv, int first);
 int RunMonitor(int argc, char** argv, int first);
+int RunConvert(int argc, char** argv, int first);
 
 }  // namespace fogslam_cli
 

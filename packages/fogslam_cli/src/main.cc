@@ -22,6 +22,7 @@ constexpr Command kCommands[] = {
     {"inspect", fogslam_cli::RunInspect, "read a log end to end and print what it holds"},
     {"offload", fogslam_cli::RunOffload, "solve or benchmark the offload decision model"},
     {"monitor", fogslam_cli::RunMonitor, "live table of the tiers' LCM statistics"},
+    {"convert", fogslam_cli::RunConvert, "write a log as a ROS bag (LaserScan, Odometry, tf)"},
 };
 
 void PrintUsage(std::ostream& out) {

@@ -1,0 +1,16 @@
+cmake_minimum_required(VERSION 3.16)
+project(fogslam_ros)
+# ROS 1 shell around the plain-C++ core. The core libraries are targets of this same
+# superbuild (fogslam_io, fogslam_rbpf, fogslam_offload), so only ROS packages are
+# catkin components here.
+find_package(catkin REQUIRED COMPONENTS roscpp rosbag nav_msgs sensor_msgs geometry_msgs
+  tf2_msgs)
+catkin_package(INCLUDE_DIRS include LIBRARIES fogslam_ros)
+
+# The wrapper core: log -> bag conversion.
+add_library(fogslam_ros
+  src/bag_writer.cc
+)
+target_include_directories(fogslam_ros PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(fogslam_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
+target_link_libraries(fogslam_ros PUBLIC fogslam_io ${catkin_LIBRARIES})
