@@ -11,6 +11,8 @@ int RunInspect(int argc, char** argv, int first);
 int RunSlam(int argc, char** argv, int first);
 int RunOffload(int argc, char** argv, int first);
 int RunMonitor(int argc, char** argv, int first);
+int RunTier(int argc, char** argv, int first);
+int RunRun(int argc, char** argv, int first);
 int RunConvert(int argc, char** argv, int first);
 
 }  // namespace fogslam_cli

@@ -22,6 +22,8 @@ constexpr Command kCommands[] = {
     {"inspect", fogslam_cli::RunInspect, "read a log end to end and print what it holds"},
     {"offload", fogslam_cli::RunOffload, "solve or benchmark the offload decision model"},
     {"monitor", fogslam_cli::RunMonitor, "live table of the tiers' LCM statistics"},
+    {"tier", fogslam_cli::RunTier, "one tier process (robot, edge or cloud) of a distributed run"},
+    {"run", fogslam_cli::RunRun, "a distributed run: robot, edge and cloud tiers as processes"},
     {"convert", fogslam_cli::RunConvert, "write a log as a ROS bag (LaserScan, Odometry, tf)"},
 };
 

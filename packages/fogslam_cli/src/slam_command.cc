@@ -17,6 +17,7 @@
 #include "fogslam_io/log_reader.h"
 #include "fogslam_io/map_writers.h"
 #include "fogslam_io/stats_writer.h"
+#include "fogslam_rbpf/coordination.h"
 #include "fogslam_rbpf/filter.h"
 #include "fogslam_rbpf/options.h"
 
@@ -137,14 +138,8 @@ int RunSlam(int argc, char** argv, int first) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double filter_peak_rss_mb = PeakRssMb();
 
-  std::vector<fogslam_io::TrajectoryRow> rows;
-  for (const auto* node : filter.BestTrajectory()) rows.push_back({node->timestamp, node->pose});
-  const auto& best = filter.particles()[filter.BestIndex()];
-  mrpt::maps::COccupancyGridMap2D grid;
-  best.map.ExportTo(&grid);
-  fogslam_io::WriteTrajectory(rows, out_dir + "/trajectory.txt");
-  fogslam_io::WriteMapPgmYaml(grid, out_dir + "/map");
-  fogslam_io::WriteOctomapBt(grid, out_dir + "/map.bt");
+  // The same writer `fogslam run`'s edge uses, so the two outputs compare byte for byte.
+  fogslam_rbpf::WriteParticleOutputs(filter.particles()[filter.BestIndex()], out_dir);
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   fogslam_io::JsonObject stats;

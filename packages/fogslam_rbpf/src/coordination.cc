@@ -51,9 +51,19 @@ ResampleDecision DecideResampling(const std::vector<double>& log_weights,
   const auto w = NormalizeLogWeights(log_weights, options.obs_gain * log_weights.size());
   d.neff = EffectiveSampleSize(w);
   d.resample = force || d.neff < options.resample_threshold * log_weights.size();
+  for (int i = 1; i < static_cast<int>(w.size()); ++i) {
+    if (w[i] > w[d.best]) d.best = i;
+  }
+  d.best_after = d.best;
   if (d.resample) {
     CounterRng rng(seed, 0, step, kRngResample);
     d.parents = SystematicResample(w, rng.Uniform());
+    for (int k = 0; k < static_cast<int>(d.parents.size()); ++k) {
+      if (d.parents[k] == d.best) {
+        d.best_after = k;
+        break;
+      }
+    }
   }
   return d;
 }

@@ -45,6 +45,11 @@ struct ResampleDecision {
   double neff = 0.0;          // of the normalised weights, before resampling
   bool resample = false;      // neff < resample_threshold * N
   std::vector<int> parents;   // when resampling: parent slot of every child slot
+  // The best particle as Filter::BestIndex defines it: the slot with the largest
+  // normalised weight (lowest on ties) before resampling, and where it is afterwards
+  // (its first child when resampled, else the same slot).
+  int best = 0;
+  int best_after = 0;
 };
 
 // log_weights in slot order. A -infinity weight marks a slot that must not be a parent

@@ -1,0 +1,266 @@
+// fogslam run: a whole distributed run on this machine: the robot, the edge and the
+// cloud worker(s) as separate `fogslam tier` processes over LCM (loopback by default).
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "commands.h"
+#include "fogslam_cli/flags.h"
+#include "fogslam_io/log_reader.h"
+#include "fogslam_rbpf/options.h"
+#include "fogslam_tiers/tier_config.h"
+
+namespace fogslam_cli {
+namespace {
+
+bool MakeDir(const std::string& dir) {
+  struct stat st;
+  if (::stat(dir.c_str(), &st) == 0) return S_ISDIR(st.st_mode);
+  return ::mkdir(dir.c_str(), 0755) == 0;
+}
+
+std::string RandomHex(size_t bytes) {
+  std::ifstream in("/dev/urandom", std::ios::binary);
+  std::string out;
+  static const char* kHex = "0123456789abcdef";
+  for (size_t i = 0; i < bytes; ++i) {
+    const int c = in.get();
+    if (c < 0) throw std::runtime_error("/dev/urandom: cannot read");
+    out += kHex[(c >> 4) & 15];
+    out += kHex[c & 15];
+  }
+  return out;
+}
+
+std::string Trim(const std::string& s) {
+  const size_t a = s.find_first_not_of(" \t\r");
+  if (a == std::string::npos) return "";
+  return s.substr(a, s.find_last_not_of(" \t\r") - a + 1);
+}
+
+// --links FILE: `key = value` lines overriding the link settings of every tier.
+void ApplyLinks(const std::string& path, fogslam_tiers::TierConfig* base,
+                std::map<std::string, double>* cloud_drop) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot read");
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    const size_t hash = line.find('#');
+    if (hash != std::string::npos) line = line.substr(0, hash);
+    line = Trim(line);
+    if (line.empty()) continue;
+    const size_t eq = line.find('=');
+    const std::string where = path + ":" + std::to_string(n) + ": ";
+    if (eq == std::string::npos) throw std::runtime_error(where + "expected 'key = value'");
+    const std::string k = Trim(line.substr(0, eq)), v = Trim(line.substr(eq + 1));
+    auto num = [&]() {
+      try {
+        size_t used = 0;
+        const double d = std::stod(v, &used);
+        if (used == v.size()) return d;
+      } catch (...) {
+      }
+      throw std::runtime_error(where + k + ": not a number: '" + v + "'");
+    };
+    if (k == "url") base->url = v;
+    else if (k == "robot_edge_mbps") base->robot_edge_mbps = num();
+    else if (k == "edge_cloud_mbps") base->edge_cloud_mbps = num();
+    else if (k == "drop_probability") base->drop_probability = num();
+    else if (k == "cloud_drop_probability") (*cloud_drop)["cloud"] = num();
+    else if (k == "heartbeat_period_s") base->heartbeat_period_s = num();
+    else if (k == "loss_timeout_s") base->loss_timeout_s = num();
+    else if (k == "retransmit_after_s") base->retransmit_after_s = num();
+    else if (k == "join_wait_s") base->join_wait_s = num();
+    else if (k == "deadline_s") base->deadline_s = num();
+    else throw std::runtime_error(where + "unknown key '" + k + "'");
+  }
+}
+
+pid_t Spawn(const std::string& self, const std::string& role, const std::string& config,
+            const std::string& log_path) {
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid == 0) {
+    const int fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      dup2(fd, STDOUT_FILENO);
+      dup2(fd, STDERR_FILENO);
+      close(fd);
+    }
+    execl(self.c_str(), self.c_str(), "tier", "--role", role.c_str(), "--config", config.c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return pid;
+}
+
+}  // namespace
+
+int RunRun(int argc, char** argv, int first) {
+  std::string log_path, out_dir, policy = "ilp", links_path, config_path;
+  int64_t particles = 30, seed = 1, max_scans = 0, clouds = 1, threads = 1;
+  FlagParser flags(
+      "fogslam run",
+      "Runs the robot, the edge and the cloud worker(s) as separate `fogslam tier` processes "
+      "over LCM and writes what `fogslam slam` writes (DIR/trajectory.txt, map.pgm + map.yaml, "
+      "map.bt, stats.json; byte-identical for the same seed, whatever the policy) plus "
+      "DIR/steps.jsonl (per processed scan) and DIR/summary.json. The tiers' configs, the "
+      "run's key and their logs are in DIR/tiers/.");
+  flags.AddString("log", &log_path, "input log (.clf/.log[.gz|.bz2], .rawlog, .bag)", true);
+  flags.AddInt("particles", &particles, "number of particles", true);
+  flags.AddInt("seed", &seed, "run seed", true);
+  flags.AddString("policy", &policy, "static_robot | static_edge | static_cloud | ilp");
+  flags.AddString("out", &out_dir, "output directory (created)", true);
+  flags.AddInt("max-scans", &max_scans, "stop after this many scans read (0: whole log)");
+  flags.AddString("links", &links_path,
+                  "link settings, 'key = value' lines: url, robot_edge_mbps, edge_cloud_mbps, "
+                  "drop_probability, cloud_drop_probability, heartbeat_period_s, "
+                  "loss_timeout_s, retransmit_after_s, join_wait_s, deadline_s");
+  flags.AddString("config", &config_path, "filter .ini (default: chosen as `fogslam slam` does)");
+  flags.AddInt("clouds", &clouds, "cloud workers to start (0: the no-cloud model)");
+  flags.AddInt("threads", &threads, "threads per tier stepping particles");
+  if (auto code = ParseOrExit(flags, argc, argv, first)) return *code;
+  if (particles < 1 || particles > 100000) {
+    std::cerr << "fogslam run: error: --particles must be in [1, 100000], got " << particles << "\n";
+    return 2;
+  }
+  if (seed < 0 || max_scans < 0 || clouds < 0 || clouds > 16 || threads < 1) {
+    std::cerr << "fogslam run: error: need --seed >= 0, --max-scans >= 0, --clouds in [0, 16], "
+                 "--threads >= 1\n";
+    return 2;
+  }
+  if (policy != "static_robot" && policy != "static_edge" && policy != "static_cloud" &&
+      policy != "ilp") {
+    std::cerr << "fogslam run: error: --policy must be static_robot, static_edge, static_cloud "
+                 "or ilp, got '" << policy << "'\n";
+    return 2;
+  }
+  {
+    auto reader = fogslam_io::OpenLog(log_path);
+    fogslam_io::LaserScan scan;
+    if (!reader->Next(&scan)) {
+      std::cerr << "fogslam run: error: " << log_path << ": no laser scans\n";
+      return 1;
+    }
+    if (config_path.empty())
+      config_path = fogslam_rbpf::ChooseConfig(log_path, reader->info().header);
+    if (!config_path.empty()) fogslam_rbpf::LoadOptions(config_path);  // fail early
+  }
+  if (!MakeDir(out_dir) || !MakeDir(out_dir + "/tiers")) {
+    std::cerr << "fogslam run: error: " << out_dir << ": cannot create directory\n";
+    return 1;
+  }
+  fogslam_tiers::TierConfig base;
+  base.key = RandomHex(16);
+  const int port = 20000 + std::stoi(base.key.substr(0, 4), nullptr, 16) % 10000;
+  base.url = "udpm://239.255.76.67:" + std::to_string(port) + "?ttl=0";
+  base.seed = seed;
+  base.filter_config = config_path;
+  base.threads = static_cast<int>(threads);
+  base.particles = particles;
+  base.policy = policy;
+  base.out_dir = out_dir;
+  base.log = log_path;
+  base.max_scans = max_scans;
+  std::map<std::string, double> cloud_drop;
+  if (!links_path.empty()) {
+    try {
+      ApplyLinks(links_path, &base, &cloud_drop);
+    } catch (const std::exception& e) {
+      std::cerr << "fogslam run: error: " << e.what() << "\n";
+      return 2;
+    }
+  }
+  std::vector<std::pair<std::string, std::string>> tiers = {{"robot", "robot"}, {"edge", "edge"}};
+  for (int64_t i = 1; i <= clouds; ++i)
+    tiers.push_back({"cloud", clouds == 1 ? "cloud" : "cloud-" + std::to_string(i)});
+  for (const auto& [role, id] : tiers) base.workers.push_back(id);
+  {
+    std::ofstream k(out_dir + "/tiers/key");
+    k << base.key << "\n";
+    std::ofstream u(out_dir + "/tiers/url");
+    u << base.url << "\n";
+  }
+  char self[4096];
+  const ssize_t len = readlink("/proc/self/exe", self, sizeof(self) - 1);
+  if (len <= 0) throw std::runtime_error("/proc/self/exe: cannot resolve this binary");
+  self[len] = '\0';
+  std::map<pid_t, std::string> running;
+  pid_t edge_pid = -1;
+  for (const auto& [role, id] : tiers) {
+    fogslam_tiers::TierConfig c = base;
+    c.role = role;
+    c.worker_id = id;
+    if (role == "cloud" && cloud_drop.count("cloud")) c.drop_probability = cloud_drop["cloud"];
+    const auto errors = c.Validate();
+    if (!errors.empty()) {
+      std::cerr << "fogslam run: error: " << id << ": " << errors.front() << "\n";
+      for (const auto& [pid, name] : running) kill(pid, SIGKILL);
+      return 2;
+    }
+    const std::string conf = out_dir + "/tiers/" + id + ".conf";
+    std::ofstream(conf) << fogslam_tiers::TierConfigToText(c);
+    const pid_t pid = Spawn(self, role, conf, out_dir + "/tiers/" + id + ".log");
+    std::ofstream(out_dir + "/tiers/" + id + ".pid") << pid << "\n";
+    running[pid] = id;
+    if (role == "edge") edge_pid = pid;
+  }
+  std::printf("fogslam run: %zu tiers on %s (key in %s/tiers/key); watch with: fogslam monitor "
+              "--lcm-url '%s' --key-file %s/tiers/key\n",
+              tiers.size(), base.url.c_str(), out_dir.c_str(), base.url.c_str(), out_dir.c_str());
+  std::fflush(stdout);
+  int edge_status = -1;
+  bool robot_failed = false;
+  auto edge_done_at = std::chrono::steady_clock::time_point::max();
+  while (!running.empty()) {
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, WNOHANG);
+    if (pid > 0) {
+      const std::string id = running[pid];
+      running.erase(pid);
+      const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+      if (!ok) {
+        std::fprintf(stderr, "fogslam run: %s exited with %s %d (log: %s/tiers/%s.log)\n",
+                     id.c_str(), WIFEXITED(status) ? "status" : "signal",
+                     WIFEXITED(status) ? WEXITSTATUS(status) : WTERMSIG(status), out_dir.c_str(),
+                     id.c_str());
+      }
+      if (pid == edge_pid) {
+        edge_status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+        edge_done_at = std::chrono::steady_clock::now();
+      }
+      if (id == "robot" && !ok) robot_failed = true;
+      if (robot_failed && edge_pid > 0 && running.count(edge_pid)) kill(edge_pid, SIGTERM);
+      continue;
+    }
+    if (std::chrono::steady_clock::now() - edge_done_at > std::chrono::seconds(5)) {
+      for (const auto& [p, id] : running) {
+        std::fprintf(stderr, "fogslam run: %s still running 5 s after the edge; killing it\n",
+                     id.c_str());
+        kill(p, SIGKILL);
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (edge_status != 0 || robot_failed) {
+    std::fprintf(stderr, "fogslam run: failed (see %s/tiers/*.log)\n", out_dir.c_str());
+    return 1;
+  }
+  std::printf("fogslam run: done -> %s\n", out_dir.c_str());
+  return 0;
+}
+
+}  // namespace fogslam_cli

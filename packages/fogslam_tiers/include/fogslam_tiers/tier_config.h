@@ -1,0 +1,59 @@
+#ifndef FOGSLAM_TIERS_TIER_CONFIG_H_
+#define FOGSLAM_TIERS_TIER_CONFIG_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace fogslam_tiers {
+
+// One tier process's configuration (`fogslam tier --config FILE`): a plain text file of
+// `key = value` lines ('#' starts a comment). Every key is listed below; unknown keys are
+// errors. Keys marked (edge) or (robot) matter only for that role.
+struct TierConfig {
+  std::string role;               // role: robot | edge | cloud
+  std::string worker_id;          // worker_id: unique on the bus, e.g. "cloud-1"
+  std::string edge_id = "edge";   // edge_id: the coordinator's worker id
+  std::string url;                // url: LCM URL of the bus (udpm://... or tcpq://...)
+  std::string key;                // key: shared HMAC secret (>= 16 characters)
+  double heartbeat_period_s = 0.1;  // heartbeat_period_s
+  double loss_timeout_s = 0.5;      // loss_timeout_s: silent this long -> lost
+  double retransmit_after_s = 0.05; // retransmit_after_s: reliable messages
+  int max_attempts = 40;            // max_attempts
+  double drop_probability = 0.0;    // drop_probability: injected receive loss (tests)
+  int threads = 1;                  // threads: stepping this tier's particles
+  std::string filter_config;        // filter_config: [slam] .ini ("" = defaults)
+  int64_t seed = 1;                 // seed: run seed (every tier must agree)
+  // (robot)
+  std::string log;                  // log: input log
+  int64_t max_scans = 0;            // max_scans: stop after this many read (0 = all)
+  // (edge)
+  int64_t particles = 30;           // particles
+  std::string policy = "ilp";       // policy: static_robot|static_edge|static_cloud|ilp
+  std::string out_dir;              // out_dir: where the run's outputs go
+  std::vector<std::string> workers; // workers: ids expected, comma-separated
+  double join_wait_s = 3.0;         // join_wait_s: wait at start for every worker
+  double robot_edge_mbps = 100.0;   // robot_edge_mbps: link bandwidth for the broker
+  double edge_cloud_mbps = 15.0;    // edge_cloud_mbps
+  double deadline_s = 1.0;          // deadline_s: Tres, a step slower than this is a miss
+  bool measure_full_map = true;     // measure_full_map: compute full_map_bytes_equivalent
+  double exit_after_s = 0.0;        // exit_after_s: (tests) SIGKILL-like exit after this long
+
+  // Empty when valid; otherwise one message per bad key, naming it.
+  std::vector<std::string> Validate() const;
+};
+
+// Reads a config file. Throws std::runtime_error naming the file and line of every
+// unknown key or bad value, and every Validate() failure.
+TierConfig LoadTierConfig(const std::string& path);
+
+// Writes `config` in the format LoadTierConfig reads.
+std::string TierConfigToText(const TierConfig& config);
+
+// Runs one tier until the run ends (edge: writes the outputs; robot: streams the log).
+// Returns the process exit code.
+int RunTier(const TierConfig& config);
+
+}  // namespace fogslam_tiers
+
+#endif  // FOGSLAM_TIERS_TIER_CONFIG_H_

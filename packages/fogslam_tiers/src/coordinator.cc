@@ -1,0 +1,577 @@
+#include "coordinator.h"
+
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+
+#include "fogslam/broker_decision_t.hpp"
+#include "fogslam/location_update_t.hpp"
+#include "fogslam/particle_assignment_t.hpp"
+#include "fogslam/resampling_plan_t.hpp"
+#include "fogslam_io/stats_writer.h"
+#include "fogslam_offload/model.h"
+#include "fogslam_offload/solver.h"
+#include "fogslam_rbpf/coordination.h"
+
+namespace fogslam_tiers {
+namespace {
+
+// Priors for one particle's step time until a tier has reported (s). Measured values
+// replace them after the first step.
+constexpr double kPriorRobotS = 0.004, kPriorEdgeS = 0.002, kPriorCloudS = 0.001;
+// Bytes per particle a migration moves, as the broker's estimate (a state record plus a
+// few tiles); per-scan message sizes.
+constexpr double kMigrationBytes = 20000.0, kScanBytes = 3000.0, kUpdateBytes = 300.0;
+
+void WriteFileAtomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".partial";
+  FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f) throw std::runtime_error(path + ": cannot write");
+  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  if (std::fclose(f) != 0 || !ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error(path + ": cannot write");
+  }
+}
+
+int RoleRank(const std::string& role) {
+  return role == "robot" ? 0 : role == "edge" ? 1 : 2;
+}
+
+}  // namespace
+
+Coordinator::Coordinator(const TierConfig& config, const fogslam_rbpf::FilterOptions& options,
+                         SecureLcm* lcm, Worker* local)
+    : config_(config),
+      options_(options),
+      lcm_(lcm),
+      local_(local),
+      policy_(fogslam_offload::CreatePolicy(config.policy)),
+      fallback_(fogslam_offload::CreatePolicy("ilp")),
+      liveness_(config.loss_timeout_s),
+      start_s_(Now()) {
+  lcm_->Subscribe<fogslam::scan_t>(kScanChannel, [this](const auto& m) { OnScan(m); }, true);
+  lcm_->Subscribe<fogslam::step_result_t>(kResultChannel, [this](const auto& m) { OnResult(m); },
+                                          true);
+  lcm_->Subscribe<fogslam::control_t>(kEndChannel, [this](const auto& m) { OnEnd(m); }, true);
+  steps_.open(config_.out_dir + "/steps.jsonl");
+  if (!steps_) throw std::runtime_error(config_.out_dir + "/steps.jsonl: cannot write");
+}
+
+double Coordinator::Now() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+std::vector<std::string> Coordinator::OrderedAlive() const {
+  std::vector<std::string> out;
+  for (const auto& [id, w] : workers_)
+    if (w.alive) out.push_back(id);
+  std::stable_sort(out.begin(), out.end(), [&](const std::string& a, const std::string& b) {
+    return RoleRank(workers_.at(a).role) < RoleRank(workers_.at(b).role);
+  });
+  return out;
+}
+
+void Coordinator::OnHeartbeat(const fogslam::heartbeat_t& m) {
+  if (m.role != "robot" && m.role != "edge" && m.role != "cloud") return;
+  const bool back = liveness_.Heard(m.sender, Now());
+  WorkerState& w = workers_[m.sender];
+  w.role = m.role;
+  if (back) {
+    const bool returned = !w.alive && started_;
+    w.alive = true;
+    if (returned) {
+      events_.push_back("step " + std::to_string(step_) + ": " + m.sender + " joined");
+      redecide_ = true;
+      redecide_reason_ = "tier_returned";
+    }
+  }
+}
+
+void Coordinator::OnScan(const fogslam::scan_t& m) {
+  if (m.step > step_) scans_[m.step] = m;
+}
+
+void Coordinator::OnResult(const fogslam::step_result_t& m) {
+  auto it = workers_.find(m.sender);
+  if (it == workers_.end()) return;
+  WorkerState& w = it->second;
+  w.bytes_sent = m.bytes_sent;
+  w.migrations_sent = m.migrations_sent;
+  w.migrated_bytes = m.migrated_bytes;
+  w.full_map_bytes = m.full_map_bytes;
+  if (m.num_results > 0) {
+    const double s = m.compute_s / m.num_results;
+    w.per_particle_s = w.per_particle_s > 0.0 ? 0.8 * w.per_particle_s + 0.2 * s : s;
+  }
+  if (gathering_ && m.step == step_) results_[m.sender] = m;
+}
+
+void Coordinator::OnEnd(const fogslam::control_t& m) { end_step_ = m.step; }
+
+std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
+                                                   bool after_resampling) {
+  const std::vector<std::string> order = OrderedAlive();
+  fogslam_offload::OffloadInputs in;
+  in.particles = config_.particles;
+  in.rho = 1000.0;
+  in.deadline_s = 1e6;
+  const double re = config_.robot_edge_mbps * 1e6 / 8.0, ec = config_.edge_cloud_mbps * 1e6 / 8.0;
+  std::vector<std::string> names;  // model tier k -> worker id
+  bool have_robot = false;
+  for (const auto& id : order) {
+    const WorkerState& w = workers_.at(id);
+    if (w.role != "robot" || have_robot) continue;
+    have_robot = true;
+    names.push_back(id);
+    const double pr = w.per_particle_s > 0.0 ? w.per_particle_s : kPriorRobotS;
+    in.robot.process_s = pr;
+    in.robot.energy_per_particle_j = 2.0 * pr;  // a ~2 W CPU share per particle
+    in.robot.comm_energy_j = 1e-4;
+    in.robot.energy_factor = 0.0;
+    in.robot.energy_budget_j = 1e9;
+  }
+  if (!have_robot) {
+    names.push_back("");
+    in.robot.available = false;
+  }
+  for (const auto& id : order) {
+    const WorkerState& w = workers_.at(id);
+    if (w.role == "robot") continue;
+    fogslam_offload::WorkerInputs wi;
+    wi.name = id;
+    const bool cloud = w.role == "cloud";
+    wi.kind = cloud ? fogslam_offload::TierKind::kCloud : fogslam_offload::TierKind::kEdge;
+    wi.process_s =
+        w.per_particle_s > 0.0 ? w.per_particle_s : (cloud ? kPriorCloudS : kPriorEdgeS);
+    wi.send_s = kScanBytes / re + (cloud ? kScanBytes / ec : 0.0);
+    wi.return_s = kUpdateBytes / re + (cloud ? kUpdateBytes / ec : 0.0);
+    wi.cost = cloud ? 0.0005 : 0.001;
+    wi.cost_weight = 1.0;
+    in.workers.push_back(wi);
+    names.push_back(id);
+  }
+  const fogslam_offload::Model model = fogslam_offload::BuildModel(in);
+  fogslam_offload::Migration mig;
+  if (after_resampling) {
+    for (size_t k = 0; k < names.size(); ++k) {
+      auto it = split_.find(names[k]);
+      mig.current.push_back(it == split_.end() ? 0 : it->second);
+      const std::string role = names[k].empty() ? "robot" : workers_.at(names[k]).role;
+      mig.migrate_s.push_back(role == "edge" ? 0.0
+                              : role == "cloud" ? kMigrationBytes / ec
+                                                : kMigrationBytes / re);
+    }
+  }
+  std::string used = config_.policy;
+  fogslam_offload::SolveResult r = policy_->Decide(model, after_resampling ? &mig : nullptr);
+  if (r.x.empty() || r.particles != config_.particles) {
+    used = config_.policy + "->ilp";  // e.g. static_cloud with the cloud lost
+    r = fallback_->Decide(model, after_resampling ? &mig : nullptr);
+  }
+  std::map<std::string, int64_t> split;
+  if (r.x.empty() || r.particles != config_.particles) {
+    split[config_.edge_id] = config_.particles;  // the edge always exists
+  } else {
+    for (size_t k = 0; k < names.size(); ++k)
+      if (!names[k].empty()) split[names[k]] = r.x[k];
+  }
+  ++decisions_;
+  fogslam::broker_decision_t d{};
+  d.step = step_;
+  d.policy = used;
+  d.status = r.status == fogslam_offload::SolveStatus::kOptimal      ? "optimal"
+             : r.status == fogslam_offload::SolveStatus::kInfeasible ? "infeasible"
+                                                                     : "limit";
+  d.reason = reason;
+  for (const auto& [id, n] : split) {
+    d.workers.push_back(id);
+    d.particles.push_back(static_cast<int32_t>(n));
+  }
+  d.num_workers = static_cast<int32_t>(d.workers.size());
+  d.objective = r.objective;
+  d.makespan_s = r.makespan_s;
+  d.nodes = r.nodes;
+  d.solve_us = r.solve_us;
+  lcm_->Publish(kDecisionChannel, &d);
+  std::string text;
+  for (const auto& [id, n] : split) text += (text.empty() ? "" : " ") + id + "=" + std::to_string(n);
+  events_.push_back("step " + std::to_string(step_) + ": decision (" + reason + ", " + used +
+                    "): " + text);
+  return split;
+}
+
+void Coordinator::Start() {
+  split_ = Decide("start", false);
+  const std::vector<std::string> order = OrderedAlive();
+  uint64_t id = 0;
+  slots_.clear();
+  for (const auto& w : order) {
+    fogslam::particle_assignment_t a{};
+    a.worker = w;
+    a.step = 0;
+    const int64_t n = split_.count(w) ? split_[w] : 0;
+    for (int64_t i = 0; i < n; ++i) {
+      a.particle_ids.push_back(static_cast<int32_t>(id));
+      holder_[id] = w;
+      slots_.push_back(id++);
+    }
+    a.num_particles = static_cast<int32_t>(a.particle_ids.size());
+    lcm_->PublishReliable(For(kAssignPrefix, w), &a, w);
+  }
+  next_id_ = id;
+  started_ = true;
+}
+
+void Coordinator::ForwardNext() {
+  if (gathering_ || finishing_) return;
+  auto it = scans_.find(step_ + 1);
+  if (it == scans_.end()) return;
+  step_ = it->first;
+  fogslam::scan_t m = it->second;
+  scans_.erase(scans_.begin(), std::next(it));
+  m.plan_step = plan_step_;
+  for (const auto& [w, n] : split_) {
+    if (n <= 0 || !workers_[w].alive) continue;
+    fogslam::scan_t copy = m;
+    lcm_->PublishReliable(For(kWorkPrefix, w), &copy, w);
+  }
+  gathering_ = true;
+  results_.clear();
+  forward_s_ = Now();
+  current_scan_ = m;
+}
+
+std::vector<std::string> Coordinator::Place(const std::vector<int>& parents,
+                                            const std::map<std::string, int64_t>& split) const {
+  const size_t n = parents.size();
+  std::vector<std::string> dest(n);
+  std::map<std::string, int64_t> count;
+  for (size_t k = 0; k < n; ++k) {
+    const std::string& h = holder_.at(slots_[parents[k]]);
+    auto sit = split.find(h);
+    if (sit != split.end() && sit->second > 0) {
+      dest[k] = h;
+      ++count[h];
+    }
+  }
+  // Over-full holders give up their last children; a parent keeps at least its first
+  // child where possible, so its tiles need not travel at all.
+  for (size_t kk = n; kk-- > 0;) {
+    const std::string h = dest[kk];
+    if (h.empty()) continue;
+    if (count[h] > split.at(h)) {
+      dest[kk].clear();
+      --count[h];
+    }
+  }
+  // Fill the rest: prefer a child whose parent already sends a copy to that worker
+  // (the tiles travel once), else the lowest slot.
+  for (const auto& [w, want] : split) {
+    while (count[w] < want) {
+      size_t pick = n;
+      for (size_t k = 0; k < n; ++k) {
+        if (!dest[k].empty()) continue;
+        if (pick == n) pick = k;
+        bool sibling_there = false;
+        for (size_t j = 0; j < n && !sibling_there; ++j)
+          sibling_there = dest[j] == w && parents[j] == parents[k];
+        if (sibling_there) {
+          pick = k;
+          break;
+        }
+      }
+      if (pick == n) break;
+      dest[pick] = w;
+      ++count[w];
+    }
+  }
+  return dest;
+}
+
+void Coordinator::SendPlan(int64_t step, const std::vector<uint64_t>& child_ids,
+                           const std::vector<uint64_t>& parent_ids,
+                           const std::vector<std::string>& dests) {
+  fogslam::resampling_plan_t plan{};
+  plan.step = step;
+  plan.num_children = static_cast<int32_t>(child_ids.size());
+  for (size_t k = 0; k < child_ids.size(); ++k) {
+    plan.child_ids.push_back(static_cast<int32_t>(child_ids[k]));
+    plan.parent_ids.push_back(static_cast<int32_t>(parent_ids[k]));
+    plan.destinations.push_back(dests[k]);
+  }
+  plan_children_ = child_ids;
+  plan_dests_ = dests;
+  plan_parent_holders_.clear();
+  for (uint64_t p : parent_ids) plan_parent_holders_.push_back(holder_.at(p));
+  for (const auto& w : OrderedAlive()) {
+    fogslam::resampling_plan_t copy = plan;
+    lcm_->PublishReliable(For(kPlanPrefix, w), &copy, w);
+  }
+  plan_step_ = step;
+}
+
+void Coordinator::CompleteStep() {
+  const int n = static_cast<int>(slots_.size());
+  std::map<uint64_t, const fogslam::particle_result_t*> by_id;
+  for (const auto& [w, r] : results_)
+    for (const auto& pr : r.results) by_id[static_cast<uint64_t>(pr.particle_id)] = &pr;
+  std::vector<double> lw(n);
+  bool missing = false;
+  for (int i = 0; i < n; ++i) {
+    auto it = by_id.find(slots_[i]);
+    if (it == by_id.end()) {
+      lw[i] = -std::numeric_limits<double>::infinity();
+      missing = true;
+    } else {
+      lw[i] = it->second->log_weight;
+    }
+  }
+  fogslam_rbpf::ResampleDecision d;
+  if (step_ == 0 && !missing) {
+    d.neff = n;
+  } else {
+    d = fogslam_rbpf::DecideResampling(lw, options_, static_cast<uint64_t>(config_.seed),
+                                       static_cast<uint64_t>(step_), missing);
+  }
+  last_neff_ = d.neff;
+  const int best = d.best;
+  const auto* bp = by_id.at(slots_[best]);
+  const double block_s = Now() - forward_s_;
+  if (block_s > config_.deadline_s) ++deadline_misses_;
+
+  fogslam::location_update_t up{};
+  up.step = step_;
+  up.ipc_timestamp = current_scan_.ipc_timestamp;
+  up.x = bp->x;
+  up.y = bp->y;
+  up.theta = bp->theta;
+  up.neff = d.neff;
+  // map -> odom = best pose composed with the inverse odometry pose.
+  {
+    const double c = std::cos(bp->theta - current_scan_.odom_theta);
+    const double s = std::sin(bp->theta - current_scan_.odom_theta);
+    up.map_to_odom[0] = bp->x - (c * current_scan_.odom_x - s * current_scan_.odom_y);
+    up.map_to_odom[1] = bp->y - (s * current_scan_.odom_x + c * current_scan_.odom_y);
+    up.map_to_odom[2] = std::remainder(bp->theta - current_scan_.odom_theta, 2.0 * M_PI);
+  }
+  for (const auto& [id, w] : workers_)
+    if (w.role == "robot" && w.alive) {
+      fogslam::location_update_t copy = up;
+      lcm_->PublishReliable(kPoseChannel, &copy, id);
+    }
+
+  // steps.jsonl
+  fogslam_io::JsonObject line, compute, particles, bytes;
+  for (const auto& [w, r] : results_) {
+    compute.Add(w, r.compute_s);
+    particles.Add(w, static_cast<int64_t>(r.num_results));
+  }
+  std::map<std::string, int64_t> link_bytes;
+  for (const auto& [id, w] : workers_) {
+    if (id == config_.edge_id) continue;
+    const std::string link = w.role == "robot" ? "robot-edge" : "edge-" + id;
+    int64_t b = w.bytes_sent;
+    for (const auto& [ch, sent] : lcm_->bytes_sent()) {
+      const std::string suffix = "_" + id;
+      if ((ch.size() > suffix.size() && ch.compare(ch.size() - suffix.size(), suffix.size(), suffix) == 0) ||
+          (w.role == "robot" && ch == kPoseChannel))
+        b += sent;
+    }
+    link_bytes[link] = b;
+    bytes.Add(link, b - last_link_bytes_[link]);
+  }
+  last_link_bytes_ = link_bytes;
+  line.Add("step", step_)
+      .Add("ipc_timestamp", current_scan_.ipc_timestamp)
+      .Add("neff", d.neff)
+      .Add("resampled", d.resample)
+      .Add("parallel_block_s", block_s)
+      .Add("compute_s", compute)
+      .Add("particles", particles)
+      .Add("bytes", bytes)
+      .Add("lost_particles", static_cast<int64_t>(std::count(
+                                 lw.begin(), lw.end(), -std::numeric_limits<double>::infinity())));
+
+  if (d.resample) {
+    ++resamplings_;
+    std::string reason = missing ? "tier_lost" : "resampling";
+    if (redecide_) reason = redecide_reason_;
+    redecide_ = false;
+    split_ = Decide(reason, true);
+    std::string text;
+    for (const auto& [w, c] : split_) text += (text.empty() ? "" : " ") + w + "=" + std::to_string(c);
+    line.Add("decision", text);
+    const std::vector<std::string> dests = Place(d.parents, split_);
+    std::vector<uint64_t> children(n), parent_ids(n);
+    for (int k = 0; k < n; ++k) {
+      children[k] = next_id_ + k;
+      parent_ids[k] = slots_[d.parents[k]];
+    }
+    SendPlan(step_, children, parent_ids, dests);
+    next_id_ += n;
+    slots_ = children;
+    holder_.clear();
+    for (int k = 0; k < n; ++k) holder_[children[k]] = dests[k];
+  }
+  best_id_ = slots_[d.best_after];
+  steps_ << line.str() << "\n";
+  steps_.flush();
+  gathering_ = false;
+  if (step_ == end_step_) Finish();
+}
+
+void Coordinator::Finish() {
+  if (finishing_) return;
+  finishing_ = true;
+  finish_s_ = Now();
+  final_id_ = best_id_;
+  SendPlan(end_step_ + 1, {final_id_}, {final_id_}, {config_.edge_id});
+}
+
+void Coordinator::WriteOutputs() {
+  const fogslam_rbpf::Particle* best = local_->Find(final_id_);
+  fogslam_rbpf::WriteParticleOutputs(*best, config_.out_dir);
+  const double wall_s = Now() - start_s_;
+  const int64_t processed = end_step_ + 1;
+  int64_t migrations = 0, migrated = 0, full = 0;
+  for (const auto& [id, w] : workers_) {
+    const bool self = id == config_.edge_id;
+    migrations += self ? local_->migrations_sent() : w.migrations_sent;
+    migrated += self ? local_->migrated_bytes() : w.migrated_bytes;
+    full += self ? local_->full_map_bytes() : w.full_map_bytes;
+  }
+  fogslam_io::JsonObject stats;
+  stats.Add("wall_s", wall_s)
+      .Add("processed_scans", processed)
+      .Add("ms_per_scan", processed > 0 ? 1000.0 * wall_s / processed : 0.0)
+      .Add("resamplings", resamplings_)
+      .Add("final_neff", last_neff_)
+      .Add("particles", config_.particles)
+      .Add("seed", config_.seed)
+      .Add("config", config_.filter_config.empty() ? std::string("(defaults)")
+                                                   : config_.filter_config);
+  WriteFileAtomically(config_.out_dir + "/stats.json", stats.str() + "\n");
+  fogslam_io::JsonObject summary, split;
+  for (const auto& [w, n] : split_) split.Add(w, n);
+  std::string events;
+  for (const auto& e : events_) events += (events.empty() ? "" : "; ") + e;
+  summary.Add("policy", config_.policy)
+      .Add("particles", config_.particles)
+      .Add("seed", config_.seed)
+      .Add("processed_scans", processed)
+      .Add("resamplings", resamplings_)
+      .Add("decisions", decisions_)
+      .Add("final_split", split)
+      .Add("migrations", migrations)
+      .Add("migrated_bytes", migrated)
+      .Add("full_map_bytes_equivalent", full)
+      .Add("full_map_to_migrated_ratio", migrated > 0 ? static_cast<double>(full) / migrated : 0.0)
+      .Add("deadline_s", config_.deadline_s)
+      .Add("deadline_misses", deadline_misses_)
+      .Add("tiers_lost", tiers_lost_)
+      .Add("retransmissions", lcm_->retransmissions())
+      .Add("rejected_messages", lcm_->rejected().Total())
+      .Add("final_neff", last_neff_)
+      .Add("wall_s", wall_s)
+      .Add("events", events);
+  WriteFileAtomically(config_.out_dir + "/summary.json", summary.str() + "\n");
+}
+
+void Coordinator::Poll() {
+  if (done_) return;
+  const double now = Now();
+  for (const auto& w : liveness_.NewlyLost(now)) {
+    // The edge hears its own heartbeats late only while this thread is busy (writing
+    // the outputs, stepping); it is never lost to itself.
+    if (w == config_.edge_id) {
+      liveness_.Heard(w, now);
+      continue;
+    }
+    WorkerState& ws = workers_[w];
+    if (!ws.alive) continue;
+    ws.alive = false;
+    ++tiers_lost_;
+    events_.push_back("step " + std::to_string(step_) + ": " + w + " lost");
+    std::fprintf(stderr, "edge: %s lost (silent > %.2f s) at step %lld\n", w.c_str(),
+                 config_.loss_timeout_s, static_cast<long long>(step_));
+    if (ws.role == "robot") {
+      std::fprintf(stderr, "edge: the robot is lost; giving up\n");
+      exit_code_ = 1;
+      done_ = true;
+      return;
+    }
+    split_.erase(w);
+    redecide_ = true;
+    redecide_reason_ = "tier_lost";
+    // Receivers of particles the lost worker was still to send stop waiting for them.
+    std::map<std::string, fogslam::control_t> abandon;
+    for (size_t k = 0; k < plan_children_.size(); ++k) {
+      if (plan_parent_holders_[k] == w && plan_dests_[k] != w)
+        abandon[plan_dests_[k]].particle_ids.push_back(static_cast<int32_t>(plan_children_[k]));
+    }
+    for (auto& [dest, c] : abandon) {
+      c.command = "abandon";
+      c.step = plan_step_;
+      c.num_ids = static_cast<int32_t>(c.particle_ids.size());
+      lcm_->PublishReliable(For(kControlPrefix, dest), &c, dest);
+    }
+    if (finishing_ && holder_.count(final_id_) && holder_[final_id_] == w) {
+      std::fprintf(stderr, "edge: the best particle's holder was lost while finishing\n");
+      exit_code_ = 1;
+      done_ = true;
+      return;
+    }
+  }
+  if (!started_) {
+    bool robot = false, edge = false, all = true;
+    for (const auto& id : config_.workers) {
+      auto it = workers_.find(id);
+      const bool alive = it != workers_.end() && it->second.alive;
+      all = all && alive;
+    }
+    for (const auto& [id, w] : workers_) {
+      robot = robot || (w.alive && w.role == "robot");
+      edge = edge || (w.alive && id == config_.edge_id);
+    }
+    if (robot && edge && (all || now - start_s_ > config_.join_wait_s)) {
+      for (const auto& id : config_.workers)
+        if (!workers_.count(id) || !workers_[id].alive)
+          events_.push_back("start: " + id + " unreachable (model without it)");
+      Start();
+    } else {
+      return;
+    }
+  }
+  if (gathering_) {
+    bool complete = true;
+    for (const auto& [w, n] : split_) {
+      if (n > 0 && workers_[w].alive && !results_.count(w)) complete = false;
+    }
+    if (complete) CompleteStep();
+  }
+  if (!gathering_ && !finishing_ && end_step_ >= 0 && step_ == end_step_) Finish();
+  ForwardNext();
+  if (finishing_ && !wrote_) {
+    if (local_->ready() && local_->Find(final_id_) != nullptr) {
+      WriteOutputs();
+      wrote_ = true;
+      for (const auto& w : OrderedAlive()) {
+        fogslam::control_t c{};
+        c.command = "shutdown";
+        c.step = end_step_;
+        lcm_->PublishReliable(For(kControlPrefix, w), &c, w);
+      }
+      finish_s_ = now;
+    }
+  }
+  if (wrote_ && (lcm_->pending_reliable() == 0 || now - finish_s_ > 3.0)) done_ = true;
+}
+
+}  // namespace fogslam_tiers

@@ -1,0 +1,110 @@
+#ifndef FOGSLAM_TIERS_COORDINATOR_H_
+#define FOGSLAM_TIERS_COORDINATOR_H_
+
+#include <cstdint>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fogslam/control_t.hpp"
+#include "fogslam/heartbeat_t.hpp"
+#include "fogslam/scan_t.hpp"
+#include "fogslam/step_result_t.hpp"
+#include "fogslam_offload/policy.h"
+#include "fogslam_rbpf/options.h"
+#include "fogslam_tiers/liveness.h"
+#include "fogslam_tiers/secure_lcm.h"
+#include "fogslam_tiers/tier_config.h"
+#include "worker.h"
+
+namespace fogslam_tiers {
+
+// The edge's coordinator (DESIGN.md 3): forwards every scan to the workers that hold
+// particles, gathers their results, normalises, tests N_eff and resamples (the same
+// rule as Filter::Process, fogslam_rbpf/coordination.h), asks the broker for the split,
+// plans which copies go where and sends the best pose to the robot. At the end it brings
+// the best particle to the edge's own worker and writes the run's outputs.
+class Coordinator {
+ public:
+  Coordinator(const TierConfig& config, const fogslam_rbpf::FilterOptions& options,
+              SecureLcm* lcm, Worker* local);
+
+  // Called from the tier's loop after every Handle(): joins, liveness, progress.
+  void Poll();
+  bool done() const { return done_; }
+  // Heartbeats reach the tier's one heartbeat subscription, which passes them on.
+  void OnHeartbeat(const fogslam::heartbeat_t& m);
+  int exit_code() const { return exit_code_; }
+
+ private:
+  struct WorkerState {
+    std::string role;
+    bool alive = false;
+    double per_particle_s = 0.0;  // EWMA of compute_s / particles (0: unknown)
+    int64_t bytes_sent = 0;       // as last reported
+    int64_t migrations_sent = 0, migrated_bytes = 0, full_map_bytes = 0;
+  };
+
+  void OnScan(const fogslam::scan_t& m);
+  void OnResult(const fogslam::step_result_t& m);
+  void OnEnd(const fogslam::control_t& m);
+  void Start();
+  void ForwardNext();
+  void CompleteStep();
+  // The broker's split over the alive workers (ordered robot, edges, clouds).
+  std::map<std::string, int64_t> Decide(const std::string& reason, bool after_resampling);
+  // Children (parent slots -> child ids) placed on workers to match `split`, keeping
+  // each child with its parent's holder where the split allows.
+  std::vector<std::string> Place(const std::vector<int>& parents,
+                                 const std::map<std::string, int64_t>& split) const;
+  void SendPlan(int64_t step, const std::vector<uint64_t>& child_ids,
+                const std::vector<uint64_t>& parent_ids, const std::vector<std::string>& dests);
+  void Finish();
+  void WriteOutputs();
+  std::vector<std::string> OrderedAlive() const;
+  double Now() const;
+
+  TierConfig config_;
+  fogslam_rbpf::FilterOptions options_;
+  SecureLcm* lcm_;
+  Worker* local_;
+  std::unique_ptr<fogslam_offload::PolicyInterface> policy_, fallback_;
+  LivenessTracker liveness_;
+  std::map<std::string, WorkerState> workers_;
+  double start_s_;
+  bool started_ = false, finishing_ = false, done_ = false;
+  int exit_code_ = 0;
+  std::map<int64_t, fogslam::scan_t> scans_;  // from the robot, by step
+  int64_t end_step_ = -2;                     // last step of the log, once known
+  int64_t step_ = -1;                         // step being gathered (-1: none yet)
+  bool gathering_ = false;
+  double forward_s_ = 0.0;
+  std::map<std::string, fogslam::step_result_t> results_;  // for step_
+  std::vector<uint64_t> slots_;               // particle id per slot
+  std::map<uint64_t, std::string> holder_;    // particle id -> worker
+  std::map<std::string, int64_t> split_;      // current particles per worker
+  uint64_t next_id_ = 0;
+  int64_t plan_step_ = -1;
+  // The last plan, to release receivers waiting for a lost holder's particles.
+  std::vector<uint64_t> plan_children_;
+  std::vector<std::string> plan_parent_holders_, plan_dests_;
+  bool redecide_ = false;  // a tier was lost or returned: re-decide at the next chance
+  std::string redecide_reason_;
+  uint64_t final_id_ = 0, best_id_ = 0;
+  bool wrote_ = false;
+  fogslam::scan_t current_scan_;
+  double finish_s_ = 0.0;
+  // Statistics.
+  int resamplings_ = 0, decisions_ = 0, deadline_misses_ = 0, tiers_lost_ = 0;
+  double last_neff_ = 0.0;
+  std::vector<std::string> events_;
+  std::ofstream steps_;
+  std::map<std::string, int64_t> last_link_bytes_;
+};
+
+}  // namespace fogslam_tiers
+
+#endif  // FOGSLAM_TIERS_COORDINATOR_H_

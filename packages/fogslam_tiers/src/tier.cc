@@ -1,0 +1,241 @@
+// One tier process: a Worker on every tier, the Coordinator on the edge, the log
+// streamer on the robot; heartbeats and statistics on LCM.
+#include <signal.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <functional>
+#include <memory>
+#include <thread>
+
+#include "coordinator.h"
+#include "fogslam/heartbeat_t.hpp"
+#include "fogslam/link_stats_t.hpp"
+#include "fogslam/location_update_t.hpp"
+#include "fogslam/tier_stats_t.hpp"
+#include "fogslam_io/log_reader.h"
+#include "fogslam_rbpf/coordination.h"
+#include "fogslam_rbpf/options.h"
+#include "fogslam_tiers/tier_config.h"
+#include "worker.h"
+
+namespace fogslam_tiers {
+namespace {
+
+double Now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+double RssMb() {
+  struct rusage ru;
+  getrusage(RUSAGE_SELF, &ru);
+  return ru.ru_maxrss / 1024.0;
+}
+
+// The robot's source of scans: reads the log, applies the motion gate and sends each
+// scan that passes to the edge, one at a time (the next after the pose for the last
+// came back: as fast as the pipeline allows).
+class Streamer {
+ public:
+  Streamer(const TierConfig& config, const fogslam_rbpf::FilterOptions& options, SecureLcm* lcm)
+      : config_(config), lcm_(lcm), gate_(options), reader_(fogslam_io::OpenLog(config.log)) {
+    lcm_->Subscribe<fogslam::location_update_t>(
+        kPoseChannel,
+        [this](const fogslam::location_update_t& m) {
+          if (m.step == waiting_) waiting_ = -1;
+          last_pose_ = m;
+        },
+        true);
+  }
+
+  void Poll(bool edge_heard) {
+    if (finished_ || !edge_heard || waiting_ >= 0 || failed_) return;
+    fogslam_io::LaserScan scan;
+    for (;;) {
+      if ((config_.max_scans > 0 && read_ >= config_.max_scans) || !reader_->Next(&scan)) {
+        if (step_ == 0) throw std::runtime_error(config_.log + ": no laser scans");
+        fogslam::control_t end{};
+        end.command = "end";
+        end.step = step_ - 1;
+        lcm_->PublishReliable(kEndChannel, &end, config_.edge_id, [this] { failed_ = true; });
+        finished_ = true;
+        return;
+      }
+      ++read_;
+      fogslam_io::Pose2D u;
+      bool first = false;
+      if (!gate_.Offer(scan.odom, &u, &first)) continue;
+      fogslam::scan_t m{};
+      m.step = step_++;
+      m.ipc_timestamp = scan.ipc_timestamp;
+      m.odom_x = scan.odom.x;
+      m.odom_y = scan.odom.y;
+      m.odom_theta = scan.odom.theta;
+      m.laser_x = scan.laser_offset.x;
+      m.laser_y = scan.laser_offset.y;
+      m.laser_theta = scan.laser_offset.theta;
+      m.angle_min = scan.angle_min_rad;
+      m.angle_increment = scan.angle_increment_rad;
+      m.max_range = scan.max_range_m;
+      m.u_x = u.x;
+      m.u_y = u.y;
+      m.u_theta = u.theta;
+      m.plan_step = -1;
+      m.ranges = scan.ranges_m;
+      m.valid.assign(scan.valid.begin(), scan.valid.end());
+      m.num_ranges = static_cast<int32_t>(m.ranges.size());
+      lcm_->PublishReliable(kScanChannel, &m, config_.edge_id, [this] { failed_ = true; });
+      waiting_ = m.step;
+      return;
+    }
+  }
+  bool failed() const { return failed_; }
+
+ private:
+  TierConfig config_;
+  SecureLcm* lcm_;
+  fogslam_rbpf::MotionGate gate_;
+  std::unique_ptr<fogslam_io::LogReaderInterface> reader_;
+  int64_t read_ = 0, step_ = 0, waiting_ = -1;
+  bool finished_ = false, failed_ = false;
+  fogslam::location_update_t last_pose_;
+};
+
+}  // namespace
+
+int RunTier(const TierConfig& config) {
+  const auto errors = config.Validate();
+  if (!errors.empty()) throw std::runtime_error("tier config: " + errors.front());
+  fogslam_rbpf::FilterOptions options;
+  if (!config.filter_config.empty()) options = fogslam_rbpf::LoadOptions(config.filter_config);
+  SecureLcmOptions so;
+  so.url = config.url;
+  so.sender = config.worker_id;
+  so.key = config.key;
+  so.retransmit_after_s = config.retransmit_after_s;
+  so.max_attempts = config.max_attempts;
+  so.drop_probability = config.drop_probability;
+  so.drop_seed = std::hash<std::string>()(config.worker_id);
+  SecureLcm lcm(so);
+  Worker worker(config, options, &lcm);
+  std::unique_ptr<Coordinator> coordinator;
+  if (config.role == "edge") coordinator = std::make_unique<Coordinator>(config, options, &lcm, &worker);
+  std::unique_ptr<Streamer> streamer;
+  if (config.role == "robot") streamer = std::make_unique<Streamer>(config, options, &lcm);
+
+  const double t0 = Now();
+  std::atomic<int> worker_particles{0};
+  std::atomic<int64_t> worker_last_step{-1};
+  std::atomic<double> worker_step_s{0.0};
+  double last_edge_s = 0.0;
+  bool edge_heard = false;
+  lcm.Subscribe<fogslam::heartbeat_t>(kHeartbeatChannel, [&](const fogslam::heartbeat_t& m) {
+    if (m.sender == config.edge_id) {
+      edge_heard = true;
+      last_edge_s = Now();
+    }
+    if (coordinator) coordinator->OnHeartbeat(m);
+  });
+  // Heartbeats come from their own thread and LCM instance, so a tier busy stepping
+  // particles for longer than the loss timeout is still heard.
+  std::atomic<bool> stop_heartbeats{false};
+  SecureLcmOptions hbo = so;
+  hbo.drop_probability = 0.0;
+  SecureLcm hb_lcm(hbo);
+  std::thread heartbeats([&] {
+    const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    while (!stop_heartbeats.load()) {
+      fogslam::heartbeat_t hb{};
+      hb.role = config.role;
+      hb.cores = cores;
+      hb.memory_mb = RssMb();
+      hb.max_particles = 0;
+      const int n = worker_particles.load();
+      hb.particle_step_s = n > 0 ? worker_step_s.load() / n : 0.0;
+      hb.num_particles = n;
+      hb.last_step = worker_last_step.load();
+      try {
+        hb_lcm.Publish(kHeartbeatChannel, &hb);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "%s: heartbeat: %s\n", config.worker_id.c_str(), e.what());
+      }
+      std::this_thread::sleep_for(std::chrono::duration<double>(config.heartbeat_period_s));
+    }
+  });
+  struct Joiner {
+    std::atomic<bool>* stop;
+    std::thread* t;
+    ~Joiner() {
+      stop->store(true);
+      t->join();
+    }
+  } joiner{&stop_heartbeats, &heartbeats};
+  double next_link_stats = 0.0, shutdown_s = 0.0;
+  int64_t stats_step = -1;
+  for (;;) {
+    if (lcm.Handle(2) < 0) {
+      std::fprintf(stderr, "%s: LCM error\n", config.worker_id.c_str());
+      return 1;
+    }
+    const double now = Now();
+    if (config.exit_after_s > 0.0 && now - t0 > config.exit_after_s) raise(SIGKILL);
+    worker_particles.store(worker.num_particles());
+    worker_last_step.store(worker.last_step());
+    worker_step_s.store(worker.last_step_s());
+    if (worker.last_step() != stats_step) {
+      stats_step = worker.last_step();
+      fogslam::tier_stats_t ts{};
+      ts.role = config.role;
+      ts.step = stats_step;
+      ts.num_particles = worker.num_particles();
+      ts.step_ms = 1000.0 * worker.last_step_s();
+      ts.per_particle_ms = ts.num_particles > 0 ? ts.step_ms / ts.num_particles : 0.0;
+      ts.rss_mb = RssMb();
+      ts.tiles_held = worker.tiles_held();
+      ts.rejected_messages = lcm.rejected().Total();
+      lcm.Publish(kTierStatsChannel, &ts);
+    }
+    if (now >= next_link_stats) {
+      next_link_stats = now + 0.5;
+      fogslam::link_stats_t ls{};
+      ls.link = config.role == "robot" ? "robot-edge" : config.role == "edge" ? "edge" : "edge-" + config.worker_id;
+      for (const auto& [ch, b] : lcm.bytes_sent()) ls.bytes_sent += b;
+      for (const auto& [ch, b] : lcm.bytes_received()) ls.bytes_received += b;
+      ls.retransmissions = lcm.retransmissions();
+      ls.bandwidth_mbps = config.role == "cloud" ? config.edge_cloud_mbps : config.robot_edge_mbps;
+      lcm.Publish(kLinkStatsChannel, &ls);
+    }
+    if (streamer) {
+      streamer->Poll(edge_heard);
+      if (streamer->failed()) {
+        std::fprintf(stderr, "%s: the edge never acknowledged a scan\n", config.worker_id.c_str());
+        return 1;
+      }
+    }
+    if (coordinator) {
+      coordinator->Poll();
+      if (coordinator->done()) return coordinator->exit_code();
+    } else {
+      if (worker.shutdown()) {
+        if (shutdown_s == 0.0) shutdown_s = now;
+        if (lcm.pending_reliable() == 0 || now - shutdown_s > 1.0) return 0;
+      }
+      const double silence_limit = std::max(10.0, 20.0 * config.loss_timeout_s);
+      if (edge_heard && now - last_edge_s > silence_limit) {
+        std::fprintf(stderr, "%s: the edge has been silent for %.1f s; exiting\n",
+                     config.worker_id.c_str(), now - last_edge_s);
+        return 1;
+      }
+      if (!edge_heard && now - t0 > 60.0) {
+        std::fprintf(stderr, "%s: never heard the edge; exiting\n", config.worker_id.c_str());
+        return 1;
+      }
+    }
+  }
+}
+
+}  // namespace fogslam_tiers

@@ -1,0 +1,189 @@
+#include "fogslam_tiers/tier_config.h"
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+namespace fogslam_tiers {
+namespace {
+
+std::string Trim(const std::string& s) {
+  const size_t a = s.find_first_not_of(" \t\r");
+  if (a == std::string::npos) return "";
+  const size_t b = s.find_last_not_of(" \t\r");
+  return s.substr(a, b - a + 1);
+}
+
+bool ParseDouble(const std::string& v, double* out) {
+  try {
+    size_t used = 0;
+    *out = std::stod(v, &used);
+    return used == v.size() && std::isfinite(*out);
+  } catch (...) {
+    return false;
+  }
+}
+
+bool ParseInt(const std::string& v, int64_t* out) {
+  try {
+    size_t used = 0;
+    *out = std::stoll(v, &used);
+    return used == v.size();
+  } catch (...) {
+    return false;
+  }
+}
+
+std::string Join(const std::vector<std::string>& v) {
+  std::string s;
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? "," : "") + v[i];
+  return s;
+}
+
+}  // namespace
+
+std::vector<std::string> TierConfig::Validate() const {
+  std::vector<std::string> e;
+  if (role != "robot" && role != "edge" && role != "cloud")
+    e.push_back("role: must be robot, edge or cloud, got '" + role + "'");
+  if (worker_id.empty()) e.push_back("worker_id: empty");
+  for (char c : worker_id) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_')) {
+      e.push_back("worker_id: only letters, digits, '-' and '_' (it names LCM channels), got '" +
+                  worker_id + "'");
+      break;
+    }
+  }
+  if (edge_id.empty()) e.push_back("edge_id: empty");
+  if (role == "edge" && worker_id != edge_id)
+    e.push_back("worker_id: the edge's worker_id must equal edge_id ('" + edge_id + "')");
+  if (url.empty()) e.push_back("url: empty LCM URL");
+  if (key.size() < 16) e.push_back("key: the HMAC key must have at least 16 characters");
+  if (!(heartbeat_period_s > 0.0)) e.push_back("heartbeat_period_s: must be > 0");
+  if (!(loss_timeout_s > heartbeat_period_s))
+    e.push_back("loss_timeout_s: must be > heartbeat_period_s");
+  if (!(retransmit_after_s > 0.0)) e.push_back("retransmit_after_s: must be > 0");
+  if (max_attempts < 1) e.push_back("max_attempts: must be >= 1");
+  if (!(drop_probability >= 0.0 && drop_probability < 1.0))
+    e.push_back("drop_probability: must be in [0, 1)");
+  if (threads < 1 || threads > 1024) e.push_back("threads: must be in [1, 1024]");
+  if (seed < 0) e.push_back("seed: must be >= 0");
+  if (role == "robot" && log.empty()) e.push_back("log: the robot needs a log to stream");
+  if (max_scans < 0) e.push_back("max_scans: must be >= 0");
+  if (particles < 1 || particles > 100000) e.push_back("particles: must be in [1, 100000]");
+  if (policy != "static_robot" && policy != "static_edge" && policy != "static_cloud" &&
+      policy != "ilp")
+    e.push_back("policy: must be static_robot, static_edge, static_cloud or ilp, got '" + policy +
+                "'");
+  if (role == "edge" && out_dir.empty()) e.push_back("out_dir: the edge writes the outputs there");
+  if (role == "edge" && workers.empty()) e.push_back("workers: list the expected worker ids");
+  if (!(join_wait_s >= 0.0)) e.push_back("join_wait_s: must be >= 0");
+  if (!(robot_edge_mbps > 0.0)) e.push_back("robot_edge_mbps: must be > 0");
+  if (!(edge_cloud_mbps > 0.0)) e.push_back("edge_cloud_mbps: must be > 0");
+  if (!(deadline_s > 0.0)) e.push_back("deadline_s: must be > 0");
+  if (!(exit_after_s >= 0.0)) e.push_back("exit_after_s: must be >= 0");
+  return e;
+}
+
+TierConfig LoadTierConfig(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot read");
+  TierConfig c;
+  std::vector<std::string> errors;
+  std::string line;
+  int lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    const size_t hash = line.find('#');
+    if (hash != std::string::npos) line = line.substr(0, hash);
+    line = Trim(line);
+    if (line.empty()) continue;
+    const size_t eq = line.find('=');
+    const std::string where = path + ":" + std::to_string(lineno) + ": ";
+    if (eq == std::string::npos) {
+      errors.push_back(where + "expected 'key = value'");
+      continue;
+    }
+    const std::string k = Trim(line.substr(0, eq)), v = Trim(line.substr(eq + 1));
+    auto str = [&](std::string* out) { *out = v; };
+    auto dbl = [&](double* out) {
+      if (!ParseDouble(v, out)) errors.push_back(where + k + ": not a number: '" + v + "'");
+    };
+    auto i64 = [&](int64_t* out) {
+      if (!ParseInt(v, out)) errors.push_back(where + k + ": not an integer: '" + v + "'");
+    };
+    auto i32 = [&](int* out) {
+      int64_t t = 0;
+      if (!ParseInt(v, &t) || t < -2147483647 || t > 2147483647)
+        errors.push_back(where + k + ": not an integer: '" + v + "'");
+      else
+        *out = static_cast<int>(t);
+    };
+    if (k == "role") str(&c.role);
+    else if (k == "worker_id") str(&c.worker_id);
+    else if (k == "edge_id") str(&c.edge_id);
+    else if (k == "url") str(&c.url);
+    else if (k == "key") str(&c.key);
+    else if (k == "heartbeat_period_s") dbl(&c.heartbeat_period_s);
+    else if (k == "loss_timeout_s") dbl(&c.loss_timeout_s);
+    else if (k == "retransmit_after_s") dbl(&c.retransmit_after_s);
+    else if (k == "max_attempts") i32(&c.max_attempts);
+    else if (k == "drop_probability") dbl(&c.drop_probability);
+    else if (k == "threads") i32(&c.threads);
+    else if (k == "filter_config") str(&c.filter_config);
+    else if (k == "seed") i64(&c.seed);
+    else if (k == "log") str(&c.log);
+    else if (k == "max_scans") i64(&c.max_scans);
+    else if (k == "particles") i64(&c.particles);
+    else if (k == "policy") str(&c.policy);
+    else if (k == "out_dir") str(&c.out_dir);
+    else if (k == "workers") {
+      c.workers.clear();
+      std::stringstream ss(v);
+      std::string w;
+      while (std::getline(ss, w, ',')) {
+        w = Trim(w);
+        if (!w.empty()) c.workers.push_back(w);
+      }
+    } else if (k == "join_wait_s") dbl(&c.join_wait_s);
+    else if (k == "robot_edge_mbps") dbl(&c.robot_edge_mbps);
+    else if (k == "edge_cloud_mbps") dbl(&c.edge_cloud_mbps);
+    else if (k == "deadline_s") dbl(&c.deadline_s);
+    else if (k == "measure_full_map") {
+      if (v == "true" || v == "1") c.measure_full_map = true;
+      else if (v == "false" || v == "0") c.measure_full_map = false;
+      else errors.push_back(where + k + ": must be true or false, got '" + v + "'");
+    } else if (k == "exit_after_s") dbl(&c.exit_after_s);
+    else errors.push_back(where + "unknown key '" + k + "'");
+  }
+  for (const auto& e : c.Validate()) errors.push_back(path + ": " + e);
+  if (!errors.empty()) {
+    std::string msg;
+    for (const auto& e : errors) msg += (msg.empty() ? "" : "\n") + e;
+    throw std::runtime_error(msg);
+  }
+  return c;
+}
+
+std::string TierConfigToText(const TierConfig& c) {
+  std::ostringstream o;
+  o.precision(17);
+  o << "role = " << c.role << "\nworker_id = " << c.worker_id << "\nedge_id = " << c.edge_id
+    << "\nurl = " << c.url << "\nkey = " << c.key
+    << "\nheartbeat_period_s = " << c.heartbeat_period_s
+    << "\nloss_timeout_s = " << c.loss_timeout_s
+    << "\nretransmit_after_s = " << c.retransmit_after_s << "\nmax_attempts = " << c.max_attempts
+    << "\ndrop_probability = " << c.drop_probability << "\nthreads = " << c.threads
+    << "\nfilter_config = " << c.filter_config << "\nseed = " << c.seed << "\nlog = " << c.log
+    << "\nmax_scans = " << c.max_scans << "\nparticles = " << c.particles
+    << "\npolicy = " << c.policy << "\nout_dir = " << c.out_dir
+    << "\nworkers = " << Join(c.workers) << "\njoin_wait_s = " << c.join_wait_s
+    << "\nrobot_edge_mbps = " << c.robot_edge_mbps << "\nedge_cloud_mbps = " << c.edge_cloud_mbps
+    << "\ndeadline_s = " << c.deadline_s << "\nmeasure_full_map = " << (c.measure_full_map ? "true" : "false")
+    << "\nexit_after_s = " << c.exit_after_s << "\n";
+  return o.str();
+}
+
+}  // namespace fogslam_tiers

@@ -1,0 +1,330 @@
+#include "worker.h"
+
+#include <zlib.h>
+
+#include <chrono>
+#include <stdexcept>
+
+#include <mrpt/io/CMemoryStream.h>
+#include <mrpt/maps/COccupancyGridMap2D.h>
+#include <mrpt/serialization/CArchive.h>
+
+#include "fogslam/step_result_t.hpp"
+#include "fogslam_rbpf/coordination.h"
+#include "fogslam_tiers/tile_codec.h"
+
+namespace fogslam_tiers {
+namespace {
+
+double Now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+// Tiles per reply message: keeps each LCM message well under a megabyte, so one lost
+// fragment costs one batch, not the whole transfer.
+constexpr size_t kTilesPerMessage = 48;
+
+}  // namespace
+
+Worker::Worker(const TierConfig& config, const fogslam_rbpf::FilterOptions& options,
+               SecureLcm* lcm)
+    : config_(config), options_(options), lcm_(lcm), pool_(config.threads) {
+  const std::string& me = config_.worker_id;
+  lcm_->Subscribe<fogslam::particle_assignment_t>(
+      For(kAssignPrefix, me), [this](const auto& m) { OnAssignment(m); }, true);
+  lcm_->Subscribe<fogslam::scan_t>(For(kWorkPrefix, me), [this](const auto& m) { OnScan(m); },
+                                   true);
+  lcm_->Subscribe<fogslam::resampling_plan_t>(For(kPlanPrefix, me),
+                                              [this](const auto& m) { OnPlan(m); }, true);
+  lcm_->Subscribe<fogslam::particle_migration_t>(
+      For(kMigrationPrefix, me), [this](const auto& m) { OnMigration(m); }, true);
+  lcm_->Subscribe<fogslam::tile_request_t>(For(kTileRequestPrefix, me),
+                                           [this](const auto& m) { OnTileRequest(m); }, true);
+  lcm_->Subscribe<fogslam::particle_migration_t>(For(kTilesPrefix, me),
+                                                 [this](const auto& m) { OnTiles(m); }, true);
+  lcm_->Subscribe<fogslam::control_t>(For(kControlPrefix, me),
+                                      [this](const auto& m) { OnControl(m); }, true);
+}
+
+const fogslam_rbpf::Particle* Worker::Find(uint64_t id) const {
+  auto it = held_.find(id);
+  return it == held_.end() ? nullptr : &it->second;
+}
+
+int64_t Worker::tiles_held() const { return static_cast<int64_t>(store_.size()); }
+
+void Worker::RebuildStore() {
+  store_.clear();
+  for (const auto& [id, p] : held_) fogslam_rbpf::AddTiles(p.map, &store_);
+  for (const auto& [h, t] : received_tiles_) store_.emplace(h, t);
+}
+
+void Worker::OnAssignment(const fogslam::particle_assignment_t& m) {
+  if (m.worker != config_.worker_id) return;
+  held_.clear();
+  expected_.clear();
+  incoming_.clear();
+  for (int32_t id : m.particle_ids) {
+    fogslam_rbpf::Particle p;
+    p.id = static_cast<uint64_t>(id);
+    p.map = fogslam_rbpf::TiledGrid(options_.resolution_m);
+    held_.emplace(p.id, std::move(p));
+  }
+  next_step_ = m.step;
+  plan_step_ = -1;
+  RebuildStore();
+  Progress();
+}
+
+void Worker::OnScan(const fogslam::scan_t& m) {
+  if (m.step < next_step_ && next_step_ >= 0) return;  // already stepped (a late resend)
+  queued_[m.step] = m;
+  Progress();
+}
+
+void Worker::OnPlan(const fogslam::resampling_plan_t& m) {
+  if (m.step <= plan_step_) return;
+  plan_step_ = m.step;
+  outbox_.clear();
+  expected_.clear();
+  std::map<uint64_t, fogslam_rbpf::Particle> next;
+  const std::string& me = config_.worker_id;
+  for (int k = 0; k < m.num_children; ++k) {
+    const uint64_t child_id = static_cast<uint64_t>(m.child_ids[k]);
+    const uint64_t parent_id = static_cast<uint64_t>(m.parent_ids[k]);
+    const std::string& dest = m.destinations[k];
+    auto it = held_.find(parent_id);
+    if (it == held_.end()) {
+      if (dest == me) expected_.insert(child_id);
+      continue;
+    }
+    const fogslam_rbpf::Particle& parent = it->second;
+    fogslam_rbpf::Particle child;
+    child.id = child_id;
+    child.pose = parent.pose;
+    // A child with its parent's id is the same particle moved (keeps its weight); a new
+    // id is a resampled copy (weight reset), exactly as Filter::Resample.
+    child.log_weight = child_id == parent_id ? parent.log_weight : 0.0;
+    child.map = parent.map;
+    child.head = parent.head;
+    if (dest == me) {
+      next.emplace(child_id, std::move(child));
+      continue;
+    }
+    fogslam::particle_migration_t mig{};
+    mig.destination = dest;
+    mig.step = m.step;
+    mig.particle_id = static_cast<int32_t>(child_id);
+    mig.log_weight = child.log_weight;
+    mig.x = child.pose.x;
+    mig.y = child.pose.y;
+    mig.theta = child.pose.theta;
+    mig.trajectory_head = child.head ? static_cast<int64_t>(child.head->step) : -1;
+    mig.resolution = static_cast<float>(child.map.resolution());
+    mig.tile_size = fogslam_rbpf::kTileSize;
+    mig.num_tile_refs = 0;  // the hashes travel inside `state` (SerializeParticle)
+    mig.num_tiles = 0;      // the receiver asks for the tiles it lacks
+    const std::string state = fogslam_rbpf::SerializeParticle(child);
+    mig.state.assign(state.begin(), state.end());
+    mig.state_bytes = static_cast<int32_t>(mig.state.size());
+    migrated_bytes_ += lcm_->PublishReliable(For(kMigrationPrefix, dest), &mig, dest);
+    ++migrations_sent_;
+    fogslam_rbpf::AddTiles(child.map, &outbox_);
+    if (config_.measure_full_map) {
+      const auto key = std::make_pair(m.step, parent_id);
+      auto c = full_map_cache_.find(key);
+      if (c == full_map_cache_.end()) c = full_map_cache_.emplace(key, FullMapBytes(child)).first;
+      full_map_bytes_ += c->second;
+    }
+  }
+  held_.swap(next);
+  next_step_ = m.step + 1;
+  // Migrations of an older plan that never completed are void now.
+  for (auto it = incoming_.begin(); it != incoming_.end();) {
+    if (it->second.step < m.step) it = incoming_.erase(it);
+    else ++it;
+  }
+  received_tiles_.clear();
+  requested_.clear();
+  RebuildStore();
+  full_map_cache_.clear();
+  Progress();
+}
+
+int64_t Worker::FullMapBytes(const fogslam_rbpf::Particle& p) {
+  mrpt::maps::COccupancyGridMap2D grid;
+  p.map.ExportTo(&grid);
+  mrpt::io::CMemoryStream buf;
+  auto arch = mrpt::serialization::archiveFrom(buf);
+  arch << grid;
+  const std::string raw(static_cast<const char*>(buf.getRawBufferData()),
+                        static_cast<size_t>(buf.getTotalBytesCount()));
+  return static_cast<int64_t>(Compress(raw).size());
+}
+
+void Worker::OnMigration(const fogslam::particle_migration_t& m) {
+  if (m.destination != config_.worker_id) return;
+  Incoming in;
+  in.holder = m.sender;
+  in.step = m.step;
+  in.state.assign(m.state.begin(), m.state.end());
+  const uint64_t id = static_cast<uint64_t>(m.particle_id);
+  std::vector<uint64_t> missing;
+  try {
+    missing = fogslam_rbpf::MissingTiles(in.state, store_);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: dropped a malformed migration from %s: %s\n",
+                 config_.worker_id.c_str(), m.sender.c_str(), e.what());
+    return;
+  }
+  incoming_[id] = std::move(in);
+  fogslam::tile_request_t req{};
+  req.holder = m.sender;
+  for (uint64_t h : missing) {
+    if (requested_.insert(h).second) req.hashes.push_back(static_cast<int64_t>(h));
+  }
+  req.num_hashes = static_cast<int32_t>(req.hashes.size());
+  if (req.num_hashes > 0) lcm_->PublishReliable(For(kTileRequestPrefix, m.sender), &req, m.sender);
+  Progress();
+}
+
+void Worker::OnTileRequest(const fogslam::tile_request_t& m) {
+  if (m.holder != config_.worker_id) return;
+  fogslam::particle_migration_t reply{};
+  reply.destination = m.sender;
+  reply.particle_id = -1;
+  reply.tile_size = fogslam_rbpf::kTileSize;
+  auto flush = [&] {
+    if (reply.tiles.empty()) return;
+    reply.num_tiles = static_cast<int32_t>(reply.tiles.size());
+    migrated_bytes_ += lcm_->PublishReliable(For(kTilesPrefix, m.sender), &reply, m.sender);
+    reply.tiles.clear();
+  };
+  for (int64_t h : m.hashes) {
+    auto it = outbox_.find(static_cast<uint64_t>(h));
+    if (it == outbox_.end()) {
+      it = store_.find(static_cast<uint64_t>(h));
+      if (it == store_.end()) continue;  // not ours (any more): the receiver's plan is void
+    }
+    fogslam::tile_t t{};
+    t.hash = h;
+    t.data = CompressTile(*it->second);
+    t.num_bytes = static_cast<int32_t>(t.data.size());
+    reply.tiles.push_back(std::move(t));
+    if (reply.tiles.size() >= kTilesPerMessage) flush();
+  }
+  flush();
+}
+
+void Worker::OnTiles(const fogslam::particle_migration_t& m) {
+  for (const auto& t : m.tiles) {
+    std::shared_ptr<fogslam_rbpf::Tile> tile;
+    try {
+      tile = DecompressTile(t.data);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%s: dropped a bad tile from %s: %s\n", config_.worker_id.c_str(),
+                   m.sender.c_str(), e.what());
+      continue;
+    }
+    if (tile->Hash() != static_cast<uint64_t>(t.hash)) {
+      std::fprintf(stderr, "%s: tile from %s does not match its hash\n",
+                   config_.worker_id.c_str(), m.sender.c_str());
+      continue;
+    }
+    received_tiles_.emplace(tile->Hash(), tile);
+    store_.emplace(tile->Hash(), tile);
+  }
+  Progress();
+}
+
+void Worker::OnControl(const fogslam::control_t& m) {
+  if (m.command == "shutdown") {
+    shutdown_ = true;
+  } else if (m.command == "abandon") {
+    for (int32_t id : m.particle_ids) {
+      expected_.erase(static_cast<uint64_t>(id));
+      incoming_.erase(static_cast<uint64_t>(id));
+    }
+    Progress();
+  }
+}
+
+void Worker::Progress() {
+  for (auto it = expected_.begin(); it != expected_.end();) {
+    auto in = incoming_.find(*it);
+    if (in == incoming_.end() || !fogslam_rbpf::MissingTiles(in->second.state, store_).empty()) {
+      ++it;
+      continue;
+    }
+    fogslam_rbpf::Particle p = fogslam_rbpf::DeserializeParticle(in->second.state, store_);
+    incoming_.erase(in);
+    held_[*it] = std::move(p);
+    it = expected_.erase(it);
+  }
+  if (!expected_.empty() || next_step_ < 0) return;
+  for (auto it = queued_.begin(); it != queued_.end();) {
+    if (it->first < next_step_) {
+      it = queued_.erase(it);
+      continue;
+    }
+    // A scan after a plan this worker has not seen yet waits for that plan.
+    if (it->first != next_step_ || it->second.plan_step > plan_step_) break;
+    StepScan(it->second);
+    next_step_ = it->first + 1;
+    it = queued_.erase(it);
+  }
+}
+
+void Worker::StepScan(const fogslam::scan_t& m) {
+  const double t0 = Now();
+  fogslam_io::LaserScan scan;
+  scan.ipc_timestamp = m.ipc_timestamp;
+  scan.odom = {m.odom_x, m.odom_y, m.odom_theta};
+  scan.laser_offset = {m.laser_x, m.laser_y, m.laser_theta};
+  scan.angle_min_rad = m.angle_min;
+  scan.angle_increment_rad = m.angle_increment;
+  scan.max_range_m = m.max_range;
+  scan.ranges_m = m.ranges;
+  scan.valid.assign(m.valid.begin(), m.valid.end());
+  const fogslam_rbpf::PreparedScan prepared = fogslam_rbpf::PrepareScan(scan, options_);
+  const fogslam_io::Pose2D u{m.u_x, m.u_y, m.u_theta};
+  std::vector<fogslam_rbpf::Particle*> ps;
+  for (auto& [id, p] : held_) ps.push_back(&p);
+  std::vector<fogslam_rbpf::StepResult> results(ps.size());
+  pool_.ParallelFor(static_cast<int>(ps.size()), [&](int i) {
+    if (m.step == 0) {
+      fogslam_rbpf::InitParticle(prepared, scan.odom, scan.ipc_timestamp, ps[i]);
+      results[i].matched = true;
+    } else {
+      results[i] = fogslam_rbpf::StepParticle(options_, prepared, u,
+                                              static_cast<uint64_t>(config_.seed),
+                                              static_cast<uint64_t>(m.step), ps[i]);
+    }
+  });
+  fogslam::step_result_t out{};
+  out.step = m.step;
+  for (size_t i = 0; i < ps.size(); ++i) {
+    fogslam::particle_result_t r{};
+    r.particle_id = static_cast<int32_t>(ps[i]->id);
+    r.log_weight = ps[i]->log_weight;
+    r.x = ps[i]->pose.x;
+    r.y = ps[i]->pose.y;
+    r.theta = ps[i]->pose.theta;
+    r.match_ok = results[i].matched;
+    out.results.push_back(r);
+  }
+  out.num_results = static_cast<int32_t>(out.results.size());
+  last_step_s_ = Now() - t0;
+  out.compute_s = last_step_s_;
+  last_step_ = m.step;
+  int64_t sent = 0;
+  for (const auto& [ch, b] : lcm_->bytes_sent()) sent += b;
+  out.bytes_sent = sent;
+  out.migrations_sent = migrations_sent_;
+  out.migrated_bytes = migrated_bytes_;
+  out.full_map_bytes = full_map_bytes_;
+  lcm_->PublishReliable(kResultChannel, &out, config_.edge_id);
+}
+
+}  // namespace fogslam_tiers

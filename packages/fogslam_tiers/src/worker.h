@@ -1,0 +1,107 @@
+#ifndef FOGSLAM_TIERS_WORKER_H_
+#define FOGSLAM_TIERS_WORKER_H_
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+
+#include "fogslam/control_t.hpp"
+#include "fogslam/particle_assignment_t.hpp"
+#include "fogslam/particle_migration_t.hpp"
+#include "fogslam/resampling_plan_t.hpp"
+#include "fogslam/scan_t.hpp"
+#include "fogslam/tile_request_t.hpp"
+#include "fogslam_rbpf/filter.h"
+#include "fogslam_rbpf/particle.h"
+#include "fogslam_rbpf/serialization.h"
+#include "fogslam_tiers/secure_lcm.h"
+#include "fogslam_tiers/tier_config.h"
+
+namespace fogslam_tiers {
+
+// Channels. Messages for one worker go to "<PREFIX>_<worker id>" and are sent reliably.
+constexpr const char* kScanChannel = "FOGSLAM_SCAN";          // robot -> edge, scan_t
+constexpr const char* kResultChannel = "FOGSLAM_RESULT";      // worker -> edge, step_result_t
+constexpr const char* kPoseChannel = "FOGSLAM_POSE";          // edge -> robot, location_update_t
+constexpr const char* kEndChannel = "FOGSLAM_END";            // robot -> edge, control_t
+constexpr const char* kWorkPrefix = "FOGSLAM_WORK";           // edge -> worker, scan_t
+constexpr const char* kAssignPrefix = "FOGSLAM_ASSIGN";       // edge -> worker, assignment
+constexpr const char* kPlanPrefix = "FOGSLAM_PLAN";           // edge -> worker, resampling plan
+constexpr const char* kControlPrefix = "FOGSLAM_CONTROL";     // edge -> worker, control_t
+constexpr const char* kMigrationPrefix = "FOGSLAM_MIGRATION"; // holder -> destination
+constexpr const char* kTileRequestPrefix = "FOGSLAM_TILE_REQUEST";  // destination -> holder
+constexpr const char* kTilesPrefix = "FOGSLAM_TILES";         // holder -> destination
+constexpr const char* kHeartbeatChannel = "FOGSLAM_HEARTBEAT";
+constexpr const char* kTierStatsChannel = "FOGSLAM_TIER_STATS";
+constexpr const char* kLinkStatsChannel = "FOGSLAM_LINK_STATS";
+constexpr const char* kDecisionChannel = "FOGSLAM_DECISION";
+
+inline std::string For(const char* prefix, const std::string& worker) {
+  return std::string(prefix) + "_" + worker;
+}
+
+// The particle-holding part of every tier: steps the particles it holds on every scan
+// the edge forwards, reports (id, log weight, pose), and carries out resampling plans
+// (copies children locally, sends migrating ones with only the tiles the receiver asks
+// for, receives its own). Single-threaded: everything runs from LCM handlers.
+class Worker {
+ public:
+  Worker(const TierConfig& config, const fogslam_rbpf::FilterOptions& options, SecureLcm* lcm);
+
+  int num_particles() const { return static_cast<int>(held_.size()); }
+  int64_t last_step() const { return last_step_; }
+  double last_step_s() const { return last_step_s_; }
+  int64_t tiles_held() const;
+  // The particle with this id, or null (the edge's coordinator reads the final best).
+  const fogslam_rbpf::Particle* Find(uint64_t id) const;
+  bool ready() const { return expected_.empty(); }
+  bool shutdown() const { return shutdown_; }
+  int64_t migrated_bytes() const { return migrated_bytes_; }
+  int64_t full_map_bytes() const { return full_map_bytes_; }
+  int64_t migrations_sent() const { return migrations_sent_; }
+
+ private:
+  void OnAssignment(const fogslam::particle_assignment_t& m);
+  void OnScan(const fogslam::scan_t& m);
+  void OnPlan(const fogslam::resampling_plan_t& m);
+  void OnMigration(const fogslam::particle_migration_t& m);
+  void OnTileRequest(const fogslam::tile_request_t& m);
+  void OnTiles(const fogslam::particle_migration_t& m);
+  void OnControl(const fogslam::control_t& m);
+  // Installs pending migrated particles whose tiles are all here; steps queued scans.
+  void Progress();
+  void StepScan(const fogslam::scan_t& m);
+  void RebuildStore();
+  int64_t FullMapBytes(const fogslam_rbpf::Particle& p);
+
+  TierConfig config_;
+  fogslam_rbpf::FilterOptions options_;
+  SecureLcm* lcm_;
+  fogslam_rbpf::ThreadPool pool_;
+  std::map<uint64_t, fogslam_rbpf::Particle> held_;  // by id
+  std::set<uint64_t> expected_;           // ids announced by a plan, not yet installed
+  struct Incoming {
+    std::string holder;
+    int64_t step = 0;   // plan step it belongs to
+    std::string state;  // SerializeParticle bytes
+  };
+  std::map<uint64_t, Incoming> incoming_;   // migrated particles not yet installed
+  fogslam_rbpf::TileStore received_tiles_;  // tiles that arrived for incoming particles
+  fogslam_rbpf::TileStore store_;           // every tile held: particles' + received
+  std::set<uint64_t> requested_;            // tile hashes asked for since the last plan
+  int64_t plan_step_ = -1;                  // step of the last plan carried out
+  fogslam_rbpf::TileStore outbox_;          // tiles of particles sent away (until next plan)
+  std::map<int64_t, fogslam::scan_t> queued_;  // scans by step
+  int64_t next_step_ = -1;                  // step to process next (-1: no assignment yet)
+  int64_t last_step_ = -1;
+  double last_step_s_ = 0.0;
+  bool shutdown_ = false;
+  int64_t migrated_bytes_ = 0, full_map_bytes_ = 0, migrations_sent_ = 0;
+  std::map<std::pair<int64_t, uint64_t>, int64_t> full_map_cache_;  // (step, parent) -> bytes
+};
+
+}  // namespace fogslam_tiers
+
+#endif  // FOGSLAM_TIERS_WORKER_H_
