@@ -1,16 +1,25 @@
 cmake_minimum_required(VERSION 3.16)
 project(fogslam_ros)
 # ROS 1 shell around the plain-C++ core. The core libraries are targets of this same
-# superbuild (fogslam_io, fogslam_rbpf, fogslam_offload), so only ROS packages are
-# catkin components here.
-find_package(catkin REQUIRED COMPONENTS roscpp rosbag nav_msgs sensor_msgs geometry_msgs
-  tf2_msgs)
+# superbuild (fogslam_io, fogslam_rbpf, fogslam_offload), so only ROS packages are catkin
+# components here.
+find_package(catkin REQUIRED COMPONENTS roscpp nodelet pluginlib rosbag nav_msgs sensor_msgs
+  geometry_msgs std_srvs tf2_msgs tf2_ros tf2_geometry_msgs)
 catkin_package(INCLUDE_DIRS include LIBRARIES fogslam_ros)
 
-# The wrapper core: log -> bag conversion.
+# The wrapper core: log -> bag conversion, the policy plugin base class and its loader.
 add_library(fogslam_ros
   src/bag_writer.cc
+  src/policy_plugin.cc
+  src/policy_loader.cc
 )
 target_include_directories(fogslam_ros PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(fogslam_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
-target_link_libraries(fogslam_ros PUBLIC fogslam_io ${catkin_LIBRARIES})
+target_link_libraries(fogslam_ros PUBLIC fogslam_io fogslam_offload ${catkin_LIBRARIES})
+
+# Plugin set: the broker policies (policy_plugins.xml). Loaded by pluginlib from
+# <devel>/lib/libfogslam_ros_policies.so.
+add_library(fogslam_ros_policies SHARED
+  src/policy_plugins.cc
+)
+target_link_libraries(fogslam_ros_policies PRIVATE fogslam_ros)

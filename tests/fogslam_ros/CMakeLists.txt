@@ -3,3 +3,7 @@ fogslam_add_gtest(bag_writer_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/bag_writer
   LIBS fogslam_ros fogslam_io)
 fogslam_add_gtest(convert_command_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/convert_command_test.cc)
 add_dependencies(convert_command_test fogslam)
+fogslam_add_gtest(policy_plugin_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/policy_plugin_test.cc
+  LIBS fogslam_ros fogslam_offload)
+target_compile_definitions(policy_plugin_test PRIVATE FOGSLAM_DEVEL_DIR="${CATKIN_DEVEL_PREFIX}")
+add_dependencies(policy_plugin_test fogslam_ros_policies)
