@@ -6,10 +6,14 @@ set -euo pipefail
 fogslam="$1"; publisher="$2"
 url='udpm://239.255.76.67:7667?ttl=0'
 out="$(mktemp)"; trap 'rm -f "$out"' EXIT
-"$publisher" "$url" 3 right-key &
-"$publisher" "$url" 3 wrong-key &
+# The publishers outlive the monitor (however slowly it starts), then are stopped.
+"$publisher" "$url" 60 right-key &
+good=$!
+"$publisher" "$url" 60 wrong-key &
+bad=$!
 "$fogslam" monitor --lcm-url "$url" --key right-key --duration 2.5 --interval 0.5 >"$out"
-wait
+kill "$good" "$bad"
+wait "$good" "$bad" 2>/dev/null || true
 cat "$out"
 last="$(awk '/^fogslam monitor/{block=""} {block=block $0 "\n"} END{printf "%s", block}' "$out")"
 fail() { echo "FAIL: $1"; exit 1; }
