@@ -48,11 +48,13 @@ within "$sum" $(( $(nproc) * 100000 - 10 )) $(( $(nproc) * 100000 + 10 )) || fai
 # LCM udpm crosses robot-edge (ttl=1, the link's own group), and stops when it is cut.
 url='udpm://239.255.231.1:7667?ttl=1'
 lcm_rows() {
-  "$tb" exec --name "$name" edge -- "$publisher" "$url" 2.5 k >/dev/null 2>&1 &
+  # The publisher outlives the monitor, however slowly that starts, then is stopped.
+  "$tb" exec --name "$name" edge -- "$publisher" "$url" 60 k >/dev/null 2>&1 &
   local pub=$!
   "$tb" exec --name "$name" robot -- "$fogslam" monitor --lcm-url "$url" --key k --duration 2 |
     awk '/^fogslam monitor/{b=""} {b=b $0 "\n"} END{printf "%s", b}' | grep -c "^edge  *edge  *alive" || true
-  wait "$pub" || true
+  kill "$pub" 2>/dev/null || true
+  wait "$pub" 2>/dev/null || true
 }
 [ "$(lcm_rows)" = 1 ] || fail "LCM did not cross robot-edge"
 "$tb" link --name "$name" robot-edge down
