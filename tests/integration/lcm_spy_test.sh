@@ -22,7 +22,9 @@ spy=$!
 pids+=($spy)
 lcm-logger --lcm-url="$url" "$work/run.lcmlog" >"$work/logger.log" 2>&1 &
 pids+=($!)
-sleep 2
+# Wait (up to 30 s on a loaded machine) until lcm-spy has scanned its classpath.
+for _ in $(seq 300); do grep -q "LCM types" "$work/spy.log" && break; sleep 0.1; done
+sleep 1
 "$publisher" "$url" 3
 sleep 1
 kill -0 "$spy" || { echo "FAIL: lcm-spy exited"; cat "$work/spy.log"; exit 1; }
