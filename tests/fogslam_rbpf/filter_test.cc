@@ -127,7 +127,7 @@ TEST(FilterTest, GmappingShortcutKeepsTheMatch) {
   const PreparedScan scan = PrepareScan(s, o);
   Particle p = f.particles()[3];
   const Particle before = p;
-  CounterRng rng(1, p.id, 6, kRngMotion);
+  CounterRng rng(1, p.id, 6, kRngMatchStart);
   FilterOptions scaled = o;
   scaled.motion_srr *= o.gmapping_motion_scale;
   scaled.motion_srt *= o.gmapping_motion_scale;

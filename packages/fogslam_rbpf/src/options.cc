@@ -128,6 +128,7 @@ FilterOptions LoadOptions(const std::string& path) {
        })},
       {"proposal_half_steps", integer(&o.proposal_half_steps)},
       {"gmapping_motion_scale", dbl(&o.gmapping_motion_scale)},
+      {"match_from_motion_sample", boolean(&o.match_from_motion_sample)},
       {"proposal_linear_step_m", dbl(&o.proposal_linear_step_m)},
       {"proposal_angular_step_rad", dbl(&o.proposal_angular_step_rad)},
       {"proposal_min_sigma_m", dbl(&o.proposal_min_sigma_m)},

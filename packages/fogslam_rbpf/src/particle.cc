@@ -129,8 +129,8 @@ StepResult StepParticle(const FilterOptions& o, const PreparedScan& scan, const 
   // 1. Predict. The paper matches from the odometry prediction; the GMapping code
   // matches from a motion-model sample (so its particles differ at all).
   Pose2D predicted = fogslam_io::Compose(from, u);
-  if (o.proposal == ProposalMode::kGmapping) {
-    CounterRng rng(seed, particle->id, step, kRngMotion);
+  if (o.proposal == ProposalMode::kGmapping || o.match_from_motion_sample) {
+    CounterRng rng(seed, particle->id, step, kRngMatchStart);
     FilterOptions scaled = o;
     scaled.motion_srr *= o.gmapping_motion_scale;
     scaled.motion_srt *= o.gmapping_motion_scale;

@@ -43,6 +43,10 @@ struct FilterOptions {
   double min_score = 0.0;          // below: the match failed -> motion model
   // Proposal.
   ProposalMode proposal = ProposalMode::kPaper;
+  // Where hill climbing starts in the paper mode: false = the odometry prediction x ⊕ u
+  // (the paper), true = a motion-model sample as GMapping does (scaled as below), which
+  // gives particles different starts when the odometry error exceeds the matcher's basin.
+  bool match_from_motion_sample = false;
   // GMapping draws the motion sample once per laser reading, so over the n readings
   // between processed scans its noise grows only as sqrt(n); the shortcut draws once per
   // processed scan with the motion sigmas times this factor (~1/sqrt(10), intel-like).

@@ -51,6 +51,7 @@ enum RngPurpose : uint64_t {
   kRngProposal = 1,
   kRngMotion = 2,
   kRngResample = 3,
+  kRngMatchStart = 4,  // the motion sample hill climbing starts from (GMapping mode)
 };
 
 }  // namespace fogslam_rbpf
