@@ -1,5 +1,6 @@
 # Writers, simulator, evaluator: target_sources(fogslam_io PRIVATE ...) and their link dependencies.
 target_sources(fogslam_io PRIVATE
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/file_util.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/map_writers.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/stats_writer.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/src/simulator.cc

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "file_util.h"
 #include "fogslam_io/geometry.h"
 #include "fogslam_io/log_reader.h"
 #include "fogslam_io/stats_writer.h"
@@ -73,58 +74,28 @@ void MeanStd(const std::vector<double>& v, double* mean, double* stddev, double*
 }  // namespace
 
 std::vector<Relation> ReadRelations(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw LogError(path, 0, "cannot open relations file");
   std::vector<Relation> out;
-  std::string line;
-  long line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    const size_t first = line.find_first_not_of(" \t\r");
-    if (first == std::string::npos || line[first] == '#') continue;
-    double v[8];
-    const char* p = line.c_str();
-    for (int i = 0; i < 8; ++i) {
-      char* end = nullptr;
-      errno = 0;
-      v[i] = std::strtod(p, &end);
-      if (end == p || errno == ERANGE || !std::isfinite(v[i]))
-        throw LogError(path, line_no,
-                       "expected 8 numbers 't1 t2 x y z roll pitch yaw', field " +
-                           std::to_string(i + 1) + " is missing or not a finite number");
-      p = end;
-    }
-    while (*p == ' ' || *p == '\t' || *p == '\r') ++p;
-    if (*p != '\0')
-      throw LogError(path, line_no, "trailing text after 't1 t2 x y z roll pitch yaw'");
-    Relation r;
-    r.t1 = v[0];
-    r.t2 = v[1];
-    r.delta = {v[2], v[3], NormalizeAngle(v[7])};
-    r.line = line_no;
-    out.push_back(r);
-  }
-  if (in.bad()) throw LogError(path, line_no, "read error");
+  ForEachNumberRow(path, "relations file", 8, "t1 t2 x y z roll pitch yaw",
+                   [&](long line, const double* v) {
+                     Relation r;
+                     r.t1 = v[0];
+                     r.t2 = v[1];
+                     r.delta = {v[2], v[3], NormalizeAngle(v[7])};
+                     r.line = line;
+                     out.push_back(r);
+                   });
   return out;
 }
 
 void WriteRelations(const std::vector<Relation>& relations, const std::string& path) {
-  const std::string tmp = path + ".tmp";
-  FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (f == nullptr) throw std::runtime_error(path + ": cannot open for writing");
-  for (const auto& r : relations)
-    std::fprintf(f, "%.6f %.6f %.6f %.6f 0.000000 0.000000 0.000000 %.6f\n", r.t1, r.t2, r.delta.x,
-                 r.delta.y, r.delta.theta);
-  if (std::ferror(f) || std::fclose(f) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": write failed");
+  std::string out;
+  char buf[160];
+  for (const auto& r : relations) {
+    std::snprintf(buf, sizeof(buf), "%.6f %.6f %.6f %.6f 0.000000 0.000000 0.000000 %.6f\n", r.t1,
+                  r.t2, r.delta.x, r.delta.y, r.delta.theta);
+    out += buf;
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": cannot rename into place");
-  }
+  WriteFileAtomically(path, out);
 }
 
 std::vector<ScanOdometry> ReadScanOdometry(const std::string& log_path) {

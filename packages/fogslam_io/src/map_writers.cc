@@ -12,42 +12,10 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "file_util.h"
 #include "fogslam_io/log_reader.h"
 
 namespace fogslam_io {
-namespace {
-
-std::runtime_error IoError(const std::string& path, const std::string& what) {
-  return std::runtime_error(path + ": " + what +
-                            (errno ? std::string(" (") + std::strerror(errno) + ")" : ""));
-}
-
-// Renames `from` to `to`, removing `from` when that fails.
-void CommitFile(const std::string& from, const std::string& to) {
-  std::error_code ec;
-  std::filesystem::rename(from, to, ec);
-  if (ec) {
-    std::filesystem::remove(from, ec);
-    throw std::runtime_error(to + ": cannot rename temporary file into place");
-  }
-}
-
-// Writes `data` to `path`.tmp; returns the temporary name. Removes it on failure.
-std::string WriteTemp(const std::string& path, const std::string& data) {
-  const std::string tmp = path + ".tmp";
-  errno = 0;
-  FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (f == nullptr) throw IoError(path, "cannot open for writing");
-  const bool ok = std::fwrite(data.data(), 1, data.size(), f) == data.size();
-  const bool closed = std::fclose(f) == 0;
-  if (!ok || !closed) {
-    std::remove(tmp.c_str());
-    throw IoError(path, "write failed");
-  }
-  return tmp;
-}
-
-}  // namespace
 
 CellClass ClassifyCell(float mrpt_cell_value) {
   const double p = 1.0 - mrpt_cell_value;  // occupancy probability
@@ -238,32 +206,11 @@ void WriteTrajectory(const std::vector<TrajectoryRow>& rows, const std::string& 
 }
 
 std::vector<TrajectoryRow> ReadTrajectory(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw LogError(path, 0, "cannot open trajectory file");
   std::vector<TrajectoryRow> rows;
-  std::string line;
-  long line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    const size_t first = line.find_first_not_of(" \t\r");
-    if (first == std::string::npos || line[first] == '#') continue;
-    double v[4];
-    const char* p = line.c_str();
-    for (int i = 0; i < 4; ++i) {
-      char* end = nullptr;
-      errno = 0;
-      v[i] = std::strtod(p, &end);
-      if (end == p || errno == ERANGE || !std::isfinite(v[i]))
-        throw LogError(path, line_no,
-                       "expected 4 numbers 'ipc_timestamp x y theta', field " +
-                           std::to_string(i + 1) + " is missing or not a finite number");
-      p = end;
-    }
-    while (*p == ' ' || *p == '\t' || *p == '\r') ++p;
-    if (*p != '\0') throw LogError(path, line_no, "trailing text after 'ipc_timestamp x y theta'");
-    rows.push_back({v[0], {v[1], v[2], v[3]}});
-  }
-  if (in.bad()) throw LogError(path, line_no, "read error");
+  ForEachNumberRow(path, "trajectory file", 4, "ipc_timestamp x y theta",
+                   [&](long, const double* v) {
+                     rows.push_back({v[0], {v[1], v[2], v[3]}});
+                   });
   return rows;
 }
 

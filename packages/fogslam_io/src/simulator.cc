@@ -11,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "file_util.h"
 #include "fogslam_io/geometry.h"
 
 namespace fogslam_io {
@@ -376,27 +377,26 @@ void WriteSimulation(const SimulatedRun& run, const SimulatorOptions& o,
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw std::runtime_error(dir + ": cannot create directory (" + ec.message() + ")");
-  const std::string clf = dir + "/sim.clf", tmp = clf + ".tmp";
-  FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (f == nullptr) throw std::runtime_error(clf + ": cannot open for writing");
   const double t0 = o.start_time_s;
-  std::fprintf(f,
-               "# CARMEN Logfile written by fogslam simulate (built-in office world)\n"
-               "# seed %llu laps %d scan_rate_hz %g speed_mps %g range_noise_m %g\n"
-               "# odom_drift_trans %g odom_drift_rot %g odom_drift_curvature_deg_per_m %g\n"
-               "# odom_noise_trans %g odom_noise_rot %g odom_noise_rot_deg_per_m %g\n"
-               "# message_name [message contents] ipc_timestamp ipc_hostname logger_timestamp\n"
-               "# message formats defined: PARAM FLASER\n"
-               "# PARAM param_name param_value\n"
-               "# FLASER num_readings [range_readings] x y theta odom_x odom_y odom_theta\n",
-               static_cast<unsigned long long>(o.seed), o.laps, o.scan_rate_hz, o.speed_mps,
-               o.range_noise_m, o.odom_drift_trans, o.odom_drift_rot,
-               o.odom_drift_curvature_deg_per_m, o.odom_noise_trans, o.odom_noise_rot,
-               o.odom_noise_rot_deg_per_m);
-  std::fprintf(f, "PARAM robot_frontlaser_offset %s %.6f nohost 0.000000\n",
-               Fmt("%.3f", o.laser_offset_x_m).c_str(), t0);
-  std::fprintf(f, "PARAM robot_front_laser_max %s %.6f nohost 0.000000\n",
-               Fmt("%.3f", o.max_range_m).c_str(), t0);
+  char header[1024];
+  std::snprintf(header, sizeof(header),
+                "# CARMEN Logfile written by fogslam simulate (built-in office world)\n"
+                "# seed %llu laps %d scan_rate_hz %g speed_mps %g range_noise_m %g\n"
+                "# odom_drift_trans %g odom_drift_rot %g odom_drift_curvature_deg_per_m %g\n"
+                "# odom_noise_trans %g odom_noise_rot %g odom_noise_rot_deg_per_m %g\n"
+                "# message_name [message contents] ipc_timestamp ipc_hostname logger_timestamp\n"
+                "# message formats defined: PARAM FLASER\n"
+                "# PARAM param_name param_value\n"
+                "# FLASER num_readings [range_readings] x y theta odom_x odom_y odom_theta\n",
+                static_cast<unsigned long long>(o.seed), o.laps, o.scan_rate_hz, o.speed_mps,
+                o.range_noise_m, o.odom_drift_trans, o.odom_drift_rot,
+                o.odom_drift_curvature_deg_per_m, o.odom_noise_trans, o.odom_noise_rot,
+                o.odom_noise_rot_deg_per_m);
+  std::string out = header;
+  out += Fmt("PARAM robot_frontlaser_offset %.3f", o.laser_offset_x_m) +
+         Fmt(" %.6f nohost 0.000000\n", t0);
+  out +=
+      Fmt("PARAM robot_front_laser_max %.3f", o.max_range_m) + Fmt(" %.6f nohost 0.000000\n", t0);
   std::string line;
   char buf[64];
   for (const auto& s : run.scans) {
@@ -412,17 +412,9 @@ void WriteSimulation(const SimulatedRun& run, const SimulatorOptions& o,
     line += buf;
     std::snprintf(buf, sizeof(buf), " %.6f nohost %.6f\n", s.ipc_timestamp, s.ipc_timestamp - t0);
     line += buf;
-    std::fputs(line.c_str(), f);
+    out += line;
   }
-  if (std::ferror(f) || std::fclose(f) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(clf + ": write failed");
-  }
-  std::filesystem::rename(tmp, clf, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(clf + ": cannot rename into place");
-  }
+  WriteFileAtomically(dir + "/sim.clf", out);
   WriteTrajectory(run.truth, dir + "/truth.txt");
   WriteRelations(run.relations, dir + "/sim.relations");
   WriteMapPgmYaml(world, dir + "/world");
