@@ -7,15 +7,20 @@ find_package(catkin REQUIRED COMPONENTS roscpp nodelet pluginlib rosbag nav_msgs
   geometry_msgs std_srvs tf2_msgs tf2_ros tf2_geometry_msgs)
 catkin_package(INCLUDE_DIRS include LIBRARIES fogslam_ros)
 
-# The wrapper core: log -> bag conversion, the policy plugin base class and its loader.
+# The wrapper core: log -> bag conversion, the policy plugin base class and its loader,
+# message conversions, parameter loading.
 add_library(fogslam_ros
   src/bag_writer.cc
   src/policy_plugin.cc
   src/policy_loader.cc
+  src/conversions.cc
+  src/param_table.cc
+  src/params.cc
 )
 target_include_directories(fogslam_ros PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(fogslam_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
-target_link_libraries(fogslam_ros PUBLIC fogslam_io fogslam_offload ${catkin_LIBRARIES})
+target_link_libraries(fogslam_ros PUBLIC fogslam_io fogslam_rbpf fogslam_offload fogslam_tiers
+  ${catkin_LIBRARIES})
 
 # Plugin set: the broker policies (policy_plugins.xml). Loaded by pluginlib from
 # <devel>/lib/libfogslam_ros_policies.so.

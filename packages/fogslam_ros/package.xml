@@ -9,6 +9,7 @@
   <depend>fogslam_io</depend>
   <depend>fogslam_rbpf</depend>
   <depend>fogslam_offload</depend>
+  <depend>fogslam_tiers</depend>
   <depend>roscpp</depend>
   <depend>nodelet</depend>
   <depend>pluginlib</depend>

@@ -7,3 +7,5 @@ fogslam_add_gtest(policy_plugin_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/policy_
   LIBS fogslam_ros fogslam_offload)
 target_compile_definitions(policy_plugin_test PRIVATE FOGSLAM_DEVEL_DIR="${CATKIN_DEVEL_PREFIX}")
 add_dependencies(policy_plugin_test fogslam_ros_policies)
+fogslam_add_gtest(params_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/params_test.cc
+  LIBS fogslam_ros fogslam_rbpf fogslam_tiers)
