@@ -9,3 +9,5 @@ target_compile_definitions(policy_plugin_test PRIVATE FOGSLAM_DEVEL_DIR="${CATKI
 add_dependencies(policy_plugin_test fogslam_ros_policies)
 fogslam_add_gtest(params_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/params_test.cc
   LIBS fogslam_ros fogslam_rbpf fogslam_tiers)
+fogslam_add_gtest(conversions_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/conversions_test.cc
+  LIBS fogslam_ros fogslam_io)
