@@ -1,6 +1,5 @@
 // fogslam inspect: reads a log end to end and prints what it holds.
 #include <algorithm>
-#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -13,55 +12,9 @@
 #include "commands.h"
 #include "fogslam_cli/flags.h"
 #include "fogslam_io/log_reader.h"
+#include "fogslam_io/stats_writer.h"
 
 namespace fogslam_cli {
-namespace {
-
-std::string JsonString(const std::string& s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof(buf), "\\u%04x", c);
-          out += buf;
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out + "\"";
-}
-
-// Shortest text that reads back as the same double (or float, for ranges); JSON has no
-// nan/inf.
-template <class T>
-std::string JsonShortest(T v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[64];
-  const auto result = std::to_chars(buf, buf + sizeof(buf), v);
-  return std::string(buf, result.ptr);
-}
-std::string JsonNumber(double v) { return JsonShortest(v); }
-std::string JsonFloat(double v) { return JsonShortest(static_cast<float>(v)); }
-
-}  // namespace
 
 int RunInspect(int argc, char** argv, int first) {
   std::string log;
@@ -150,26 +103,33 @@ int RunInspect(int argc, char** argv, int first) {
       scans > 0 ? scan.angle_increment_rad * (scan.ranges_m.size() - 1) * 180.0 / M_PI : 0.0;
 
   if (json) {
-    std::cout << "{\"log\":" << JsonString(log) << ",\"format\":" << JsonString(info.format)
-              << ",\"scans\":" << scans << ",\"beams_total\":" << beams
-              << ",\"beams_min\":" << min_beams << ",\"beams_max\":" << max_beams
-              << ",\"fov_deg\":" << JsonNumber(fov_deg)
-              << ",\"range_min_m\":" << JsonFloat(range_min)
-              << ",\"range_max_m\":" << JsonFloat(range_max)
-              << ",\"hit_range_max_m\":" << JsonFloat(hit_max) << ",\"no_returns\":" << no_returns
-              << ",\"max_range_m\":" << JsonNumber(scan_max_range_max)
-              << ",\"max_range_source\":" << JsonString(fogslam_io::ToString(info.max_range_source))
-              << ",\"front_laser_max_m\":" << JsonNumber(info.front_laser_max_m)
-              << ",\"t_first\":" << JsonNumber(t_first) << ",\"t_last\":" << JsonNumber(t_last)
-              << ",\"duration_s\":" << JsonNumber(t_last - t_first)
-              << ",\"laser_offset\":{\"x\":" << JsonNumber(first_offset.x)
-              << ",\"y\":" << JsonNumber(first_offset.y)
-              << ",\"theta\":" << JsonNumber(first_offset.theta) << "}"
-              << ",\"laser_offset_constant\":" << (offset_constant ? "true" : "false")
-              << ",\"laser_pose_mismatches\":" << info.laser_pose_mismatches
-              << ",\"odometry_readings\":" << info.odometry_readings
-              << ",\"header\":" << JsonString(info.header) << ",\"read_s\":" << JsonNumber(seconds)
-              << "}\n";
+    fogslam_io::JsonObject offset;
+    offset.Add("x", first_offset.x).Add("y", first_offset.y).Add("theta", first_offset.theta);
+    fogslam_io::JsonObject out;
+    out.Add("log", log)
+        .Add("format", info.format)
+        .Add("scans", scans)
+        .Add("beams_total", beams)
+        .Add("beams_min", min_beams)
+        .Add("beams_max", max_beams)
+        .Add("fov_deg", fov_deg)
+        .Add("range_min_m", static_cast<float>(range_min))
+        .Add("range_max_m", static_cast<float>(range_max))
+        .Add("hit_range_max_m", static_cast<float>(hit_max))
+        .Add("no_returns", no_returns)
+        .Add("max_range_m", scan_max_range_max)
+        .Add("max_range_source", fogslam_io::ToString(info.max_range_source))
+        .Add("front_laser_max_m", info.front_laser_max_m)
+        .Add("t_first", t_first)
+        .Add("t_last", t_last)
+        .Add("duration_s", t_last - t_first)
+        .Add("laser_offset", offset)
+        .Add("laser_offset_constant", offset_constant)
+        .Add("laser_pose_mismatches", info.laser_pose_mismatches)
+        .Add("odometry_readings", info.odometry_readings)
+        .Add("header", info.header)
+        .Add("read_s", seconds);
+    std::cout << out.str() << "\n";
     return 0;
   }
   std::cout << std::fixed;

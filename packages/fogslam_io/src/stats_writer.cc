@@ -74,6 +74,20 @@ JsonObject& JsonObject::Add(const std::string& key, double value) {
   return *this;
 }
 
+JsonObject& JsonObject::Add(const std::string& key, float value) {
+  if (!std::isfinite(value))
+    throw std::invalid_argument("JSON key '" + key + "': non-finite number");
+  AddKey(key);
+  if (value == 0.0f) {
+    body_ += '0';
+    return *this;
+  }
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof(buf), value);
+  body_.append(buf, r.ptr);
+  return *this;
+}
+
 JsonObject& JsonObject::AddSigned(const std::string& key, long long value) {
   AddKey(key);
   body_ += std::to_string(value);

@@ -17,6 +17,9 @@ namespace fogslam_io {
 class JsonObject {
  public:
   JsonObject& Add(const std::string& key, double value);
+  // A float, in the shortest text that reads back as the same float (81.83, not
+  // 81.83000183105469).
+  JsonObject& Add(const std::string& key, float value);
   // Any integer type (int, unsigned, long long, size_t, ...), written exactly.
   template <typename T,
             std::enable_if_t<std::is_integral_v<T> && !std::is_same_v<T, bool>, int> = 0>
