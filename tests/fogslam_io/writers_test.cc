@@ -275,6 +275,13 @@ TEST(JsonTest, EscapesAndNumbers) {
     EXPECT_EQ(std::strtod(JsonNumber(v).c_str(), nullptr), v);
 }
 
+TEST(JsonTest, FloatsInTheirOwnShortestForm) {
+  // As a double, 81.83f would print as 81.83000183105469.
+  EXPECT_EQ(JsonObject().Add("r", 81.83f).Add("z", -0.0f).Add("d", double{81.83f}).str(),
+            "{\"r\":81.83,\"z\":0,\"d\":81.83000183105469}");
+  EXPECT_THROW(JsonObject().Add("x", static_cast<float>(NAN)), std::invalid_argument);
+}
+
 TEST(StatsWriterTest, LinesParseAsJsonAndOnlyCloseCommits) {
   TempDir dir;
   {
