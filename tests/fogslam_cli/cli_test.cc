@@ -9,7 +9,8 @@ namespace {
 using fogslam_test::CommandResult;
 using fogslam_test::RunFogslam;
 
-constexpr const char* kSubcommands[] = {"simulate", "slam", "eval", "inspect", "offload", "monitor", "convert"};
+constexpr const char* kSubcommands[] = {"simulate", "slam", "eval", "inspect", "offload", "monitor", "convert",
+                                         "tier", "run"};
 
 TEST(Cli, TopLevelHelpListsSubcommands) {
   const CommandResult r = RunFogslam("--help");

@@ -1,3 +1,5 @@
 fogslam_add_gtest(secure_lcm_test SOURCES secure_lcm_test.cc LIBS fogslam_tiers NETNS TIMEOUT 120)
 fogslam_add_gtest(liveness_test SOURCES liveness_test.cc LIBS fogslam_tiers)
 fogslam_add_gtest(monitor_test SOURCES monitor_test.cc LIBS fogslam_tiers)
+fogslam_add_gtest(tier_config_test SOURCES tier_config_test.cc LIBS fogslam_tiers)
+fogslam_add_gtest(tile_codec_test SOURCES tile_codec_test.cc LIBS fogslam_tiers)

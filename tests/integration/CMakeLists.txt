@@ -20,3 +20,7 @@ add_test(NAME testbed_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/testbed_test.sh ${CMAKE_SOURCE_DIR}
           ${FOGSLAM_BIN_DIR}/fogslam $<TARGET_FILE:lcm_publish_sample>)
 set_tests_properties(testbed_test PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
+
+# Robot, edge and cloud tiers as processes: equivalence with `fogslam slam` under every
+# policy, two clouds, no cloud, lossy links, forged traffic, a cloud killed and restarted.
+fogslam_add_gtest(tiers_test SOURCES tiers_test.cc LIBS fogslam_tiers NETNS TIMEOUT 600)

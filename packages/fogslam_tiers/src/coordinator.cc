@@ -333,6 +333,15 @@ void Coordinator::CompleteStep() {
       lw[i] = it->second->log_weight;
     }
   }
+  if (std::all_of(lw.begin(), lw.end(), [](double v) { return std::isinf(v); })) {
+    std::fprintf(stderr,
+                 "edge: every particle was on lost tiers at step %lld; nothing to resample "
+                 "from\n",
+                 static_cast<long long>(step_));
+    exit_code_ = 1;
+    done_ = true;
+    return;
+  }
   fogslam_rbpf::ResampleDecision d;
   if (step_ == 0 && !missing) {
     d.neff = n;
@@ -404,7 +413,9 @@ void Coordinator::CompleteStep() {
     std::string reason = missing ? "tier_lost" : "resampling";
     if (redecide_) reason = redecide_reason_;
     redecide_ = false;
-    split_ = Decide(reason, true);
+    // Migration-aware after an ordinary resampling; after a tier was lost or came back
+    // the split is solved afresh (the moves are needed either way).
+    split_ = Decide(reason, reason == "resampling");
     std::string text;
     for (const auto& [w, c] : split_) text += (text.empty() ? "" : " ") + w + "=" + std::to_string(c);
     line.Add("decision", text);
@@ -494,6 +505,8 @@ void Coordinator::Poll() {
       liveness_.Heard(w, now);
       continue;
     }
+    // Once the outputs are written, workers leave on the shutdown message.
+    if (wrote_) continue;
     WorkerState& ws = workers_[w];
     if (!ws.alive) continue;
     ws.alive = false;
@@ -555,6 +568,7 @@ void Coordinator::Poll() {
       if (n > 0 && workers_[w].alive && !results_.count(w)) complete = false;
     }
     if (complete) CompleteStep();
+    if (done_) return;
   }
   if (!gathering_ && !finishing_ && end_step_ >= 0 && step_ == end_step_) Finish();
   ForwardNext();

@@ -23,7 +23,7 @@ double Now() {
 
 // Tiles per reply message: keeps each LCM message well under a megabyte, so one lost
 // fragment costs one batch, not the whole transfer.
-constexpr size_t kTilesPerMessage = 48;
+constexpr size_t kTilesPerMessage = 96;
 
 }  // namespace
 
@@ -125,8 +125,7 @@ void Worker::OnPlan(const fogslam::resampling_plan_t& m) {
     mig.tile_size = fogslam_rbpf::kTileSize;
     mig.num_tile_refs = 0;  // the hashes travel inside `state` (SerializeParticle)
     mig.num_tiles = 0;      // the receiver asks for the tiles it lacks
-    const std::string state = fogslam_rbpf::SerializeParticle(child);
-    mig.state.assign(state.begin(), state.end());
+    mig.state = Pack(fogslam_rbpf::SerializeParticle(child));
     mig.state_bytes = static_cast<int32_t>(mig.state.size());
     migrated_bytes_ += lcm_->PublishReliable(For(kMigrationPrefix, dest), &mig, dest);
     ++migrations_sent_;
@@ -145,11 +144,21 @@ void Worker::OnPlan(const fogslam::resampling_plan_t& m) {
     if (it->second.step < m.step) it = incoming_.erase(it);
     else ++it;
   }
-  received_tiles_.clear();
-  requested_.clear();
+  // Tiles that came before this plan (its migrations can overtake it) are kept.
   RebuildStore();
   full_map_cache_.clear();
+  for (const auto& [id, in] : incoming_) RequestMissing(in);
   Progress();
+}
+
+void Worker::RequestMissing(const Incoming& in) {
+  fogslam::tile_request_t req{};
+  req.holder = in.holder;
+  for (uint64_t h : fogslam_rbpf::MissingTiles(in.state, store_)) {
+    if (requested_.insert(h).second) req.hashes.push_back(static_cast<int64_t>(h));
+  }
+  req.num_hashes = static_cast<int32_t>(req.hashes.size());
+  if (req.num_hashes > 0) lcm_->PublishReliable(For(kTileRequestPrefix, in.holder), &req, in.holder);
 }
 
 int64_t Worker::FullMapBytes(const fogslam_rbpf::Particle& p) {
@@ -160,7 +169,7 @@ int64_t Worker::FullMapBytes(const fogslam_rbpf::Particle& p) {
   arch << grid;
   const std::string raw(static_cast<const char*>(buf.getRawBufferData()),
                         static_cast<size_t>(buf.getTotalBytesCount()));
-  return static_cast<int64_t>(Compress(raw).size());
+  return static_cast<int64_t>(Pack(raw).size());  // the same zlib level as the tiles
 }
 
 void Worker::OnMigration(const fogslam::particle_migration_t& m) {
@@ -168,24 +177,18 @@ void Worker::OnMigration(const fogslam::particle_migration_t& m) {
   Incoming in;
   in.holder = m.sender;
   in.step = m.step;
-  in.state.assign(m.state.begin(), m.state.end());
   const uint64_t id = static_cast<uint64_t>(m.particle_id);
-  std::vector<uint64_t> missing;
   try {
-    missing = fogslam_rbpf::MissingTiles(in.state, store_);
+    in.state = Unpack(m.state);
+    fogslam_rbpf::MissingTiles(in.state, store_);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: dropped a malformed migration from %s: %s\n",
                  config_.worker_id.c_str(), m.sender.c_str(), e.what());
     return;
   }
+  if (m.step < plan_step_) return;  // of a plan already superseded
+  RequestMissing(in);
   incoming_[id] = std::move(in);
-  fogslam::tile_request_t req{};
-  req.holder = m.sender;
-  for (uint64_t h : missing) {
-    if (requested_.insert(h).second) req.hashes.push_back(static_cast<int64_t>(h));
-  }
-  req.num_hashes = static_cast<int32_t>(req.hashes.size());
-  if (req.num_hashes > 0) lcm_->PublishReliable(For(kTileRequestPrefix, m.sender), &req, m.sender);
   Progress();
 }
 
@@ -195,11 +198,15 @@ void Worker::OnTileRequest(const fogslam::tile_request_t& m) {
   reply.destination = m.sender;
   reply.particle_id = -1;
   reply.tile_size = fogslam_rbpf::kTileSize;
+  std::vector<const fogslam_rbpf::Tile*> batch;
   auto flush = [&] {
     if (reply.tiles.empty()) return;
     reply.num_tiles = static_cast<int32_t>(reply.tiles.size());
+    reply.batch = CompressTiles(batch);
+    reply.batch_bytes = static_cast<int32_t>(reply.batch.size());
     migrated_bytes_ += lcm_->PublishReliable(For(kTilesPrefix, m.sender), &reply, m.sender);
     reply.tiles.clear();
+    batch.clear();
   };
   for (int64_t h : m.hashes) {
     auto it = outbox_.find(static_cast<uint64_t>(h));
@@ -209,19 +216,30 @@ void Worker::OnTileRequest(const fogslam::tile_request_t& m) {
     }
     fogslam::tile_t t{};
     t.hash = h;
-    t.data = CompressTile(*it->second);
-    t.num_bytes = static_cast<int32_t>(t.data.size());
+    t.num_bytes = 0;  // the cells travel in the batch
     reply.tiles.push_back(std::move(t));
+    batch.push_back(it->second.get());
     if (reply.tiles.size() >= kTilesPerMessage) flush();
   }
   flush();
 }
 
 void Worker::OnTiles(const fogslam::particle_migration_t& m) {
-  for (const auto& t : m.tiles) {
+  std::vector<std::shared_ptr<fogslam_rbpf::Tile>> batch;
+  if (m.batch_bytes > 0) {
+    try {
+      batch = DecompressTiles(m.batch, m.tiles.size());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%s: dropped a bad tile batch from %s: %s\n",
+                   config_.worker_id.c_str(), m.sender.c_str(), e.what());
+      return;
+    }
+  }
+  for (size_t i = 0; i < m.tiles.size(); ++i) {
+    const auto& t = m.tiles[i];
     std::shared_ptr<fogslam_rbpf::Tile> tile;
     try {
-      tile = DecompressTile(t.data);
+      tile = t.num_bytes > 0 || batch.empty() ? DecompressTile(t.data) : batch[i];
     } catch (const std::exception& e) {
       std::fprintf(stderr, "%s: dropped a bad tile from %s: %s\n", config_.worker_id.c_str(),
                    m.sender.c_str(), e.what());
@@ -263,6 +281,10 @@ void Worker::Progress() {
     it = expected_.erase(it);
   }
   if (!expected_.empty() || next_step_ < 0) return;
+  if (incoming_.empty()) {
+    received_tiles_.clear();  // all installed: the held particles keep what they use
+    requested_.clear();
+  }
   for (auto it = queued_.begin(); it != queued_.end();) {
     if (it->first < next_step_) {
       it = queued_.erase(it);

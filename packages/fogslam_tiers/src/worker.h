@@ -74,6 +74,9 @@ class Worker {
   void Progress();
   void StepScan(const fogslam::scan_t& m);
   void RebuildStore();
+  struct Incoming;
+  // Asks the holder for the tiles of `in` this worker lacks and has not asked for yet.
+  void RequestMissing(const Incoming& in);
   int64_t FullMapBytes(const fogslam_rbpf::Particle& p);
 
   TierConfig config_;

@@ -1,0 +1,91 @@
+#include "fogslam_tiers/tier_config.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <fstream>
+
+#include "test_util.h"
+
+namespace fogslam_tiers {
+namespace {
+
+TierConfig Valid() {
+  TierConfig c;
+  c.role = "cloud";
+  c.worker_id = "cloud-1";
+  c.url = "udpm://239.255.76.67:7667?ttl=0";
+  c.key = "0123456789abcdef";
+  return c;
+}
+
+TEST(TierConfig, ValidConfigHasNoErrors) { EXPECT_TRUE(Valid().Validate().empty()); }
+
+TEST(TierConfig, ValidateNamesEveryBadKey) {
+  TierConfig c = Valid();
+  c.role = "fog";
+  c.key = "short";
+  c.loss_timeout_s = 0.01;  // below the heartbeat period
+  c.policy = "random";
+  const auto e = c.Validate();
+  ASSERT_EQ(e.size(), 4u);
+  EXPECT_EQ(e[0].rfind("role:", 0), 0u) << e[0];
+  EXPECT_EQ(e[1].rfind("key:", 0), 0u) << e[1];
+  EXPECT_EQ(e[2].rfind("loss_timeout_s:", 0), 0u) << e[2];
+  EXPECT_EQ(e[3].rfind("policy:", 0), 0u) << e[3];
+}
+
+TEST(TierConfig, RoleSpecificKeys) {
+  TierConfig robot = Valid();
+  robot.role = "robot";
+  ASSERT_EQ(robot.Validate().size(), 1u);
+  EXPECT_EQ(robot.Validate()[0].rfind("log:", 0), 0u);
+  TierConfig edge = Valid();
+  edge.role = "edge";
+  const auto e = edge.Validate();  // worker_id != edge_id, no out_dir, no workers
+  EXPECT_EQ(e.size(), 3u);
+  TierConfig bad_id = Valid();
+  bad_id.worker_id = "cloud 1";
+  ASSERT_EQ(bad_id.Validate().size(), 1u);
+  EXPECT_NE(bad_id.Validate()[0].find("worker_id"), std::string::npos);
+}
+
+TEST(TierConfig, TextRoundTrip) {
+  fogslam_test::TempDir dir;
+  TierConfig c = Valid();
+  c.role = "edge";
+  c.worker_id = c.edge_id = "edge";
+  c.out_dir = "/tmp/x";
+  c.workers = {"robot", "edge", "cloud-1", "cloud-2"};
+  c.heartbeat_period_s = 0.05;
+  c.drop_probability = 0.125;
+  c.measure_full_map = false;
+  std::ofstream(dir / "edge.conf") << TierConfigToText(c);
+  const TierConfig back = LoadTierConfig(dir / "edge.conf");
+  EXPECT_EQ(TierConfigToText(back), TierConfigToText(c));
+  EXPECT_EQ(back.workers, c.workers);
+  EXPECT_EQ(back.drop_probability, 0.125);
+  EXPECT_FALSE(back.measure_full_map);
+}
+
+TEST(TierConfig, LoadNamesFileLineAndKey) {
+  fogslam_test::TempDir dir;
+  const std::string good = TierConfigToText(Valid());
+  const int n = static_cast<int>(std::count(good.begin(), good.end(), '\n'));
+  std::ofstream(dir / "bad.conf") << good << "colour = blue\n"
+                                  << "threads = many\nno equals sign\n";
+  const auto at = [&](int k) { return "bad.conf:" + std::to_string(n + k) + ": "; };
+  try {
+    LoadTierConfig(dir / "bad.conf");
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(at(1) + "unknown key 'colour'"), std::string::npos) << what;
+    EXPECT_NE(what.find(at(2) + "threads: not an integer: 'many'"), std::string::npos) << what;
+    EXPECT_NE(what.find(at(3) + "expected 'key = value'"), std::string::npos) << what;
+  }
+  EXPECT_THROW(LoadTierConfig(dir / "missing.conf"), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace fogslam_tiers

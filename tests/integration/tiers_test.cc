@@ -1,0 +1,321 @@
+// Three-tier runs as real processes over LCM (udpm on loopback inside a private network
+// namespace): `fogslam run` must give byte for byte what `fogslam slam` gives under every
+// policy, with two cloud workers, with lossy links and forged traffic, and must survive a
+// cloud killed with SIGKILL.
+#include <signal.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <chrono>
+#include <functional>
+#include <cstdlib>
+#include <fstream>
+#include <memory>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include "fogslam/control_t.hpp"
+#include "fogslam/scan_t.hpp"
+#include "fogslam/step_result_t.hpp"
+#include "fogslam_tiers/secure_lcm.h"
+#include "test_util.h"
+
+namespace {
+
+using fogslam_test::ReadFile;
+using fogslam_test::RunFogslam;
+using fogslam_test::RunShell;
+using fogslam_test::TempDir;
+
+constexpr const char* kOutputs[] = {"trajectory.txt", "map.pgm", "map.yaml", "map.bt"};
+constexpr int kSimScans = 300;
+constexpr int kParticles = 10;
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// A number field of a one-line JSON object ("key":value).
+double JsonNumber(const std::string& json, const std::string& key) {
+  const std::regex re("\"" + key + "\":(-?[0-9.eE+-]+)");
+  std::smatch m;
+  if (!std::regex_search(json, m, re)) {
+    ADD_FAILURE() << "no number '" << key << "' in " << json;
+    return -1.0;
+  }
+  return std::stod(m[1]);
+}
+
+void ExpectSameOutputs(const std::string& a, const std::string& b) {
+  for (const char* f : kOutputs) {
+    const std::string x = Slurp(a + "/" + f), y = Slurp(b + "/" + f);
+    EXPECT_FALSE(x.empty()) << a << "/" << f;
+    EXPECT_TRUE(x == y) << f << " differs between " << a << " and " << b;
+  }
+}
+
+class TiersTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir();
+    const auto sim = RunFogslam("simulate --out " + (*dir_ / "sim"));
+    ASSERT_EQ(sim.exit_code, 0) << sim.output;
+    const auto slam = RunFogslam("slam --log " + Log() + " --particles " +
+                                 std::to_string(kParticles) + " --seed 7 --threads 1 --max-scans " +
+                                 std::to_string(kSimScans) + " --out " + (*dir_ / "slam"));
+    ASSERT_EQ(slam.exit_code, 0) << slam.output;
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+  static std::string Log() { return *dir_ / "sim/sim.clf"; }
+  static std::string Slam() { return *dir_ / "slam"; }
+  static std::string Out(const std::string& name) { return *dir_ / name; }
+
+  // fogslam run on the simulated log; returns its exit code.
+  static fogslam_test::CommandResult Run(const std::string& name, const std::string& policy,
+                                         const std::string& extra = "") {
+    return RunFogslam("run --log " + Log() + " --particles " + std::to_string(kParticles) +
+                      " --seed 7 --max-scans " + std::to_string(kSimScans) + " --policy " +
+                      policy + " --out " + Out(name) + " " + extra + " 2>&1");
+  }
+
+  static TempDir* dir_;
+};
+TempDir* TiersTest::dir_ = nullptr;
+
+TEST_F(TiersTest, EveryPolicyGivesTheSingleProcessResult) {
+  for (const char* policy : {"static_robot", "static_edge", "static_cloud", "ilp"}) {
+    const auto r = Run(std::string("run-") + policy, policy);
+    ASSERT_EQ(r.exit_code, 0) << policy << ": " << r.output;
+    ExpectSameOutputs(Slam(), Out(std::string("run-") + policy));
+    const std::string summary = ReadFile(Out(std::string("run-") + policy) + "/summary.json");
+    const std::string stats = ReadFile(Slam() + "/stats.json");
+    EXPECT_EQ(JsonNumber(summary, "resamplings"), JsonNumber(stats, "resamplings")) << policy;
+    EXPECT_EQ(JsonNumber(summary, "processed_scans"), JsonNumber(stats, "processed_scans"));
+    // One steps.jsonl line per processed scan.
+    std::ifstream steps(Out(std::string("run-") + policy) + "/steps.jsonl");
+    int lines = 0;
+    for (std::string l; std::getline(steps, l);) ++lines;
+    EXPECT_EQ(lines, JsonNumber(stats, "processed_scans")) << policy;
+  }
+  // The static policies put everything on one tier; ilp spreads the particles, so only
+  // it migrates particles between tiers, and only missing tiles travel.
+  const std::string robot = ReadFile(Out("run-static_robot") + "/summary.json");
+  EXPECT_NE(robot.find("\"robot\":10"), std::string::npos) << robot;
+  EXPECT_EQ(JsonNumber(robot, "migrations"), 0);
+  const std::string ilp = ReadFile(Out("run-ilp") + "/summary.json");
+  EXPECT_GT(JsonNumber(ilp, "migrations"), 0) << ilp;
+  EXPECT_GT(JsonNumber(ilp, "migrated_bytes"), 0) << ilp;
+  EXPECT_GT(JsonNumber(ilp, "full_map_bytes_equivalent"), 0) << ilp;
+}
+
+TEST_F(TiersTest, TwoCloudWorkers) {
+  const auto r = Run("two-clouds", "ilp", "--clouds 2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ExpectSameOutputs(Slam(), Out("two-clouds"));
+  const std::string summary = ReadFile(Out("two-clouds") + "/summary.json");
+  EXPECT_NE(summary.find("\"cloud-1\":"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"cloud-2\":"), std::string::npos) << summary;
+  EXPECT_EQ(summary.find("\"cloud-1\":0"), std::string::npos) << summary;
+  EXPECT_EQ(summary.find("\"cloud-2\":0"), std::string::npos) << summary;
+}
+
+TEST_F(TiersTest, NoCloudModel) {
+  // static_cloud without a cloud falls back to the broker over the tiers there are.
+  const auto r = Run("no-cloud", "static_cloud", "--clouds 0");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ExpectSameOutputs(Slam(), Out("no-cloud"));
+  const std::string summary = ReadFile(Out("no-cloud") + "/summary.json");
+  EXPECT_EQ(summary.find("cloud\":"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("static_cloud->ilp"), std::string::npos) << summary;
+}
+
+TEST_F(TiersTest, LossyLinksLoseNothing) {
+  // 15 % of the messages every tier receives are dropped before they are looked at;
+  // acknowledged resends must make the run identical anyway.
+  {
+    std::ofstream links(Out("lossy.links"));
+    links << "drop_probability = 0.15\nretransmit_after_s = 0.02\n"
+             "loss_timeout_s = 2.0\n";
+  }
+  const auto r = Run("lossy", "ilp", "--links " + Out("lossy.links"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ExpectSameOutputs(Slam(), Out("lossy"));
+  const std::string summary = ReadFile(Out("lossy") + "/summary.json");
+  EXPECT_GT(JsonNumber(summary, "retransmissions"), 0) << summary;
+  EXPECT_EQ(JsonNumber(summary, "tiers_lost"), 0) << summary;
+}
+
+// Starts `fogslam run` in the background; returns its pid (the shell's).
+pid_t StartRun(const std::string& args, const std::string& log) {
+  const char* bin = std::getenv("FOGSLAM_BIN_DIR");
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string cmd = std::string(bin) + "/fogslam run " + args + " > " + log + " 2>&1";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return pid;
+}
+
+int WaitRun(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// Lines in a file (0 when missing).
+int Lines(const std::string& path) {
+  std::ifstream in(path);
+  int n = 0;
+  for (std::string l; std::getline(in, l);) ++n;
+  return n;
+}
+
+bool WaitFor(const std::function<bool()>& done, double seconds) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (!done()) {
+    if (std::chrono::steady_clock::now() > end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return true;
+}
+
+TEST_F(TiersTest, ForgedTruncatedAndForeignMessagesAreDropped) {
+  const std::string out = Out("attacked");
+  const pid_t pid = StartRun("--log " + Log() + " --particles " + std::to_string(kParticles) +
+                                 " --seed 7 --max-scans " + std::to_string(kSimScans) +
+                                 " --policy ilp --out " + out,
+                             Out("attacked.log"));
+  ASSERT_TRUE(WaitFor([&] { return Lines(out + "/steps.jsonl") >= 3; }, 60.0));
+  const std::string url = fogslam_test::ReadFile(out + "/tiers/url");
+  fogslam_tiers::SecureLcmOptions o;
+  o.url = url.substr(0, url.find('\n'));
+  o.sender = "robot";  // impersonates the robot, without the run's key
+  o.key = "not-the-run-key-at-all";
+  fogslam_tiers::SecureLcm intruder(o);
+  fogslam_tiers::MessageAuthenticator real_key_unknown("guess");
+  int sent = 0;
+  for (int i = 0; i < 20; ++i) {
+    // Foreign key: a plausible scan for the edge and a result claiming every particle.
+    fogslam::scan_t s{};
+    s.step = 1000 + i;
+    s.num_ranges = 1;
+    s.ranges = {1.0f};
+    s.valid = {1};
+    intruder.Publish("FOGSLAM_SCAN", &s);
+    fogslam::step_result_t r{};
+    r.step = 5 + i;
+    intruder.Publish("FOGSLAM_RESULT", &r);
+    // Truncated: the same bytes cut short.
+    auto bytes = fogslam_tiers::MessageAuthenticator::EncodeMessage(r);
+    intruder.raw().publish("FOGSLAM_RESULT", bytes.data(), static_cast<unsigned>(bytes.size() / 2));
+    // Garbage on the shutdown channel of the cloud.
+    const char junk[] = "shutdown now, please";
+    intruder.raw().publish("FOGSLAM_CONTROL_cloud", junk, sizeof(junk));
+    sent += 4;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_EQ(WaitRun(pid), 0) << ReadFile(Out("attacked.log"));
+  ExpectSameOutputs(Slam(), out);
+  const std::string summary = ReadFile(out + "/summary.json");
+  EXPECT_GE(JsonNumber(summary, "rejected_messages"), 30) << summary << " (sent " << sent << ")";
+}
+
+TEST_F(TiersTest, CloudKilledMidRunIsReplacedAndRejoins) {
+  const std::string out = Out("killed");
+  {
+    std::ofstream links(Out("kill.links"));
+    links << "heartbeat_period_s = 0.05\nloss_timeout_s = 0.3\n";
+  }
+  // ilp: the particles are spread over the tiers, so survivors hold some when the cloud
+  // goes; once it is back the broker re-solves and gives it particles again.
+  const pid_t pid = StartRun("--log " + Log() + " --particles " + std::to_string(kParticles) +
+                                 " --seed 7 --policy ilp --links " + Out("kill.links") +
+                                 " --out " + out,
+                             Out("killed.log"));
+  ASSERT_TRUE(WaitFor([&] { return Lines(out + "/steps.jsonl") >= 20; }, 60.0));
+  const std::string cloud_pid = ReadFile(out + "/tiers/cloud.pid");
+  ASSERT_FALSE(cloud_pid.empty());
+  ASSERT_EQ(kill(std::stoi(cloud_pid), SIGKILL), 0);
+  const auto killed_at = std::chrono::steady_clock::now();
+  // Detected: the edge logs the loss.
+  ASSERT_TRUE(WaitFor([&] { return ReadFile(out + "/tiers/edge.log").find("cloud lost") !=
+                                   std::string::npos; },
+                      20.0));
+  const double detect_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - killed_at).count();
+  std::printf("cloud loss detected after %.3f s (loss_timeout_s 0.3)\n", detect_s);
+  // Restart the cloud with its config: it rejoins and gets particles again.
+  const std::string bin = std::getenv("FOGSLAM_BIN_DIR");
+  const pid_t again = fork();
+  if (again == 0) {
+    const std::string cmd = bin + "/fogslam tier --role cloud --config " + out +
+                            "/tiers/cloud.conf > " + out + "/tiers/cloud-restarted.log 2>&1";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  ASSERT_EQ(WaitRun(pid), 0) << ReadFile(Out("killed.log"));
+  // The restarted cloud leaves on the edge's shutdown; never leave it behind.
+  int status = 0;
+  if (!WaitFor([&] { return waitpid(again, &status, WNOHANG) == again; }, 10.0)) {
+    kill(again, SIGKILL);
+    waitpid(again, &status, 0);
+    ADD_FAILURE() << "the restarted cloud did not exit after the run";
+  }
+  const std::string summary = ReadFile(out + "/summary.json");
+  EXPECT_EQ(JsonNumber(summary, "tiers_lost"), 1) << summary;
+  EXPECT_NE(summary.find("cloud joined"), std::string::npos) << summary;
+  // After rejoining, the cloud held particles again.
+  std::ifstream steps(out + "/steps.jsonl");
+  bool lost_seen = false, cloud_back = false;
+  for (std::string l; std::getline(steps, l);) {
+    if (l.find("\"lost_particles\":0") == std::string::npos) lost_seen = true;
+    if (lost_seen && l.find("\"cloud\":") != std::string::npos &&
+        l.find("\"compute_s\":{\"cloud\"") != std::string::npos)
+      cloud_back = true;
+  }
+  EXPECT_TRUE(lost_seen);
+  EXPECT_TRUE(cloud_back) << "the restarted cloud never stepped particles";
+  // Accuracy within 10 % of the fault-free run on the simulated world (whole log).
+  const auto ref = RunFogslam("slam --log " + Log() + " --particles " +
+                              std::to_string(kParticles) + " --seed 7 --threads 1 --out " +
+                              Out("slam-full"));
+  ASSERT_EQ(ref.exit_code, 0) << ref.output;
+  const auto e_ref = RunFogslam("eval --json --log " + Log() + " --traj " + Out("slam-full") +
+                                "/trajectory.txt --relations " + (*dir_ / "sim/sim.relations"));
+  const auto e_run = RunFogslam("eval --json --log " + Log() + " --traj " + out +
+                                "/trajectory.txt --relations " + (*dir_ / "sim/sim.relations"));
+  ASSERT_EQ(e_ref.exit_code, 0) << e_ref.output;
+  ASSERT_EQ(e_run.exit_code, 0) << e_run.output;
+  const double ref_m = JsonNumber(e_ref.output, "trans_mean_m");
+  const double run_m = JsonNumber(e_run.output, "trans_mean_m");
+  std::printf("translational error: fault-free %.4f m, cloud killed %.4f m\n", ref_m, run_m);
+  EXPECT_LE(run_m, 1.10 * ref_m + 0.005);
+}
+
+TEST(TiersIntel, FirstScansOfIntelAreIdentical) {
+  FOGSLAM_REQUIRE_DATASET(intel, "intel.clf.gz");
+  TempDir dir;
+  const std::string common =
+      "--log " + intel + " --particles 20 --seed 3 --max-scans 600 --out ";
+  const auto slam = RunFogslam("slam " + common + (dir / "slam") + " --threads 1");
+  ASSERT_EQ(slam.exit_code, 0) << slam.output;
+  for (const char* policy : {"static_edge", "ilp"}) {
+    const auto run = RunFogslam("run " + common + (dir / policy) + " --policy " + policy);
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+    ExpectSameOutputs(dir / "slam", dir / policy);
+  }
+}
+
+}  // namespace
