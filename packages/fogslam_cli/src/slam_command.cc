@@ -30,6 +30,15 @@ double PeakRssMb() {
   return ru.ru_maxrss / 1024.0;  // Linux: kilobytes
 }
 
+// CPU seconds (user + system, all threads) of this process so far: unlike wall time,
+// it does not grow when other processes share the cores.
+double CpuSeconds() {
+  struct rusage ru;
+  getrusage(RUSAGE_SELF, &ru);
+  return ru.ru_utime.tv_sec + ru.ru_stime.tv_sec +
+         1e-6 * (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+
 bool MakeDir(const std::string& dir) {
   struct stat st;
   if (::stat(dir.c_str(), &st) == 0) return S_ISDIR(st.st_mode);
@@ -137,6 +146,7 @@ int RunSlam(int argc, char** argv, int first) {
   const double filter_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double filter_peak_rss_mb = PeakRssMb();
+  const double filter_cpu_s = CpuSeconds();
 
   // The same writer `fogslam run`'s edge uses, so the two outputs compare byte for byte.
   fogslam_rbpf::WriteParticleOutputs(filter.particles()[filter.BestIndex()], out_dir);
@@ -151,6 +161,8 @@ int RunSlam(int argc, char** argv, int first) {
       .Add("filter_s", filter_s)
       .Add("filter_peak_rss_mb", filter_peak_rss_mb)
       .Add("output_s", wall_s - filter_s)
+      .Add("filter_cpu_s", filter_cpu_s)
+      .Add("cpu_s", CpuSeconds())
       .Add("resamplings", filter.resamplings())
       .Add("final_neff", filter.last_neff())
       .Add("particles", particles)
