@@ -108,19 +108,17 @@ TEST_F(TiersTest, EveryPolicyGivesTheSingleProcessResult) {
     for (std::string l; std::getline(steps, l);) ++lines;
     EXPECT_EQ(lines, JsonNumber(stats, "processed_scans")) << policy;
   }
-  // The static policies put everything on one tier; ilp spreads the particles, so only
-  // it migrates particles between tiers, and only missing tiles travel.
+  // A static policy with one tier of its kind keeps every child where its parent is.
   const std::string robot = ReadFile(Out("run-static_robot") + "/summary.json");
   EXPECT_NE(robot.find("\"robot\":10"), std::string::npos) << robot;
   EXPECT_EQ(JsonNumber(robot, "migrations"), 0);
-  const std::string ilp = ReadFile(Out("run-ilp") + "/summary.json");
-  EXPECT_GT(JsonNumber(ilp, "migrations"), 0) << ilp;
-  EXPECT_GT(JsonNumber(ilp, "migrated_bytes"), 0) << ilp;
-  EXPECT_GT(JsonNumber(ilp, "full_map_bytes_equivalent"), 0) << ilp;
 }
 
 TEST_F(TiersTest, TwoCloudWorkers) {
-  const auto r = Run("two-clouds", "ilp", "--clouds 2");
+  // static_cloud splits the particles between the two clouds; after each resampling the
+  // families of one cloud's best particles are rebalanced onto the other: migrations,
+  // with only the tiles the receiver lacks.
+  const auto r = Run("two-clouds", "static_cloud", "--clouds 2");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   ExpectSameOutputs(Slam(), Out("two-clouds"));
   const std::string summary = ReadFile(Out("two-clouds") + "/summary.json");
@@ -128,6 +126,9 @@ TEST_F(TiersTest, TwoCloudWorkers) {
   EXPECT_NE(summary.find("\"cloud-2\":"), std::string::npos) << summary;
   EXPECT_EQ(summary.find("\"cloud-1\":0"), std::string::npos) << summary;
   EXPECT_EQ(summary.find("\"cloud-2\":0"), std::string::npos) << summary;
+  EXPECT_GT(JsonNumber(summary, "migrations"), 0) << summary;
+  EXPECT_GT(JsonNumber(summary, "migrated_bytes"), 0) << summary;
+  EXPECT_GT(JsonNumber(summary, "full_map_bytes_equivalent"), 0) << summary;
 }
 
 TEST_F(TiersTest, NoCloudModel) {
@@ -229,7 +230,10 @@ TEST_F(TiersTest, ForgedTruncatedAndForeignMessagesAreDropped) {
   ASSERT_EQ(WaitRun(pid), 0) << ReadFile(Out("attacked.log"));
   ExpectSameOutputs(Slam(), out);
   const std::string summary = ReadFile(out + "/summary.json");
-  EXPECT_GE(JsonNumber(summary, "rejected_messages"), 30) << summary << " (sent " << sent << ")";
+  // The edge saw 40 messages signed with a foreign key and 20 truncated ones (loopback
+  // UDP may lose a few); none changed the run.
+  EXPECT_GE(JsonNumber(summary, "rejected_bad_hmac"), 30) << summary << " (sent " << sent << ")";
+  EXPECT_GE(JsonNumber(summary, "rejected_undecodable"), 10) << summary;
 }
 
 TEST_F(TiersTest, CloudKilledMidRunIsReplacedAndRejoins) {
@@ -238,30 +242,32 @@ TEST_F(TiersTest, CloudKilledMidRunIsReplacedAndRejoins) {
     std::ofstream links(Out("kill.links"));
     links << "heartbeat_period_s = 0.05\nloss_timeout_s = 0.3\n";
   }
-  // ilp: the particles are spread over the tiers, so survivors hold some when the cloud
-  // goes; once it is back the broker re-solves and gives it particles again.
+  // Two clouds under static_cloud: both hold particles, so when cloud-1 goes the
+  // survivor's particles refill its slots; once it is back the broker re-solves and
+  // gives it particles again.
   const pid_t pid = StartRun("--log " + Log() + " --particles " + std::to_string(kParticles) +
-                                 " --seed 7 --policy ilp --links " + Out("kill.links") +
+                                 " --seed 7 --clouds 2 --policy static_cloud --links " +
+                                 Out("kill.links") +
                                  " --out " + out,
                              Out("killed.log"));
   ASSERT_TRUE(WaitFor([&] { return Lines(out + "/steps.jsonl") >= 20; }, 60.0));
-  const std::string cloud_pid = ReadFile(out + "/tiers/cloud.pid");
+  const std::string cloud_pid = ReadFile(out + "/tiers/cloud-1.pid");
   ASSERT_FALSE(cloud_pid.empty());
   ASSERT_EQ(kill(std::stoi(cloud_pid), SIGKILL), 0);
   const auto killed_at = std::chrono::steady_clock::now();
   // Detected: the edge logs the loss.
-  ASSERT_TRUE(WaitFor([&] { return ReadFile(out + "/tiers/edge.log").find("cloud lost") !=
+  ASSERT_TRUE(WaitFor([&] { return ReadFile(out + "/tiers/edge.log").find("cloud-1 lost") !=
                                    std::string::npos; },
                       20.0));
   const double detect_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - killed_at).count();
-  std::printf("cloud loss detected after %.3f s (loss_timeout_s 0.3)\n", detect_s);
+  std::printf("cloud-1 loss detected after %.3f s (loss_timeout_s 0.3)\n", detect_s);
   // Restart the cloud with its config: it rejoins and gets particles again.
   const std::string bin = std::getenv("FOGSLAM_BIN_DIR");
   const pid_t again = fork();
   if (again == 0) {
     const std::string cmd = bin + "/fogslam tier --role cloud --config " + out +
-                            "/tiers/cloud.conf > " + out + "/tiers/cloud-restarted.log 2>&1";
+                            "/tiers/cloud-1.conf > " + out + "/tiers/cloud-restarted.log 2>&1";
     execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
@@ -275,15 +281,13 @@ TEST_F(TiersTest, CloudKilledMidRunIsReplacedAndRejoins) {
   }
   const std::string summary = ReadFile(out + "/summary.json");
   EXPECT_EQ(JsonNumber(summary, "tiers_lost"), 1) << summary;
-  EXPECT_NE(summary.find("cloud joined"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("cloud-1 joined"), std::string::npos) << summary;
   // After rejoining, the cloud held particles again.
   std::ifstream steps(out + "/steps.jsonl");
   bool lost_seen = false, cloud_back = false;
   for (std::string l; std::getline(steps, l);) {
     if (l.find("\"lost_particles\":0") == std::string::npos) lost_seen = true;
-    if (lost_seen && l.find("\"cloud\":") != std::string::npos &&
-        l.find("\"compute_s\":{\"cloud\"") != std::string::npos)
-      cloud_back = true;
+    if (lost_seen && l.find("\"compute_s\":{\"cloud-1\"") != std::string::npos) cloud_back = true;
   }
   EXPECT_TRUE(lost_seen);
   EXPECT_TRUE(cloud_back) << "the restarted cloud never stepped particles";

@@ -115,8 +115,9 @@ void Coordinator::OnResult(const fogslam::step_result_t& m) {
 
 void Coordinator::OnEnd(const fogslam::control_t& m) { end_step_ = m.step; }
 
-std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
-                                                   bool after_resampling) {
+std::map<std::string, int64_t> Coordinator::Decide(
+    const std::string& reason, const std::map<std::string, int64_t>* natural) {
+  const bool after_resampling = natural != nullptr;
   const std::vector<std::string> order = OrderedAlive();
   fogslam_offload::OffloadInputs in;
   in.particles = config_.particles;
@@ -160,13 +161,20 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
   const fogslam_offload::Model model = fogslam_offload::BuildModel(in);
   fogslam_offload::Migration mig;
   if (after_resampling) {
+    // Bytes one migration has cost so far in this run (the broker's estimate).
+    int64_t moved = 0, bytes = 0;
+    for (const auto& [id, w] : workers_) {
+      const bool self = id == config_.edge_id;
+      moved += self ? local_->migrations_sent() : w.migrations_sent;
+      bytes += self ? local_->migrated_bytes() : w.migrated_bytes;
+    }
+    const double per = moved > 0 ? static_cast<double>(bytes) / moved : kMigrationBytes;
     for (size_t k = 0; k < names.size(); ++k) {
-      auto it = split_.find(names[k]);
-      mig.current.push_back(it == split_.end() ? 0 : it->second);
+      // "Current" is where the children are if none moves: on their parents' tiers.
+      auto it = natural->find(names[k]);
+      mig.current.push_back(it == natural->end() ? 0 : it->second);
       const std::string role = names[k].empty() ? "robot" : workers_.at(names[k]).role;
-      mig.migrate_s.push_back(role == "edge" ? 0.0
-                              : role == "cloud" ? kMigrationBytes / ec
-                                                : kMigrationBytes / re);
+      mig.migrate_s.push_back(role == "edge" ? 0.0 : role == "cloud" ? per / ec : per / re);
     }
   }
   std::string used = config_.policy;
@@ -208,7 +216,7 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
 }
 
 void Coordinator::Start() {
-  split_ = Decide("start", false);
+  split_ = Decide("start", nullptr);
   const std::vector<std::string> order = OrderedAlive();
   uint64_t id = 0;
   slots_.clear();
@@ -250,45 +258,66 @@ void Coordinator::ForwardNext() {
 
 std::vector<std::string> Coordinator::Place(const std::vector<int>& parents,
                                             const std::map<std::string, int64_t>& split) const {
+  // Children of one parent are a family: on the parent's tier they cost nothing, and a
+  // family moved whole sends its map's missing tiles once. So over-full tiers give away
+  // whole families (the largest that fits first) and deficits are filled with whole
+  // families where possible; only the remainder splits a family.
   const size_t n = parents.size();
   std::vector<std::string> dest(n);
   std::map<std::string, int64_t> count;
+  std::map<std::string, std::map<int, std::vector<size_t>>> families;  // tier -> parent -> kids
   for (size_t k = 0; k < n; ++k) {
     const std::string& h = holder_.at(slots_[parents[k]]);
     auto sit = split.find(h);
     if (sit != split.end() && sit->second > 0) {
       dest[k] = h;
       ++count[h];
+      families[h][parents[k]].push_back(k);
     }
   }
-  // Over-full holders give up their last children; a parent keeps at least its first
-  // child where possible, so its tiles need not travel at all.
-  for (size_t kk = n; kk-- > 0;) {
-    const std::string h = dest[kk];
-    if (h.empty()) continue;
-    if (count[h] > split.at(h)) {
-      dest[kk].clear();
-      --count[h];
-    }
-  }
-  // Fill the rest: prefer a child whose parent already sends a copy to that worker
-  // (the tiles travel once), else the lowest slot.
-  for (const auto& [w, want] : split) {
-    while (count[w] < want) {
-      size_t pick = n;
-      for (size_t k = 0; k < n; ++k) {
-        if (!dest[k].empty()) continue;
-        if (pick == n) pick = k;
-        bool sibling_there = false;
-        for (size_t j = 0; j < n && !sibling_there; ++j)
-          sibling_there = dest[j] == w && parents[j] == parents[k];
-        if (sibling_there) {
-          pick = k;
-          break;
-        }
+  std::map<int, std::vector<size_t>> pool;  // parent -> children without a tier
+  for (size_t k = 0; k < n; ++k)
+    if (dest[k].empty()) pool[parents[k]].push_back(k);
+  // Takes up to `want` children out of `groups`, whole groups first (largest fitting).
+  auto take = [](std::map<int, std::vector<size_t>>* groups, int64_t want) {
+    std::vector<size_t> out;
+    while (want > 0 && !groups->empty()) {
+      auto best = groups->end();
+      for (auto it = groups->begin(); it != groups->end(); ++it) {
+        const int64_t size = static_cast<int64_t>(it->second.size());
+        if (size <= want && (best == groups->end() || size > static_cast<int64_t>(best->second.size())))
+          best = it;
       }
-      if (pick == n) break;
-      dest[pick] = w;
+      if (best == groups->end()) {  // every group is larger: split the smallest
+        best = groups->begin();
+        for (auto it = groups->begin(); it != groups->end(); ++it)
+          if (it->second.size() < best->second.size()) best = it;
+        while (want > 0) {
+          out.push_back(best->second.back());
+          best->second.pop_back();
+          --want;
+        }
+        break;
+      }
+      want -= static_cast<int64_t>(best->second.size());
+      out.insert(out.end(), best->second.begin(), best->second.end());
+      groups->erase(best);
+    }
+    return out;
+  };
+  for (auto& [h, fams] : families) {
+    const int64_t excess = count[h] - split.at(h);
+    if (excess <= 0) continue;
+    for (size_t k : take(&fams, excess)) {
+      dest[k].clear();
+      --count[h];
+      pool[parents[k]].push_back(k);
+    }
+  }
+  for (const auto& [w, want] : split) {
+    if (count[w] >= want) continue;
+    for (size_t k : take(&pool, want - count[w])) {
+      dest[k] = w;
       ++count[w];
     }
   }
@@ -415,7 +444,12 @@ void Coordinator::CompleteStep() {
     redecide_ = false;
     // Migration-aware after an ordinary resampling; after a tier was lost or came back
     // the split is solved afresh (the moves are needed either way).
-    split_ = Decide(reason, reason == "resampling");
+    std::map<std::string, int64_t> natural;
+    for (int k = 0; k < n; ++k) {
+      const std::string& h = holder_.at(slots_[d.parents[k]]);
+      if (workers_[h].alive) ++natural[h];
+    }
+    split_ = Decide(reason, reason == "resampling" ? &natural : nullptr);
     std::string text;
     for (const auto& [w, c] : split_) text += (text.empty() ? "" : " ") + w + "=" + std::to_string(c);
     line.Add("decision", text);
@@ -489,6 +523,9 @@ void Coordinator::WriteOutputs() {
       .Add("tiers_lost", tiers_lost_)
       .Add("retransmissions", lcm_->retransmissions())
       .Add("rejected_messages", lcm_->rejected().Total())
+      .Add("rejected_bad_hmac", lcm_->rejected().bad_hmac)
+      .Add("rejected_undecodable", lcm_->rejected().undecodable)
+      .Add("duplicates_dropped", lcm_->rejected().replayed)
       .Add("final_neff", last_neff_)
       .Add("wall_s", wall_s)
       .Add("events", events);

@@ -54,8 +54,10 @@ class Coordinator {
   void Start();
   void ForwardNext();
   void CompleteStep();
-  // The broker's split over the alive workers (ordered robot, edges, clouds).
-  std::map<std::string, int64_t> Decide(const std::string& reason, bool after_resampling);
+  // The broker's split over the alive workers (ordered robot, edges, clouds). After a
+  // resampling, `natural` is where the children are if none moves (migration-aware).
+  std::map<std::string, int64_t> Decide(const std::string& reason,
+                                        const std::map<std::string, int64_t>* natural);
   // Children (parent slots -> child ids) placed on workers to match `split`, keeping
   // each child with its parent's holder where the split allows.
   std::vector<std::string> Place(const std::vector<int>& parents,
