@@ -176,6 +176,7 @@ int RunTier(const TierConfig& config) {
   } joiner{&stop_heartbeats, &heartbeats};
   double next_link_stats = 0.0, shutdown_s = 0.0;
   int64_t stats_step = -1;
+  int stats_particles = -1;
   for (;;) {
     if (lcm.Handle(2) < 0) {
       std::fprintf(stderr, "%s: LCM error\n", config.worker_id.c_str());
@@ -186,8 +187,9 @@ int RunTier(const TierConfig& config) {
     worker_particles.store(worker.num_particles());
     worker_last_step.store(worker.last_step());
     worker_step_s.store(worker.last_step_s());
-    if (worker.last_step() != stats_step) {
+    if (worker.last_step() != stats_step || worker.num_particles() != stats_particles) {
       stats_step = worker.last_step();
+      stats_particles = worker.num_particles();
       fogslam::tier_stats_t ts{};
       ts.role = config.role;
       ts.step = stats_step;
