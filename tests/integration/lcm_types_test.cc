@@ -111,6 +111,8 @@ TEST(LcmTypes, MigrationRoundTrip) {
   t.num_bytes = 5;
   m.tiles.push_back(t);
   m.num_tiles = 1;
+  m.batch = {9, 8, 7, 6};
+  m.batch_bytes = 4;
   m.state = {9, 8, 7};
   m.state_bytes = 3;
   ExpectRoundTrip(m);

@@ -76,6 +76,7 @@ void ApplyLinks(const std::string& path, fogslam_tiers::TierConfig* base,
       throw std::runtime_error(where + k + ": not a number: '" + v + "'");
     };
     if (k == "url") base->url = v;
+    else if (k == "edge_cloud_url") base->cloud_url = v;
     else if (k == "robot_edge_mbps") base->robot_edge_mbps = num();
     else if (k == "edge_cloud_mbps") base->edge_cloud_mbps = num();
     else if (k == "drop_probability") base->drop_probability = num();
@@ -126,7 +127,8 @@ int RunRun(int argc, char** argv, int first) {
   flags.AddString("out", &out_dir, "output directory (created)", true);
   flags.AddInt("max-scans", &max_scans, "stop after this many scans read (0: whole log)");
   flags.AddString("links", &links_path,
-                  "link settings, 'key = value' lines: url, robot_edge_mbps, edge_cloud_mbps, "
+                  "link settings, 'key = value' lines: url (robot-edge link), edge_cloud_url "
+                  "(the same as url: one bus), robot_edge_mbps, edge_cloud_mbps, "
                   "drop_probability, cloud_drop_probability, heartbeat_period_s, "
                   "loss_timeout_s, retransmit_after_s, join_wait_s, deadline_s");
   flags.AddString("config", &config_path, "filter .ini (default: chosen as `fogslam slam` does)");
@@ -166,7 +168,10 @@ int RunRun(int argc, char** argv, int first) {
   fogslam_tiers::TierConfig base;
   base.key = RandomHex(16);
   const int port = 20000 + std::stoi(base.key.substr(0, 4), nullptr, 16) % 10000;
+  // One bus per link: robot-edge on `port`, edge-cloud on the next port; the edge
+  // bridges them.
   base.url = "udpm://239.255.76.67:" + std::to_string(port) + "?ttl=0";
+  base.cloud_url = "udpm://239.255.76.67:" + std::to_string(port + 1) + "?ttl=0";
   base.seed = seed;
   base.filter_config = config_path;
   base.threads = static_cast<int>(threads);
@@ -187,12 +192,18 @@ int RunRun(int argc, char** argv, int first) {
   std::vector<std::pair<std::string, std::string>> tiers = {{"robot", "robot"}, {"edge", "edge"}};
   for (int64_t i = 1; i <= clouds; ++i)
     tiers.push_back({"cloud", clouds == 1 ? "cloud" : "cloud-" + std::to_string(i)});
-  for (const auto& [role, id] : tiers) base.workers.push_back(id);
+  for (const auto& [role, id] : tiers) {
+    base.workers.push_back(id);
+    if (role == "cloud") base.cloud_workers.push_back(id);
+  }
+  if (base.cloud_workers.empty()) base.cloud_url.clear();  // no cloud link to bridge
   {
     std::ofstream k(out_dir + "/tiers/key");
     k << base.key << "\n";
-    std::ofstream u(out_dir + "/tiers/url");
+    std::ofstream u(out_dir + "/tiers/url");  // the robot-edge link (sees every tier)
     u << base.url << "\n";
+    std::ofstream cu(out_dir + "/tiers/cloud_url");
+    cu << (base.cloud_url.empty() ? base.url : base.cloud_url) << "\n";
   }
   char self[4096];
   const ssize_t len = readlink("/proc/self/exe", self, sizeof(self) - 1);
@@ -204,6 +215,13 @@ int RunRun(int argc, char** argv, int first) {
     fogslam_tiers::TierConfig c = base;
     c.role = role;
     c.worker_id = id;
+    if (role == "cloud") {
+      if (!c.cloud_url.empty()) c.url = c.cloud_url;  // the cloud's link is edge-cloud
+    }
+    if (role != "edge") {
+      c.cloud_url.clear();
+      c.cloud_workers.clear();
+    }
     if (role == "cloud" && cloud_drop.count("cloud")) c.drop_probability = cloud_drop["cloud"];
     const auto errors = c.Validate();
     if (!errors.empty()) {

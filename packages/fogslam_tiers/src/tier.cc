@@ -1,5 +1,6 @@
 // One tier process: a Worker on every tier, the Coordinator on the edge, the log
 // streamer on the robot; heartbeats and statistics on LCM.
+#include <poll.h>
 #include <signal.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -9,6 +10,7 @@
 #include <cstdio>
 #include <functional>
 #include <memory>
+#include <set>
 #include <thread>
 
 #include "coordinator.h"
@@ -105,6 +107,76 @@ class Streamer {
   fogslam::location_update_t last_pose_;
 };
 
+// The edge's bridge between the robot-edge link (A) and the edge-cloud link (B), when
+// they are separate LCM buses: relays, byte for byte (the HMAC stays valid, it covers
+// channel and payload), every message of a cloud worker from B to A, and from A to B the
+// messages cloud workers consume (their own channels, acks, the edge's heartbeats and
+// decisions). A message is relayed only away from the side its sender lives on, so
+// nothing loops. Runs on its own thread with its own LCM instances.
+class Bridge {
+ public:
+  Bridge(const std::string& a_url, const std::string& b_url, const std::vector<std::string>& b,
+         const std::string& edge_id)
+      : a_(a_url), b_(b_url), b_workers_(b.begin(), b.end()), edge_id_(edge_id) {
+    if (!a_.good()) throw std::runtime_error("bridge: cannot open LCM at '" + a_url + "'");
+    if (!b_.good()) throw std::runtime_error("bridge: cannot open LCM at '" + b_url + "'");
+    a_.subscribeFunction(".*", &Bridge::FromA, this);
+    b_.subscribeFunction(".*", &Bridge::FromB, this);
+    thread_ = std::thread([this] { Loop(); });
+  }
+  ~Bridge() {
+    stop_.store(true);
+    thread_.join();
+  }
+  int64_t relayed() const { return relayed_.load(); }
+
+ private:
+  // The `sender` field: LCM encodes big-endian; after the 8-byte fingerprint come utime
+  // (8 bytes) and the string's length (4 bytes, with its NUL) and characters.
+  static std::string SenderOf(const lcm::ReceiveBuffer* rb) {
+    const auto* d = static_cast<const uint8_t*>(rb->data);
+    if (rb->data_size < 21) return "";
+    const uint32_t len = (uint32_t{d[16]} << 24) | (uint32_t{d[17]} << 16) |
+                         (uint32_t{d[18]} << 8) | uint32_t{d[19]};
+    if (len < 1 || 20u + len > rb->data_size) return "";
+    return std::string(reinterpret_cast<const char*>(d) + 20, len - 1);
+  }
+  static void FromA(const lcm::ReceiveBuffer* rb, const std::string& channel, Bridge* self) {
+    const std::string sender = SenderOf(rb);
+    if (sender.empty() || self->b_workers_.count(sender)) return;  // came from B: not back
+    bool wanted = channel == kAckChannel || channel == kDecisionChannel ||
+                  (channel == kHeartbeatChannel && sender == self->edge_id_);
+    for (const auto& w : self->b_workers_) {
+      const std::string suffix = "_" + w;
+      wanted = wanted || (channel.size() > suffix.size() &&
+                          channel.compare(channel.size() - suffix.size(), suffix.size(), suffix) == 0);
+    }
+    if (!wanted) return;
+    self->b_.publish(channel, rb->data, rb->data_size);
+    ++self->relayed_;
+  }
+  static void FromB(const lcm::ReceiveBuffer* rb, const std::string& channel, Bridge* self) {
+    if (!self->b_workers_.count(SenderOf(rb))) return;  // relayed by us, or foreign
+    self->a_.publish(channel, rb->data, rb->data_size);
+    ++self->relayed_;
+  }
+  void Loop() {
+    struct pollfd fds[2] = {{a_.getFileno(), POLLIN, 0}, {b_.getFileno(), POLLIN, 0}};
+    while (!stop_.load()) {
+      if (poll(fds, 2, 20) <= 0) continue;
+      if (fds[0].revents & POLLIN) a_.handle();
+      if (fds[1].revents & POLLIN) b_.handle();
+    }
+  }
+
+  lcm::LCM a_, b_;
+  std::set<std::string> b_workers_;
+  std::string edge_id_;
+  std::atomic<bool> stop_{false};
+  std::atomic<int64_t> relayed_{0};
+  std::thread thread_;
+};
+
 }  // namespace
 
 int RunTier(const TierConfig& config) {
@@ -121,6 +193,10 @@ int RunTier(const TierConfig& config) {
   so.drop_probability = config.drop_probability;
   so.drop_seed = std::hash<std::string>()(config.worker_id);
   SecureLcm lcm(so);
+  std::unique_ptr<Bridge> bridge;
+  if (config.role == "edge" && !config.cloud_url.empty() && config.cloud_url != config.url)
+    bridge = std::make_unique<Bridge>(config.url, config.cloud_url, config.cloud_workers,
+                                      config.worker_id);
   Worker worker(config, options, &lcm);
   std::unique_ptr<Coordinator> coordinator;
   if (config.role == "edge") coordinator = std::make_unique<Coordinator>(config, options, &lcm, &worker);

@@ -60,6 +60,10 @@ std::vector<std::string> TierConfig::Validate() const {
   if (role == "edge" && worker_id != edge_id)
     e.push_back("worker_id: the edge's worker_id must equal edge_id ('" + edge_id + "')");
   if (url.empty()) e.push_back("url: empty LCM URL");
+  if (!cloud_url.empty() && role != "edge")
+    e.push_back("cloud_url: only the edge bridges links (a cloud's own link is its url)");
+  if (!cloud_url.empty() && cloud_url != url && cloud_workers.empty())
+    e.push_back("cloud_workers: list the worker ids on the cloud link");
   if (key.size() < 16) e.push_back("key: the HMAC key must have at least 16 characters");
   if (!(heartbeat_period_s > 0.0)) e.push_back("heartbeat_period_s: must be > 0");
   if (!(loss_timeout_s > heartbeat_period_s))
@@ -139,13 +143,15 @@ TierConfig LoadTierConfig(const std::string& path) {
     else if (k == "particles") i64(&c.particles);
     else if (k == "policy") str(&c.policy);
     else if (k == "out_dir") str(&c.out_dir);
-    else if (k == "workers") {
-      c.workers.clear();
+    else if (k == "cloud_url") str(&c.cloud_url);
+    else if (k == "workers" || k == "cloud_workers") {
+      std::vector<std::string>* list = k == "workers" ? &c.workers : &c.cloud_workers;
+      list->clear();
       std::stringstream ss(v);
       std::string w;
       while (std::getline(ss, w, ',')) {
         w = Trim(w);
-        if (!w.empty()) c.workers.push_back(w);
+        if (!w.empty()) list->push_back(w);
       }
     } else if (k == "join_wait_s") dbl(&c.join_wait_s);
     else if (k == "robot_edge_mbps") dbl(&c.robot_edge_mbps);
@@ -171,7 +177,8 @@ std::string TierConfigToText(const TierConfig& c) {
   std::ostringstream o;
   o.precision(17);
   o << "role = " << c.role << "\nworker_id = " << c.worker_id << "\nedge_id = " << c.edge_id
-    << "\nurl = " << c.url << "\nkey = " << c.key
+    << "\nurl = " << c.url << "\ncloud_url = " << c.cloud_url
+    << "\ncloud_workers = " << Join(c.cloud_workers) << "\nkey = " << c.key
     << "\nheartbeat_period_s = " << c.heartbeat_period_s
     << "\nloss_timeout_s = " << c.loss_timeout_s
     << "\nretransmit_after_s = " << c.retransmit_after_s << "\nmax_attempts = " << c.max_attempts

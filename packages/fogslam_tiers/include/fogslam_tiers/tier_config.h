@@ -14,7 +14,11 @@ struct TierConfig {
   std::string role;               // role: robot | edge | cloud
   std::string worker_id;          // worker_id: unique on the bus, e.g. "cloud-1"
   std::string edge_id = "edge";   // edge_id: the coordinator's worker id
-  std::string url;                // url: LCM URL of the bus (udpm://... or tcpq://...)
+  std::string url;                // url: LCM URL of this tier's link (robot, edge:
+                                  //   robot-edge; cloud: edge-cloud); udpm://... or tcpq://...
+  std::string cloud_url;          // cloud_url: (edge) the edge-cloud link when it is not
+                                  //   `url`; the edge bridges the two ("" = one bus)
+  std::vector<std::string> cloud_workers;  // cloud_workers: (edge) ids on the cloud link
   std::string key;                // key: shared HMAC secret (>= 16 characters)
   double heartbeat_period_s = 0.1;  // heartbeat_period_s
   double loss_timeout_s = 0.5;      // loss_timeout_s: silent this long -> lost
