@@ -141,6 +141,29 @@ TEST_F(TiersTest, NoCloudModel) {
   EXPECT_NE(summary.find("static_cloud->ilp"), std::string::npos) << summary;
 }
 
+TEST_F(TiersTest, CloudUnreachableAtStartGivesTheNoCloudModel) {
+  // The tiers of an earlier run, started by hand without their cloud: the edge waits
+  // join_wait_s for it, then places every particle on the robot and the edge.
+  const std::string from = Out("run-ilp") + "/tiers";
+  ASSERT_FALSE(ReadFile(from + "/edge.conf").empty());
+  const std::string out = Out("cloudless");
+  ASSERT_EQ(RunShell("mkdir -p " + out + " && sed 's|^out_dir = .*|out_dir = " + out +
+                     "|; s|^join_wait_s = .*|join_wait_s = 1|' " + from + "/edge.conf > " + out +
+                     "/edge.conf")
+                .exit_code,
+            0);
+  const std::string bin = std::getenv("FOGSLAM_BIN_DIR");
+  const auto r = RunShell(bin + "/fogslam tier --role robot --config " + from +
+                          "/robot.conf > " + out + "/robot.log 2>&1 & " + bin +
+                          "/fogslam tier --role edge --config " + out + "/edge.conf > " + out +
+                          "/edge.log 2>&1; e=$?; wait; exit $e");
+  ASSERT_EQ(r.exit_code, 0) << ReadFile(out + "/edge.log");
+  ExpectSameOutputs(Slam(), out);
+  const std::string summary = ReadFile(out + "/summary.json");
+  EXPECT_NE(summary.find("start: cloud unreachable"), std::string::npos) << summary;
+  EXPECT_EQ(summary.find("\"cloud\":"), std::string::npos) << summary;
+}
+
 TEST_F(TiersTest, LossyLinksLoseNothing) {
   // 15 % of the messages every tier receives are dropped before they are looked at;
   // acknowledged resends must make the run identical anyway.
