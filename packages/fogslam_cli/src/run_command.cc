@@ -134,6 +134,10 @@ int RunRun(int argc, char** argv, int first) {
   flags.AddString("config", &config_path, "filter .ini (default: chosen as `fogslam slam` does)");
   flags.AddInt("clouds", &clouds, "cloud workers to start (0: the no-cloud model)");
   flags.AddInt("threads", &threads, "threads per tier stepping particles");
+  bool realtime = false;
+  flags.AddBool("realtime", &realtime,
+                "the robot sends each scan at its recorded time (default: as fast as the "
+                "pipeline allows); a step slower than deadline_s counts as a miss");
   if (auto code = ParseOrExit(flags, argc, argv, first)) return *code;
   if (particles < 1 || particles > 100000) {
     std::cerr << "fogslam run: error: --particles must be in [1, 100000], got " << particles << "\n";
@@ -180,6 +184,7 @@ int RunRun(int argc, char** argv, int first) {
   base.out_dir = out_dir;
   base.log = log_path;
   base.max_scans = max_scans;
+  base.realtime = realtime;
   std::map<std::string, double> cloud_drop;
   if (!links_path.empty()) {
     try {

@@ -56,6 +56,13 @@ class Streamer {
 
   void Poll(bool edge_heard) {
     if (finished_ || !edge_heard || waiting_ >= 0 || failed_) return;
+    if (held_) {
+      // --realtime: the scan goes out at its recorded time after the first one.
+      if (Now() - start_s_ < held_scan_.ipc_timestamp - first_ts_) return;
+      held_ = false;
+      Send(held_scan_);
+      return;
+    }
     fogslam_io::LaserScan scan;
     for (;;) {
       if ((config_.max_scans > 0 && read_ >= config_.max_scans) || !reader_->Next(&scan)) {
@@ -71,6 +78,10 @@ class Streamer {
       fogslam_io::Pose2D u;
       bool first = false;
       if (!gate_.Offer(scan.odom, &u, &first)) continue;
+      if (first) {
+        first_ts_ = scan.ipc_timestamp;
+        start_s_ = Now();
+      }
       fogslam::scan_t m{};
       m.step = step_++;
       m.ipc_timestamp = scan.ipc_timestamp;
@@ -90,10 +101,18 @@ class Streamer {
       m.ranges = scan.ranges_m;
       m.valid.assign(scan.valid.begin(), scan.valid.end());
       m.num_ranges = static_cast<int32_t>(m.ranges.size());
-      lcm_->PublishReliable(kScanChannel, &m, config_.edge_id, [this] { failed_ = true; });
-      waiting_ = m.step;
+      if (config_.realtime && Now() - start_s_ < m.ipc_timestamp - first_ts_) {
+        held_scan_ = m;
+        held_ = true;
+        return;
+      }
+      Send(m);
       return;
     }
+  }
+  void Send(fogslam::scan_t m) {
+    lcm_->PublishReliable(kScanChannel, &m, config_.edge_id, [this] { failed_ = true; });
+    waiting_ = m.step;
   }
   bool failed() const { return failed_; }
 
@@ -104,6 +123,9 @@ class Streamer {
   std::unique_ptr<fogslam_io::LogReaderInterface> reader_;
   int64_t read_ = 0, step_ = 0, waiting_ = -1;
   bool finished_ = false, failed_ = false;
+  bool held_ = false;  // a scan waiting for its recorded time
+  fogslam::scan_t held_scan_;
+  double first_ts_ = 0.0, start_s_ = 0.0;
   fogslam::location_update_t last_pose_;
 };
 

@@ -157,7 +157,11 @@ TierConfig LoadTierConfig(const std::string& path) {
     else if (k == "robot_edge_mbps") dbl(&c.robot_edge_mbps);
     else if (k == "edge_cloud_mbps") dbl(&c.edge_cloud_mbps);
     else if (k == "deadline_s") dbl(&c.deadline_s);
-    else if (k == "measure_full_map") {
+    else if (k == "realtime") {
+      if (v == "true" || v == "1") c.realtime = true;
+      else if (v == "false" || v == "0") c.realtime = false;
+      else errors.push_back(where + k + ": must be true or false, got '" + v + "'");
+    } else if (k == "measure_full_map") {
       if (v == "true" || v == "1") c.measure_full_map = true;
       else if (v == "false" || v == "0") c.measure_full_map = false;
       else errors.push_back(where + k + ": must be true or false, got '" + v + "'");
@@ -184,7 +188,7 @@ std::string TierConfigToText(const TierConfig& c) {
     << "\nretransmit_after_s = " << c.retransmit_after_s << "\nmax_attempts = " << c.max_attempts
     << "\ndrop_probability = " << c.drop_probability << "\nthreads = " << c.threads
     << "\nfilter_config = " << c.filter_config << "\nseed = " << c.seed << "\nlog = " << c.log
-    << "\nmax_scans = " << c.max_scans << "\nparticles = " << c.particles
+    << "\nmax_scans = " << c.max_scans << "\nrealtime = " << (c.realtime ? "true" : "false") << "\nparticles = " << c.particles
     << "\npolicy = " << c.policy << "\nout_dir = " << c.out_dir
     << "\nworkers = " << Join(c.workers) << "\njoin_wait_s = " << c.join_wait_s
     << "\nrobot_edge_mbps = " << c.robot_edge_mbps << "\nedge_cloud_mbps = " << c.edge_cloud_mbps

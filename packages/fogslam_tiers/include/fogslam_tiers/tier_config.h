@@ -31,6 +31,8 @@ struct TierConfig {
   // (robot)
   std::string log;                  // log: input log
   int64_t max_scans = 0;            // max_scans: stop after this many read (0 = all)
+  bool realtime = false;            // realtime: send each scan at its recorded time
+                                    //   (false: as fast as the pipeline allows)
   // (edge)
   int64_t particles = 30;           // particles
   std::string policy = "ilp";       // policy: static_robot|static_edge|static_cloud|ilp
