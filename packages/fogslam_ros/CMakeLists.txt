@@ -8,7 +8,7 @@ find_package(catkin REQUIRED COMPONENTS roscpp nodelet pluginlib rosbag nav_msgs
 catkin_package(INCLUDE_DIRS include LIBRARIES fogslam_ros)
 
 # The wrapper core: log -> bag conversion, the policy plugin base class and its loader,
-# message conversions, parameter loading.
+# message conversions, parameter loading, the scan input and SLAM output of a tier node.
 add_library(fogslam_ros
   src/bag_writer.cc
   src/policy_plugin.cc
@@ -16,6 +16,7 @@ add_library(fogslam_ros
   src/conversions.cc
   src/param_table.cc
   src/params.cc
+  src/ros_io.cc
 )
 target_include_directories(fogslam_ros PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(fogslam_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})

@@ -11,3 +11,6 @@ fogslam_add_gtest(params_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/params_test.cc
   LIBS fogslam_ros fogslam_rbpf fogslam_tiers)
 fogslam_add_gtest(conversions_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/conversions_test.cc
   LIBS fogslam_ros fogslam_io)
+# Starts its own roscore: in a private network namespace so the master stays local.
+fogslam_add_gtest(ros_io_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/ros_io_test.cc
+  LIBS fogslam_ros fogslam_io NETNS TIMEOUT 180)

@@ -24,6 +24,7 @@ ParamTable NodeTable(NodeOptions* o) {
   t.AddDouble("map_publish_period_s", &o->map_publish_period_s);
   t.AddDouble("transform_publish_period_s", &o->transform_publish_period_s);
   t.AddDouble("transform_tolerance_s", &o->transform_tolerance_s);
+  t.AddString("save_map_stem", &o->save_map_stem);
   t.AddString("policy", &o->policy);
   t.AddNamespace("filter");
   t.AddNamespace("tier");
@@ -158,6 +159,7 @@ std::vector<std::string> NodeOptions::Validate() const {
   if (!(map_publish_period_s > 0.0)) e.push_back("map_publish_period_s must be > 0");
   if (!(transform_publish_period_s >= 0.0)) e.push_back("transform_publish_period_s must be >= 0");
   if (!(transform_tolerance_s >= 0.0)) e.push_back("transform_tolerance_s must be >= 0");
+  if (save_map_stem.empty()) e.push_back("save_map_stem must not be empty");
   const std::string::size_type slash = policy.find('/');
   if (slash == std::string::npos || slash == 0 || slash + 1 == policy.size()) {
     e.push_back("policy must be a plugin lookup name 'package/Name' (e.g. fogslam_offload/Ilp), got '" +

@@ -41,6 +41,9 @@ struct NodeOptions {
   // map -> odom is stamped this far ahead of the scan it came from, so tf users can look
   // up the latest transform until the next one (gmapping's transform_publish_period).
   double transform_tolerance_s = 0.1;
+  // ~save_map writes <stem>.pgm, <stem>.yaml and <stem>.bt (relative: to the node's
+  // working directory, $ROS_HOME under roslaunch).
+  std::string save_map_stem = "fogslam_map";
   // (edge) the broker policy plugin, by pluginlib lookup name.
   std::string policy = "fogslam_offload/Ilp";
 

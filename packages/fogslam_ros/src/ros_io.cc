@@ -1,0 +1,192 @@
+#include "fogslam_ros/ros_io.h"
+
+#include <tf2/exceptions.h>
+
+#include <algorithm>
+#include <exception>
+
+#include "fogslam_io/geometry.h"
+#include "fogslam_io/map_writers.h"
+
+namespace fogslam_ros {
+namespace {
+
+constexpr uint32_t kQueue = 50;
+
+std::string StripSlash(const std::string& frame) {
+  return (!frame.empty() && frame[0] == '/') ? frame.substr(1) : frame;
+}
+
+}  // namespace
+
+ScanInput::ScanInput(ros::NodeHandle nh, const NodeOptions& options, Callback callback)
+    : options_(options), callback_(std::move(callback)), listener_(buffer_) {
+  scan_sub_ = nh.subscribe("scan", kQueue, &ScanInput::OnScan, this);
+  if (options_.odom_source == "topic") {
+    odom_sub_ = nh.subscribe("odom", kQueue * 4, &ScanInput::OnOdometry, this);
+  }
+  retry_timer_ = nh.createTimer(ros::Duration(0.02), [this](const ros::TimerEvent&) {
+    ReleasePending();
+  });
+}
+
+void ScanInput::Deliver(const sensor_msgs::LaserScan& msg, const fogslam_io::Pose2D& odom,
+                        const fogslam_io::Pose2D& laser_offset) {
+  fogslam_io::LaserScan scan;
+  try {
+    scan = FromLaserScanMsg(msg, odom, laser_offset);
+  } catch (const std::exception& e) {
+    ++dropped_;
+    ROS_ERROR_THROTTLE(5.0, "fogslam: bad LaserScan at %.6f dropped: %s",
+                       msg.header.stamp.toSec(), e.what());
+    return;
+  }
+  ++delivered_;
+  callback_(scan);
+}
+
+void ScanInput::OnScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
+  pending_.push_back(Pending{msg, ros::WallTime::now()});
+  ReleasePending();
+}
+
+void ScanInput::OnOdometry(const nav_msgs::Odometry::ConstPtr& msg) {
+  const auto& p = msg->pose.pose;
+  geometry_msgs::Transform t;
+  t.translation.x = p.position.x;
+  t.translation.y = p.position.y;
+  t.rotation = p.orientation;
+  const Sample s{msg->header.stamp.toSec(), ToPose2D(t)};
+  auto at = std::upper_bound(samples_.begin(), samples_.end(), s.t,
+                             [](double v, const Sample& x) { return v < x.t; });
+  samples_.insert(at, s);
+  ReleasePending();
+}
+
+std::optional<fogslam_io::Pose2D> ScanInput::OdomAt(const ros::Time& stamp) {
+  if (options_.odom_source == "tf") {
+    if (!buffer_.canTransform(options_.odom_frame, options_.base_frame, stamp)) return std::nullopt;
+    return ToPose2D(buffer_.lookupTransform(options_.odom_frame, options_.base_frame, stamp).transform);
+  }
+  const double t = stamp.toSec();
+  if (samples_.empty() || samples_.back().t < t) return std::nullopt;
+  if (t <= samples_.front().t) return samples_.front().pose;
+  auto b = std::lower_bound(samples_.begin(), samples_.end(), t,
+                            [](const Sample& x, double v) { return x.t < v; });
+  if (b->t == t) return b->pose;
+  const Sample& a = *(b - 1);
+  const double f = (t - a.t) / (b->t - a.t);
+  return fogslam_io::Pose2D{
+      a.pose.x + f * (b->pose.x - a.pose.x), a.pose.y + f * (b->pose.y - a.pose.y),
+      fogslam_io::NormalizeAngle(a.pose.theta +
+                                 f * fogslam_io::NormalizeAngle(b->pose.theta - a.pose.theta))};
+}
+
+void ScanInput::ReleasePending() {
+  while (!pending_.empty()) {
+    const sensor_msgs::LaserScan::ConstPtr msg = pending_.front().msg;
+    const std::string frame = StripSlash(msg->header.frame_id);
+    std::optional<fogslam_io::Pose2D> offset;
+    if (frame == options_.base_frame) {
+      offset = fogslam_io::Pose2D{};
+    } else if (buffer_.canTransform(options_.base_frame, frame, msg->header.stamp)) {
+      offset = ToPose2D(
+          buffer_.lookupTransform(options_.base_frame, frame, msg->header.stamp).transform);
+    }
+    const std::optional<fogslam_io::Pose2D> odom = offset ? OdomAt(msg->header.stamp) : std::nullopt;
+    if (!odom) {
+      const bool expired =
+          (ros::WallTime::now() - pending_.front().arrived).toSec() > options_.tf_wait_s;
+      if (!expired && pending_.size() < kQueue) return;
+      ++dropped_;
+      ROS_WARN_THROTTLE(5.0, "fogslam: scan at %.6f dropped: no %s at its stamp within %.3f s",
+                        msg->header.stamp.toSec(),
+                        offset ? (options_.odom_frame + " -> " + options_.base_frame).c_str()
+                               : (options_.base_frame + " -> " + frame).c_str(),
+                        options_.tf_wait_s);
+      pending_.pop_front();
+      continue;
+    }
+    pending_.pop_front();
+    if (options_.odom_source == "topic") {
+      // Keep one sample at or before stamps up to tf_wait_s older than this one.
+      const double t = msg->header.stamp.toSec();
+      while (samples_.size() > 2 && samples_[1].t <= t - options_.tf_wait_s) samples_.pop_front();
+    }
+    Deliver(*msg, *odom, *offset);
+  }
+}
+
+SlamOutput::SlamOutput(ros::NodeHandle nh, ros::NodeHandle private_nh, const NodeOptions& options)
+    : options_(options) {
+  map_pub_ = nh.advertise<nav_msgs::OccupancyGrid>("map", 1, /*latch=*/true);
+  metadata_pub_ = nh.advertise<nav_msgs::MapMetaData>("map_metadata", 1, /*latch=*/true);
+  pose_pub_ = nh.advertise<geometry_msgs::PoseWithCovarianceStamped>("pose", 10);
+  save_map_srv_ = private_nh.advertiseService("save_map", &SlamOutput::OnSaveMap, this);
+  if (options_.transform_publish_period_s > 0.0) {
+    transform_timer_ = nh.createTimer(ros::Duration(options_.transform_publish_period_s),
+                                      &SlamOutput::OnTransformTimer, this);
+  }
+}
+
+void SlamOutput::UpdatePose(const PoseEstimate& estimate, const fogslam_io::Pose2D& odom,
+                            const ros::Time& stamp) {
+  pose_pub_.publish(ToPoseWithCovariance(estimate, options_.map_frame, stamp));
+  std::lock_guard<std::mutex> lock(mutex_);
+  map_to_odom_ = MapToOdom(estimate.mean, odom);
+  transform_stamp_ = stamp;
+  have_transform_ = true;
+  SendTransform(stamp);
+}
+
+void SlamOutput::SendTransform(const ros::Time& stamp) {
+  broadcaster_.sendTransform(ToTransform(map_to_odom_, options_.map_frame, options_.odom_frame,
+                                         stamp + ros::Duration(options_.transform_tolerance_s)));
+}
+
+void SlamOutput::OnTransformTimer(const ros::TimerEvent&) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  // Rebroadcast the newest map -> odom, stamped now (it holds until the next update).
+  if (have_transform_) SendTransform(std::max(ros::Time::now(), transform_stamp_));
+}
+
+bool SlamOutput::UpdateMap(const mrpt::maps::COccupancyGridMap2D& grid, const ros::Time& stamp,
+                           bool force) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  map_ = grid;
+  const bool first = !have_map_;
+  have_map_ = true;
+  const ros::WallTime now = ros::WallTime::now();
+  if (!force && !first && (now - last_map_publish_).toSec() < options_.map_publish_period_s) {
+    return false;
+  }
+  last_map_publish_ = now;
+  const nav_msgs::OccupancyGrid msg = ToOccupancyGrid(map_, options_.map_frame, stamp);
+  map_pub_.publish(msg);
+  metadata_pub_.publish(msg.info);
+  return true;
+}
+
+bool SlamOutput::OnSaveMap(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& response) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!have_map_) {
+    response.success = false;
+    response.message = "no map yet";
+    return true;
+  }
+  const std::string& stem = options_.save_map_stem;
+  try {
+    fogslam_io::WriteMapPgmYaml(map_, stem);
+    fogslam_io::WriteOctomapBt(map_, stem + ".bt");
+    response.success = true;
+    response.message = "wrote " + stem + ".pgm, " + stem + ".yaml, " + stem + ".bt";
+    ROS_INFO("fogslam: %s", response.message.c_str());
+  } catch (const std::exception& e) {
+    response.success = false;
+    response.message = e.what();
+    ROS_ERROR("fogslam: ~save_map failed: %s", e.what());
+  }
+  return true;
+}
+
+}  // namespace fogslam_ros
