@@ -261,5 +261,26 @@ TEST(TierParams, FromDefaultsAndParams) {
   EXPECT_NE(e.find("/edge/tier/particles: must be in [1, 100000]"), std::string::npos) << e;
 }
 
+// The ROS table knows every key the config-file format has (TierConfigToText writes them
+// all), so a field added to TierConfig cannot be silently missing from the parameters.
+TEST(TierParams, SameKeysAsTheConfigFile) {
+  auto keys = [](const std::string& text, char sep) {
+    std::vector<std::string> k;
+    std::istringstream lines(text);
+    for (std::string line; std::getline(lines, line);) {
+      if (line.empty() || line[0] == '#') continue;
+      std::string key = line.substr(0, line.find(sep));
+      while (!key.empty() && key.back() == ' ') key.pop_back();
+      k.push_back(key);
+    }
+    std::sort(k.begin(), k.end());
+    return k;
+  };
+  fogslam_tiers::TierConfig c;
+  const auto file_keys = keys(fogslam_tiers::TierConfigToText(c), '=');
+  EXPECT_GT(file_keys.size(), 20u);
+  EXPECT_EQ(keys(DumpTierConfig(c), ':'), file_keys);
+}
+
 }  // namespace
 }  // namespace fogslam_ros

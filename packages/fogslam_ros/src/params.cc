@@ -93,6 +93,8 @@ ParamTable TierTable(fogslam_tiers::TierConfig* c) {
   t.AddString("worker_id", &c->worker_id);
   t.AddString("edge_id", &c->edge_id);
   t.AddString("url", &c->url);
+  t.AddString("cloud_url", &c->cloud_url);
+  t.AddStringList("cloud_workers", &c->cloud_workers);
   t.AddString("key", &c->key);
   t.AddDouble("heartbeat_period_s", &c->heartbeat_period_s);
   t.AddDouble("loss_timeout_s", &c->loss_timeout_s);
@@ -104,6 +106,7 @@ ParamTable TierTable(fogslam_tiers::TierConfig* c) {
   t.AddInt64("seed", &c->seed);
   t.AddString("log", &c->log);
   t.AddInt64("max_scans", &c->max_scans);
+  t.AddBool("realtime", &c->realtime);
   t.AddInt64("particles", &c->particles);
   t.AddString("policy", &c->policy);
   t.AddString("out_dir", &c->out_dir);
