@@ -64,8 +64,7 @@ void ExpectSameScans(const std::vector<fogslam_io::LaserScan>& log,
     EXPECT_NEAR(fogslam_io::NormalizeAngle(a.odom.theta - b.odom.theta), 0.0, 1e-9);
     EXPECT_NEAR(a.laser_offset.x, b.laser_offset.x, 1e-12);
     EXPECT_NEAR(a.laser_offset.y, b.laser_offset.y, 1e-12);
-    EXPECT_NEAR(fogslam_io::NormalizeAngle(a.laser_offset.theta - b.laser_offset.theta), 0.0,
-                1e-9);
+    EXPECT_NEAR(fogslam_io::NormalizeAngle(a.laser_offset.theta - b.laser_offset.theta), 0.0, 1e-9);
     EXPECT_NEAR(a.angle_min_rad, b.angle_min_rad, 1e-6);
     EXPECT_NEAR(a.angle_increment_rad, b.angle_increment_rad, 1e-7);
     EXPECT_EQ(static_cast<float>(a.max_range_m), static_cast<float>(b.max_range_m));
@@ -216,7 +215,10 @@ TEST_F(BagWriterSim, ErrorLeavesNothingAndKeepsTheOldBag) {
     out << line << "\n";
   }
   out.close();
-  { std::ofstream old(dir_ / "out.bag"); old << "previous"; }
+  {
+    std::ofstream old(dir_ / "out.bag");
+    old << "previous";
+  }
   ConvertOptions o;
   o.log_path = dir_ / "broken.clf";
   o.bag_path = dir_ / "out.bag";

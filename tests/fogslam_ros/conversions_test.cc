@@ -93,8 +93,8 @@ TEST(OccupancyGrid, AgreesWithThePgmWriter) {
 
 TEST(PoseEstimate, WeightedMeanAndCovarianceAcrossPi) {
   // Two poses either side of +-pi with equal weight: mean theta pi, not 0.
-  const auto e = WeightedPoseEstimate({{1.0, 2.0, M_PI - 0.1}, {3.0, 2.0, -M_PI + 0.1}},
-                                      {2.0, 2.0});
+  const auto e =
+      WeightedPoseEstimate({{1.0, 2.0, M_PI - 0.1}, {3.0, 2.0, -M_PI + 0.1}}, {2.0, 2.0});
   EXPECT_NEAR(e.mean.x, 2.0, 1e-12);
   EXPECT_NEAR(e.mean.y, 2.0, 1e-12);
   EXPECT_NEAR(std::fabs(e.mean.theta), M_PI, 1e-12);
@@ -125,8 +125,7 @@ TEST(PoseEstimate, SixDimensionalCovarianceLayout) {
   EXPECT_EQ(msg.pose.pose.position.y, -2.0);
   EXPECT_NEAR(ToPose2D(ToTransform({0, 0, 0.5}, "a", "b", ros::Time(1)).transform).theta, 0.5,
               1e-12);
-  EXPECT_NEAR(2 * std::atan2(msg.pose.pose.orientation.z, msg.pose.pose.orientation.w), 0.5,
-              1e-12);
+  EXPECT_NEAR(2 * std::atan2(msg.pose.pose.orientation.z, msg.pose.pose.orientation.w), 0.5, 1e-12);
   const auto& c = msg.pose.covariance;
   EXPECT_EQ(c[0], 1);   // xx
   EXPECT_EQ(c[1], 2);   // xy
@@ -136,8 +135,8 @@ TEST(PoseEstimate, SixDimensionalCovarianceLayout) {
   EXPECT_EQ(c[30], 3);  // yaw x
   EXPECT_EQ(c[35], 6);  // yaw yaw
   double rest = 0;
-  for (int i : {2, 3, 4, 8, 9, 10, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26,
-                27, 28, 29, 32, 33, 34}) {
+  for (int i : {2,  3,  4,  8,  9,  10, 12, 13, 14, 15, 16, 17, 18, 19,
+                20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 32, 33, 34}) {
     rest += std::fabs(c[i]);
   }
   EXPECT_EQ(rest, 0.0);

@@ -27,7 +27,8 @@ XmlRpc::XmlRpcValue FromYaml(const std::string& yaml, const TempDir& dir) {
       "for k, v in yaml.safe_load(open(sys.argv[1])).items():\n"
       "  t = 'bool' if isinstance(v, bool) else 'int' if isinstance(v, int) else "
       "'double' if isinstance(v, float) else 'list' if isinstance(v, list) else 'str'\n"
-      "  print(k, t, '\\x1f'.join(map(str, v)) if t == 'list' else v)\" " + in);
+      "  print(k, t, '\\x1f'.join(map(str, v)) if t == 'list' else v)\" " +
+      in);
   EXPECT_EQ(r.exit_code, 0) << r.output;
   XmlRpc::XmlRpcValue tree;
   std::istringstream lines(r.output);
@@ -37,9 +38,12 @@ XmlRpc::XmlRpcValue FromYaml(const std::string& yaml, const TempDir& dir) {
     f >> key >> type;
     std::getline(f, value);
     if (!value.empty() && value[0] == ' ') value.erase(0, 1);
-    if (type == "bool") tree[key] = value == "True";
-    else if (type == "int") tree[key] = std::stoi(value);
-    else if (type == "double") tree[key] = std::stod(value);
+    if (type == "bool")
+      tree[key] = value == "True";
+    else if (type == "int")
+      tree[key] = std::stoi(value);
+    else if (type == "double")
+      tree[key] = std::stod(value);
     else if (type == "list") {
       XmlRpc::XmlRpcValue list;
       list.setSize(0);
@@ -47,7 +51,8 @@ XmlRpc::XmlRpcValue FromYaml(const std::string& yaml, const TempDir& dir) {
       int i = 0;
       for (std::string item; std::getline(items, item, '\x1f');) list[i++] = item;
       tree[key] = list;
-    } else tree[key] = value;
+    } else
+      tree[key] = value;
   }
   return tree;
 }
@@ -90,11 +95,14 @@ TEST(FilterParams, EveryBadParameterIsNamed) {
   const std::string e = ErrorOf([&] { FilterOptionsFromParams(t, "/robot/filter"); });
   EXPECT_NE(e.find("/robot/filter/resolutoin_m: unknown parameter"), std::string::npos) << e;
   EXPECT_NE(e.find("/robot/filter/kernel_size: must be an integer, got a number"),
-            std::string::npos) << e;
+            std::string::npos)
+      << e;
   EXPECT_NE(e.find("/robot/filter/proposal: must be one of paper, gmapping, got 'fast'"),
-            std::string::npos) << e;
+            std::string::npos)
+      << e;
   EXPECT_NE(e.find("/robot/filter/no_return_clears: must be true or false, got an integer"),
-            std::string::npos) << e;
+            std::string::npos)
+      << e;
 }
 
 TEST(FilterParams, ValidateFailureNamesTheParameter) {
@@ -106,10 +114,12 @@ TEST(FilterParams, ValidateFailureNamesTheParameter) {
   EXPECT_NE(e.find("/robot/filter/resample_threshold must be in [0, 1]"), std::string::npos) << e;
   t = XmlRpc::XmlRpcValue();
   t["obs_gain"] = std::numeric_limits<double>::infinity();
-  EXPECT_NE(ErrorOf([&] { FilterOptionsFromParams(t, "/f"); }).find("/f/obs_gain: must be a finite"),
-            std::string::npos);
-  EXPECT_NE(ErrorOf([&] { FilterOptionsFromParams(XmlRpc::XmlRpcValue(3), "/f"); })
-                .find("/f: must be a namespace of parameters, got an integer"),
+  EXPECT_NE(
+      ErrorOf([&] { FilterOptionsFromParams(t, "/f"); }).find("/f/obs_gain: must be a finite"),
+      std::string::npos);
+  EXPECT_NE(ErrorOf([&] {
+              FilterOptionsFromParams(XmlRpc::XmlRpcValue(3), "/f");
+            }).find("/f: must be a namespace of parameters, got an integer"),
             std::string::npos);
 }
 
@@ -138,10 +148,14 @@ TEST(FilterParams, ShippedConfigsLoadTheSameAsTheIniLoader) {
       // As YAML would type the same text.
       char* end = nullptr;
       const long as_int = std::strtol(value.c_str(), &end, 10);
-      if (value == "true" || value == "false") t[key] = value == "true";
-      else if (*end == '\0') t[key] = static_cast<int>(as_int);
-      else if (std::strtod(value.c_str(), &end), *end == '\0') t[key] = std::stod(value);
-      else t[key] = value;
+      if (value == "true" || value == "false")
+        t[key] = value == "true";
+      else if (*end == '\0')
+        t[key] = static_cast<int>(as_int);
+      else if (std::strtod(value.c_str(), &end), *end == '\0')
+        t[key] = std::stod(value);
+      else
+        t[key] = value;
       ++keys;
     }
     EXPECT_GT(keys, 0);
@@ -188,13 +202,15 @@ TEST(SolveParams, LoadValidateDump) {
   EXPECT_EQ(o.node_limit, 5000000000LL);
   EXPECT_EQ(DumpSolveOptions(o), "node_limit: 5000000000\nrelative_tolerance: 1e-09\n");
   t["relative_tolerance"] = 0.5;
-  EXPECT_NE(ErrorOf([&] { SolveOptionsFromParams(t, "/edge/fogslam_offload/Ilp"); })
-                .find("/edge/fogslam_offload/Ilp/relative_tolerance must be in [0, 1e-3]"),
+  EXPECT_NE(ErrorOf([&] {
+              SolveOptionsFromParams(t, "/edge/fogslam_offload/Ilp");
+            }).find("/edge/fogslam_offload/Ilp/relative_tolerance must be in [0, 1e-3]"),
             std::string::npos);
   t["relative_tolerance"] = 0.0;
   t["node_limit"] = 2.5;
-  EXPECT_NE(ErrorOf([&] { SolveOptionsFromParams(t, "/e/p"); })
-                .find("/e/p/node_limit: must be an integer, got a number"),
+  EXPECT_NE(ErrorOf([&] {
+              SolveOptionsFromParams(t, "/e/p");
+            }).find("/e/p/node_limit: must be an integer, got a number"),
             std::string::npos);
 }
 
@@ -216,7 +232,8 @@ TEST(NodeParams, SubNamespacesAndPolicy) {
   t["rate"] = 3;
   t["filter"] = 1;
   const std::string e = ErrorOf([&] { NodeOptionsFromParams(t, "/edge"); });
-  EXPECT_NE(e.find("/edge/odom_source: must be one of tf, topic, got 'wheels'"), std::string::npos) << e;
+  EXPECT_NE(e.find("/edge/odom_source: must be one of tf, topic, got 'wheels'"), std::string::npos)
+      << e;
   EXPECT_NE(e.find("/edge/rate: unknown parameter"), std::string::npos) << e;
   EXPECT_NE(e.find("/edge/filter: must be a namespace of parameters"), std::string::npos) << e;
 
@@ -226,8 +243,9 @@ TEST(NodeParams, SubNamespacesAndPolicy) {
             std::string::npos);
   XmlRpc::XmlRpcValue policy;
   policy["policy"] = std::string("ilp");
-  EXPECT_NE(ErrorOf([&] { NodeOptionsFromParams(policy, "/e"); })
-                .find("/e/policy must be a plugin lookup name"),
+  EXPECT_NE(ErrorOf([&] {
+              NodeOptionsFromParams(policy, "/e");
+            }).find("/e/policy must be a plugin lookup name"),
             std::string::npos);
 }
 
@@ -257,7 +275,8 @@ TEST(TierParams, FromDefaultsAndParams) {
   t["particles"] = 0;
   const std::string e = ErrorOf([&] { TierConfigFromParams(t, "/edge/tier", defaults); });
   EXPECT_NE(e.find("/edge/tier/key: the HMAC key must have at least 16 characters"),
-            std::string::npos) << e;
+            std::string::npos)
+      << e;
   EXPECT_NE(e.find("/edge/tier/particles: must be in [1, 100000]"), std::string::npos) << e;
 }
 

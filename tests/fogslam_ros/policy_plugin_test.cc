@@ -2,17 +2,18 @@
 // test points ROS_PACKAGE_PATH at the source tree (rospack reads fogslam_ros's
 // package.xml export -> policy_plugins.xml) and CMAKE_PREFIX_PATH at build/devel
 // (pluginlib loads <prefix>/lib/libfogslam_ros_policies.so), as setup.bash does.
+#include "fogslam_ros/policy_plugin.h"
+
 #include <gtest/gtest.h>
-#include <pluginlib/class_loader.hpp>
 
 #include <cstdlib>
+#include <pluginlib/class_loader.hpp>
 #include <string>
 #include <vector>
 
 #include "fogslam_offload/model.h"
 #include "fogslam_offload/policy.h"
 #include "fogslam_ros/policy_loader.h"
-#include "fogslam_ros/policy_plugin.h"
 
 #ifndef FOGSLAM_DEVEL_DIR
 #error "FOGSLAM_DEVEL_DIR must name the catkin devel space"
@@ -42,8 +43,8 @@ const std::vector<std::pair<std::string, std::string>> kPlugins = {
 
 // docs/offload.md's example instance.
 fogslam_offload::Model ExampleModel() {
-  return fogslam_offload::BuildModel(fogslam_offload::ToOffloadInputs(
-      fogslam_offload::ParsePaperInputs(R"({
+  return fogslam_offload::BuildModel(
+      fogslam_offload::ToOffloadInputs(fogslam_offload::ParsePaperInputs(R"({
         "X": 120, "X_min": 60, "rho": 10,
         "Pr": 0.006, "Pe": 0.002, "Pc": 0.001,
         "Ore": 0.0003, "Oec": 0.002, "Ler": 0.0001, "Lce": 0.0005,

@@ -5,11 +5,10 @@
 // asserted is content.
 #include "fogslam_ros/ros_io.h"
 
-#include <ros/callback_queue.h>
-
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
+#include <ros/callback_queue.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <signal.h>
@@ -232,9 +231,10 @@ TEST(SlamOutput, MapPoseTransformAndSaveMap) {
   geometry_msgs::PoseWithCovarianceStamped::ConstPtr pose;
   ros::NodeHandle test_nh("out");
   auto s1 = test_nh.subscribe<nav_msgs::OccupancyGrid>("map", 1, [&](const auto& m) { map = m; });
-  auto s2 = test_nh.subscribe<nav_msgs::MapMetaData>("map_metadata", 1, [&](const auto& m) { meta = m; });
-  auto s3 = test_nh.subscribe<geometry_msgs::PoseWithCovarianceStamped>("pose", 1,
-                                                                   [&](const auto& m) { pose = m; });
+  auto s2 =
+      test_nh.subscribe<nav_msgs::MapMetaData>("map_metadata", 1, [&](const auto& m) { meta = m; });
+  auto s3 = test_nh.subscribe<geometry_msgs::PoseWithCovarianceStamped>(
+      "pose", 1, [&](const auto& m) { pose = m; });
   tf2_ros::Buffer buffer;
   tf2_ros::TransformListener listener(buffer);
 
@@ -313,8 +313,7 @@ TEST(Params, FromTheParameterServer) {
   tier_defaults.url = "udpm://239.255.76.67:7667?ttl=0";
   tier_defaults.key = "0123456789abcdef";
   tier_defaults.out_dir = dir.path();
-  const auto tier =
-      TierConfigFromParams(GetParamTree(pnh, "tier", &where), where, tier_defaults);
+  const auto tier = TierConfigFromParams(GetParamTree(pnh, "tier", &where), where, tier_defaults);
   EXPECT_EQ(tier.workers, (std::vector<std::string>{"robot", "cloud-1"}));
   EXPECT_EQ(tier.particles, 40);
   // Nothing set under a namespace: the defaults.

@@ -30,10 +30,11 @@ int RunConvert(int argc, char** argv, int first) {
     return 2;
   }
   const fogslam_ros::ConvertStats s = fogslam_ros::ConvertLogToBag(o);
-  std::printf("converted %lld scans (%lld beams, %lld no return, %lld laser frame%s) over %.3f s -> %s\n",
-              static_cast<long long>(s.scans), static_cast<long long>(s.beams),
-              static_cast<long long>(s.no_return_beams), static_cast<long long>(s.laser_frames),
-              s.laser_frames == 1 ? "" : "s", s.last_stamp_s - s.first_stamp_s, o.bag_path.c_str());
+  std::printf(
+      "converted %lld scans (%lld beams, %lld no return, %lld laser frame%s) over %.3f s -> %s\n",
+      static_cast<long long>(s.scans), static_cast<long long>(s.beams),
+      static_cast<long long>(s.no_return_beams), static_cast<long long>(s.laser_frames),
+      s.laser_frames == 1 ? "" : "s", s.last_stamp_s - s.first_stamp_s, o.bag_path.c_str());
   return 0;
 }
 

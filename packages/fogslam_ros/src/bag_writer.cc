@@ -5,8 +5,8 @@
 #include <ros/names.h>
 #include <rosbag/bag.h>
 #include <sensor_msgs/LaserScan.h>
-#include <tf2_msgs/TFMessage.h>
 #include <sys/stat.h>
+#include <tf2_msgs/TFMessage.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -79,8 +79,9 @@ std::string ConvertOptions::Validate() const {
   if (bag_path.empty()) return "bag_path must not be empty";
   if (bag_path == log_path) return "bag_path must differ from log_path ('" + log_path + "')";
   if (max_scans < 0) return "max_scans must be >= 0, got " + std::to_string(max_scans);
-  for (const auto& [field, name] : {std::pair<const char*, const std::string*>{"scan_topic", &scan_topic},
-                                    {"odom_topic", &odom_topic}}) {
+  for (const auto& [field, name] :
+       {std::pair<const char*, const std::string*>{"scan_topic", &scan_topic},
+        {"odom_topic", &odom_topic}}) {
     if (std::string e = CheckTopic(field, *name); !e.empty()) return e;
   }
   if (scan_topic == odom_topic || ros::names::clean("/" + scan_topic) == "/tf" ||
@@ -90,11 +91,13 @@ std::string ConvertOptions::Validate() const {
     return "scan_topic '" + scan_topic + "' and odom_topic '" + odom_topic +
            "' must differ from each other and from /tf, /tf_static";
   }
-  for (const auto& [field, name] : {std::pair<const char*, const std::string*>{"odom_frame", &odom_frame},
-                                    {"base_frame", &base_frame},
-                                    {"laser_frame", &laser_frame}}) {
+  for (const auto& [field, name] :
+       {std::pair<const char*, const std::string*>{"odom_frame", &odom_frame},
+        {"base_frame", &base_frame},
+        {"laser_frame", &laser_frame}}) {
     if (name->empty() || name->find_first_of(" \t\n/") != std::string::npos) {
-      return std::string(field) + " '" + *name + "' must be a non-empty frame name without '/' or spaces";
+      return std::string(field) + " '" + *name +
+             "' must be a non-empty frame name without '/' or spaces";
     }
   }
   if (odom_frame == base_frame || base_frame == laser_frame || odom_frame == laser_frame) {
@@ -115,8 +118,8 @@ ConvertStats ConvertLogToBag(const ConvertOptions& options) {
   name.push_back('\0');
   const int fd = ::mkstemp(name.data());
   if (fd < 0) {
-    throw std::runtime_error(options.bag_path + ": cannot create a temporary file next to it: " +
-                             std::strerror(errno));
+    throw std::runtime_error(
+        options.bag_path + ": cannot create a temporary file next to it: " + std::strerror(errno));
   }
   TempFile temp(name.data());
   // mkstemp creates the file 0600; the bag gets the mode a plain create would give.
@@ -153,16 +156,17 @@ ConvertStats ConvertLogToBag(const ConvertOptions& options) {
     try {
       stamp = ros::Time(scan.ipc_timestamp);
     } catch (const std::exception& e) {
-      throw std::runtime_error(scan.source + ": ipc_timestamp " + std::to_string(scan.ipc_timestamp) +
+      throw std::runtime_error(scan.source + ": ipc_timestamp " +
+                               std::to_string(scan.ipc_timestamp) +
                                " is not a ROS time: " + e.what());
     }
     size_t frame_index = offsets.size();
     for (size_t k = 0; k < offsets.size(); ++k) {
       if (SamePose(offsets[k], scan.laser_offset)) frame_index = k;
     }
-    const std::string laser_frame =
-        frame_index == 0 ? options.laser_frame
-                         : options.laser_frame + "_" + std::to_string(frame_index);
+    const std::string laser_frame = frame_index == 0
+                                        ? options.laser_frame
+                                        : options.laser_frame + "_" + std::to_string(frame_index);
     try {
       if (frame_index == offsets.size()) {
         offsets.push_back(scan.laser_offset);
@@ -223,8 +227,8 @@ ConvertStats ConvertLogToBag(const ConvertOptions& options) {
     throw std::runtime_error(options.bag_path + ": cannot write bag: " + e.what());
   }
   if (std::rename(temp.path().c_str(), options.bag_path.c_str()) != 0) {
-    throw std::runtime_error(options.bag_path + ": cannot rename " + temp.path() + " to it: " +
-                             std::strerror(errno));
+    throw std::runtime_error(options.bag_path + ": cannot rename " + temp.path() +
+                             " to it: " + std::strerror(errno));
   }
   temp.Release();
   stats.laser_frames = static_cast<int64_t>(offsets.size());

@@ -47,9 +47,15 @@ nav_msgs::OccupancyGrid ToOccupancyGrid(const mrpt::maps::COccupancyGridMap2D& g
     for (unsigned x = 0; x < w; ++x) {
       int8_t v = -1;
       switch (fogslam_io::ClassifyCell(grid.getCell(x, y))) {
-        case fogslam_io::CellClass::kOccupied: v = 100; break;
-        case fogslam_io::CellClass::kFree: v = 0; break;
-        case fogslam_io::CellClass::kUnknown: v = -1; break;
+        case fogslam_io::CellClass::kOccupied:
+          v = 100;
+          break;
+        case fogslam_io::CellClass::kFree:
+          v = 0;
+          break;
+        case fogslam_io::CellClass::kUnknown:
+          v = -1;
+          break;
       }
       msg.data[static_cast<size_t>(y) * w + x] = v;
     }
@@ -137,8 +143,7 @@ fogslam_io::Pose2D ToPose2D(const geometry_msgs::Transform& transform) {
 
 fogslam_io::LaserScan FromLaserScanMsg(const sensor_msgs::LaserScan& msg,
                                        const fogslam_io::Pose2D& odom,
-                                       const fogslam_io::Pose2D& laser_offset,
-                                       double max_range_m) {
+                                       const fogslam_io::Pose2D& laser_offset, double max_range_m) {
   fogslam_io::LaserScan scan;
   scan.ipc_timestamp = msg.header.stamp.toSec();
   scan.odom = odom;

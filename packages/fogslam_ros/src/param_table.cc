@@ -9,15 +9,24 @@ namespace {
 
 const char* TypeName(XmlRpc::XmlRpcValue::Type t) {
   switch (t) {
-    case XmlRpc::XmlRpcValue::TypeBoolean: return "a boolean";
-    case XmlRpc::XmlRpcValue::TypeInt: return "an integer";
-    case XmlRpc::XmlRpcValue::TypeDouble: return "a number";
-    case XmlRpc::XmlRpcValue::TypeString: return "a string";
-    case XmlRpc::XmlRpcValue::TypeDateTime: return "a date";
-    case XmlRpc::XmlRpcValue::TypeBase64: return "binary data";
-    case XmlRpc::XmlRpcValue::TypeArray: return "a list";
-    case XmlRpc::XmlRpcValue::TypeStruct: return "a namespace";
-    default: return "nothing";
+    case XmlRpc::XmlRpcValue::TypeBoolean:
+      return "a boolean";
+    case XmlRpc::XmlRpcValue::TypeInt:
+      return "an integer";
+    case XmlRpc::XmlRpcValue::TypeDouble:
+      return "a number";
+    case XmlRpc::XmlRpcValue::TypeString:
+      return "a string";
+    case XmlRpc::XmlRpcValue::TypeDateTime:
+      return "a date";
+    case XmlRpc::XmlRpcValue::TypeBase64:
+      return "binary data";
+    case XmlRpc::XmlRpcValue::TypeArray:
+      return "a list";
+    case XmlRpc::XmlRpcValue::TypeStruct:
+      return "a namespace";
+    default:
+      return "nothing";
   }
 }
 
@@ -77,24 +86,24 @@ void ParamTable::AddInt(const std::string& key, int* value) {
 }
 
 void ParamTable::AddInt64(const std::string& key, int64_t* value) {
-  entries_.push_back(
-      {key,
-       [value](XmlRpc::XmlRpcValue& v) -> std::string {
-         if (v.getType() == XmlRpc::XmlRpcValue::TypeInt) {
-           *value = static_cast<int>(v);
-           return "";
-         }
-         // XmlRpc integers are 32-bit; larger integers arrive as doubles.
-         if (v.getType() == XmlRpc::XmlRpcValue::TypeDouble) {
-           const double d = static_cast<double>(v);
-           if (std::isfinite(d) && d == std::floor(d) && std::fabs(d) <= 9007199254740992.0) {
-             *value = static_cast<int64_t>(d);
-             return "";
-           }
-         }
-         return Expected("an integer", v);
-       },
-       [value] { return std::to_string(*value); }});
+  entries_.push_back({key,
+                      [value](XmlRpc::XmlRpcValue& v) -> std::string {
+                        if (v.getType() == XmlRpc::XmlRpcValue::TypeInt) {
+                          *value = static_cast<int>(v);
+                          return "";
+                        }
+                        // XmlRpc integers are 32-bit; larger integers arrive as doubles.
+                        if (v.getType() == XmlRpc::XmlRpcValue::TypeDouble) {
+                          const double d = static_cast<double>(v);
+                          if (std::isfinite(d) && d == std::floor(d) &&
+                              std::fabs(d) <= 9007199254740992.0) {
+                            *value = static_cast<int64_t>(d);
+                            return "";
+                          }
+                        }
+                        return Expected("an integer", v);
+                      },
+                      [value] { return std::to_string(*value); }});
 }
 
 void ParamTable::AddBool(const std::string& key, bool* value) {
@@ -133,8 +142,7 @@ void ParamTable::AddStringList(const std::string& key, std::vector<std::string>*
                         } else if (v.getType() == XmlRpc::XmlRpcValue::TypeArray) {
                           for (int i = 0; i < v.size(); ++i) {
                             if (v[i].getType() != XmlRpc::XmlRpcValue::TypeString) {
-                              return "item " + std::to_string(i) + " " +
-                                     Expected("a string", v[i]);
+                              return "item " + std::to_string(i) + " " + Expected("a string", v[i]);
                             }
                             out.push_back(static_cast<std::string>(v[i]));
                           }

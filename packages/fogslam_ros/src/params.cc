@@ -18,8 +18,9 @@ ParamTable NodeTable(NodeOptions* o) {
   t.AddString("map_frame", &o->map_frame);
   t.AddString("odom_frame", &o->odom_frame);
   t.AddString("base_frame", &o->base_frame);
-  t.AddChoice("odom_source", {"tf", "topic"}, [o](const std::string& s) { o->odom_source = s; },
-              [o] { return o->odom_source; });
+  t.AddChoice(
+      "odom_source", {"tf", "topic"}, [o](const std::string& s) { o->odom_source = s; },
+      [o] { return o->odom_source; });
   t.AddDouble("tf_wait_s", &o->tf_wait_s);
   t.AddDouble("map_publish_period_s", &o->map_publish_period_s);
   t.AddDouble("transform_publish_period_s", &o->transform_publish_period_s);
@@ -148,8 +149,8 @@ std::vector<std::string> NodeOptions::Validate() const {
         {"odom_frame", &odom_frame},
         {"base_frame", &base_frame}}) {
     if (!ValidFrame(*value)) {
-      e.push_back(std::string(name) + " must be a frame name without a leading '/' or spaces, got '" +
-                  *value + "'");
+      e.push_back(std::string(name) +
+                  " must be a frame name without a leading '/' or spaces, got '" + *value + "'");
     }
   }
   if (map_frame == odom_frame || odom_frame == base_frame || map_frame == base_frame) {
@@ -165,8 +166,9 @@ std::vector<std::string> NodeOptions::Validate() const {
   if (save_map_stem.empty()) e.push_back("save_map_stem must not be empty");
   const std::string::size_type slash = policy.find('/');
   if (slash == std::string::npos || slash == 0 || slash + 1 == policy.size()) {
-    e.push_back("policy must be a plugin lookup name 'package/Name' (e.g. fogslam_offload/Ilp), got '" +
-                policy + "'");
+    e.push_back(
+        "policy must be a plugin lookup name 'package/Name' (e.g. fogslam_offload/Ilp), got '" +
+        policy + "'");
   }
   return e;
 }
@@ -238,7 +240,8 @@ std::string DumpTierConfig(const fogslam_tiers::TierConfig& config) {
 
 XmlRpc::XmlRpcValue GetParamTree(const ros::NodeHandle& nh, const std::string& sub,
                                  std::string* where) {
-  const std::string name = sub.empty() ? nh.getNamespace() : ros::names::append(nh.getNamespace(), sub);
+  const std::string name =
+      sub.empty() ? nh.getNamespace() : ros::names::append(nh.getNamespace(), sub);
   if (where != nullptr) *where = name;
   XmlRpc::XmlRpcValue value;
   if (!nh.getParam(name, value)) return XmlRpc::XmlRpcValue();

@@ -27,9 +27,9 @@ std::shared_ptr<PolicyPlugin> PolicyLoader::Load(const std::string& name,
   if (!loader_->isClassAvailable(name)) {
     std::string known;
     for (const std::string& n : KnownNames()) known += (known.empty() ? "" : ", ") + n;
-    throw std::invalid_argument("unknown broker policy '" + name + "'; known: " +
-                                (known.empty() ? "(none found: is build/devel/setup.bash sourced?)"
-                                               : known));
+    throw std::invalid_argument(
+        "unknown broker policy '" + name + "'; known: " +
+        (known.empty() ? "(none found: is build/devel/setup.bash sourced?)" : known));
   }
   std::shared_ptr<PolicyPlugin> policy;
   try {

@@ -25,9 +25,8 @@ ScanInput::ScanInput(ros::NodeHandle nh, const NodeOptions& options, Callback ca
   if (options_.odom_source == "topic") {
     odom_sub_ = nh.subscribe("odom", kQueue * 4, &ScanInput::OnOdometry, this);
   }
-  retry_timer_ = nh.createTimer(ros::Duration(0.02), [this](const ros::TimerEvent&) {
-    ReleasePending();
-  });
+  retry_timer_ =
+      nh.createTimer(ros::Duration(0.02), [this](const ros::TimerEvent&) { ReleasePending(); });
 }
 
 void ScanInput::Deliver(const sensor_msgs::LaserScan& msg, const fogslam_io::Pose2D& odom,
@@ -37,8 +36,8 @@ void ScanInput::Deliver(const sensor_msgs::LaserScan& msg, const fogslam_io::Pos
     scan = FromLaserScanMsg(msg, odom, laser_offset);
   } catch (const std::exception& e) {
     ++dropped_;
-    ROS_ERROR_THROTTLE(5.0, "fogslam: bad LaserScan at %.6f dropped: %s",
-                       msg.header.stamp.toSec(), e.what());
+    ROS_ERROR_THROTTLE(5.0, "fogslam: bad LaserScan at %.6f dropped: %s", msg.header.stamp.toSec(),
+                       e.what());
     return;
   }
   ++delivered_;
@@ -66,7 +65,8 @@ void ScanInput::OnOdometry(const nav_msgs::Odometry::ConstPtr& msg) {
 std::optional<fogslam_io::Pose2D> ScanInput::OdomAt(const ros::Time& stamp) {
   if (options_.odom_source == "tf") {
     if (!buffer_.canTransform(options_.odom_frame, options_.base_frame, stamp)) return std::nullopt;
-    return ToPose2D(buffer_.lookupTransform(options_.odom_frame, options_.base_frame, stamp).transform);
+    return ToPose2D(
+        buffer_.lookupTransform(options_.odom_frame, options_.base_frame, stamp).transform);
   }
   const double t = stamp.toSec();
   if (samples_.empty() || samples_.back().t < t) return std::nullopt;
@@ -93,7 +93,8 @@ void ScanInput::ReleasePending() {
       offset = ToPose2D(
           buffer_.lookupTransform(options_.base_frame, frame, msg->header.stamp).transform);
     }
-    const std::optional<fogslam_io::Pose2D> odom = offset ? OdomAt(msg->header.stamp) : std::nullopt;
+    const std::optional<fogslam_io::Pose2D> odom =
+        offset ? OdomAt(msg->header.stamp) : std::nullopt;
     if (!odom) {
       const bool expired =
           (ros::WallTime::now() - pending_.front().arrived).toSec() > options_.tf_wait_s;

@@ -8,8 +8,8 @@ namespace fogslam_ros {
 
 // What `fogslam convert` writes. Topics and frames follow REP-105.
 struct ConvertOptions {
-  std::string log_path;  // any log fogslam_io::OpenLog reads (CARMEN .clf[.gz|.bz2], ...)
-  std::string bag_path;  // the ROS 1 bag to write (replaced atomically)
+  std::string log_path;   // any log fogslam_io::OpenLog reads (CARMEN .clf[.gz|.bz2], ...)
+  std::string bag_path;   // the ROS 1 bag to write (replaced atomically)
   int64_t max_scans = 0;  // 0: every scan; else the first max_scans
   std::string scan_topic = "scan";
   std::string odom_topic = "odom";

@@ -1,9 +1,8 @@
 #ifndef FOGSLAM_ROS_POLICY_LOADER_H_
 #define FOGSLAM_ROS_POLICY_LOADER_H_
 
-#include <pluginlib/class_loader.hpp>
-
 #include <memory>
+#include <pluginlib/class_loader.hpp>
 #include <string>
 #include <vector>
 
