@@ -169,8 +169,11 @@ class BagReader final : public LogReaderInterface {
         !std::isfinite(pose.theta)) {
       Fail("odometry sample is not finite");
     }
-    if (!samples_.empty() && t < samples_.back().t) return;  // out of order: ignore
-    samples_.push_back(Sample{t, pose});
+    // Stamps may go back (CARMEN ipc_timestamps do, by up to 0.9 s on intel): keep the
+    // samples sorted by time so that a scan stamped like its sample gets exactly it.
+    auto at = std::upper_bound(samples_.begin(), samples_.end(), t,
+                               [](double v, const Sample& s) { return v < s.t; });
+    samples_.insert(at, Sample{t, pose});
     have_any_sample_ = true;
     ++info_.odometry_readings;
     if (options_.on_odometry) options_.on_odometry(OdometryReading{t, pose});
@@ -187,6 +190,7 @@ class BagReader final : public LogReaderInterface {
     if (t >= samples_.back().t) return samples_.back().pose;
     for (size_t i = 1; i < samples_.size(); ++i) {
       if (samples_[i].t < t) continue;
+      if (samples_[i].t == t) return samples_[i].pose;
       const Sample& a = samples_[i - 1];
       const Sample& b = samples_[i];
       const double span = b.t - a.t;
