@@ -84,9 +84,12 @@ class TiersTest : public ::testing::Test {
   // fogslam run on the simulated log; returns its exit code.
   static fogslam_test::CommandResult Run(const std::string& name, const std::string& policy,
                                          const std::string& extra = "") {
-    return RunFogslam("run --log " + Log() + " --particles " + std::to_string(kParticles) +
-                      " --seed 7 --max-scans " + std::to_string(kSimScans) + " --policy " +
-                      policy + " --out " + Out(name) + " " + extra + " 2>&1");
+    // A hung run fails the test instead of the whole suite (SIGTERM takes its tiers).
+    return RunShell(std::string("timeout 180 ") + std::getenv("FOGSLAM_BIN_DIR") +
+                    "/fogslam run --log " + Log() + " --particles " +
+                    std::to_string(kParticles) + " --seed 7 --max-scans " +
+                    std::to_string(kSimScans) + " --policy " + policy + " --out " + Out(name) +
+                    " " + extra + " 2>&1");
   }
 
   static TempDir* dir_;
@@ -185,7 +188,8 @@ pid_t StartRun(const std::string& args, const std::string& log) {
   const char* bin = std::getenv("FOGSLAM_BIN_DIR");
   const pid_t pid = fork();
   if (pid == 0) {
-    const std::string cmd = std::string(bin) + "/fogslam run " + args + " > " + log + " 2>&1";
+    const std::string cmd =
+        "timeout 180 " + std::string(bin) + "/fogslam run " + args + " > " + log + " 2>&1";
     execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }

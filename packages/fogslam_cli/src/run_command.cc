@@ -108,6 +108,16 @@ pid_t Spawn(const std::string& self, const std::string& role, const std::string&
   return pid;
 }
 
+// The tier processes, so a SIGTERM or Ctrl-C of `fogslam run` takes them along.
+pid_t g_children[64];
+volatile sig_atomic_t g_num_children = 0;
+
+void KillChildren(int sig) {
+  for (int i = 0; i < g_num_children; ++i) kill(g_children[i], SIGKILL);
+  signal(sig, SIG_DFL);
+  raise(sig);
+}
+
 }  // namespace
 
 int RunRun(int argc, char** argv, int first) {
@@ -216,6 +226,8 @@ int RunRun(int argc, char** argv, int first) {
   self[len] = '\0';
   std::map<pid_t, std::string> running;
   pid_t edge_pid = -1;
+  signal(SIGTERM, KillChildren);
+  signal(SIGINT, KillChildren);
   for (const auto& [role, id] : tiers) {
     fogslam_tiers::TierConfig c = base;
     c.role = role;
@@ -239,6 +251,10 @@ int RunRun(int argc, char** argv, int first) {
     const pid_t pid = Spawn(self, role, conf, out_dir + "/tiers/" + id + ".log");
     std::ofstream(out_dir + "/tiers/" + id + ".pid") << pid << "\n";
     running[pid] = id;
+    if (g_num_children < 64) {
+      g_children[g_num_children] = pid;
+      g_num_children = g_num_children + 1;
+    }
     if (role == "edge") edge_pid = pid;
   }
   std::printf("fogslam run: %zu tiers on %s (key in %s/tiers/key); watch with: fogslam monitor "

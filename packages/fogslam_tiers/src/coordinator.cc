@@ -231,7 +231,7 @@ void Coordinator::Start() {
       slots_.push_back(id++);
     }
     a.num_particles = static_cast<int32_t>(a.particle_ids.size());
-    lcm_->PublishReliable(For(kAssignPrefix, w), &a, w);
+    lcm_->PublishReliable(For(kAssignPrefix, w), &a, w, LogGiveUp(config_.worker_id, For(kAssignPrefix, w)));
   }
   next_id_ = id;
   started_ = true;
@@ -248,7 +248,7 @@ void Coordinator::ForwardNext() {
   for (const auto& [w, n] : split_) {
     if (n <= 0 || !workers_[w].alive) continue;
     fogslam::scan_t copy = m;
-    lcm_->PublishReliable(For(kWorkPrefix, w), &copy, w);
+    lcm_->PublishReliable(For(kWorkPrefix, w), &copy, w, LogGiveUp(config_.worker_id, For(kWorkPrefix, w)));
   }
   gathering_ = true;
   results_.clear();
@@ -341,7 +341,7 @@ void Coordinator::SendPlan(int64_t step, const std::vector<uint64_t>& child_ids,
   for (uint64_t p : parent_ids) plan_parent_holders_.push_back(holder_.at(p));
   for (const auto& w : OrderedAlive()) {
     fogslam::resampling_plan_t copy = plan;
-    lcm_->PublishReliable(For(kPlanPrefix, w), &copy, w);
+    lcm_->PublishReliable(For(kPlanPrefix, w), &copy, w, LogGiveUp(config_.worker_id, For(kPlanPrefix, w)));
   }
   plan_step_ = step;
 }
@@ -402,7 +402,7 @@ void Coordinator::CompleteStep() {
   for (const auto& [id, w] : workers_)
     if (w.role == "robot" && w.alive) {
       fogslam::location_update_t copy = up;
-      lcm_->PublishReliable(kPoseChannel, &copy, id);
+      lcm_->PublishReliable(kPoseChannel, &copy, id, LogGiveUp(config_.worker_id, kPoseChannel));
     }
 
   // steps.jsonl
@@ -570,7 +570,7 @@ void Coordinator::Poll() {
       c.command = "abandon";
       c.step = plan_step_;
       c.num_ids = static_cast<int32_t>(c.particle_ids.size());
-      lcm_->PublishReliable(For(kControlPrefix, dest), &c, dest);
+      lcm_->PublishReliable(For(kControlPrefix, dest), &c, dest, LogGiveUp(config_.worker_id, For(kControlPrefix, dest)));
     }
     if (finishing_ && holder_.count(final_id_) && holder_[final_id_] == w) {
       std::fprintf(stderr, "edge: the best particle's holder was lost while finishing\n");
@@ -617,7 +617,7 @@ void Coordinator::Poll() {
         fogslam::control_t c{};
         c.command = "shutdown";
         c.step = end_step_;
-        lcm_->PublishReliable(For(kControlPrefix, w), &c, w);
+        lcm_->PublishReliable(For(kControlPrefix, w), &c, w, LogGiveUp(config_.worker_id, For(kControlPrefix, w)));
       }
       finish_s_ = now;
     }

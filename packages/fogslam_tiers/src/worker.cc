@@ -127,7 +127,7 @@ void Worker::OnPlan(const fogslam::resampling_plan_t& m) {
     mig.num_tiles = 0;      // the receiver asks for the tiles it lacks
     mig.state = Pack(fogslam_rbpf::SerializeParticle(child));
     mig.state_bytes = static_cast<int32_t>(mig.state.size());
-    migrated_bytes_ += lcm_->PublishReliable(For(kMigrationPrefix, dest), &mig, dest);
+    migrated_bytes_ += lcm_->PublishReliable(For(kMigrationPrefix, dest), &mig, dest, LogGiveUp(config_.worker_id, For(kMigrationPrefix, dest)));
     ++migrations_sent_;
     fogslam_rbpf::AddTiles(child.map, &outbox_);
     if (config_.measure_full_map) {
@@ -158,7 +158,7 @@ void Worker::RequestMissing(const Incoming& in) {
     if (requested_.insert(h).second) req.hashes.push_back(static_cast<int64_t>(h));
   }
   req.num_hashes = static_cast<int32_t>(req.hashes.size());
-  if (req.num_hashes > 0) lcm_->PublishReliable(For(kTileRequestPrefix, in.holder), &req, in.holder);
+  if (req.num_hashes > 0) lcm_->PublishReliable(For(kTileRequestPrefix, in.holder), &req, in.holder, LogGiveUp(config_.worker_id, For(kTileRequestPrefix, in.holder)));
 }
 
 int64_t Worker::FullMapBytes(const fogslam_rbpf::Particle& p) {
@@ -204,7 +204,7 @@ void Worker::OnTileRequest(const fogslam::tile_request_t& m) {
     reply.num_tiles = static_cast<int32_t>(reply.tiles.size());
     reply.batch = CompressTiles(batch);
     reply.batch_bytes = static_cast<int32_t>(reply.batch.size());
-    migrated_bytes_ += lcm_->PublishReliable(For(kTilesPrefix, m.sender), &reply, m.sender);
+    migrated_bytes_ += lcm_->PublishReliable(For(kTilesPrefix, m.sender), &reply, m.sender, LogGiveUp(config_.worker_id, For(kTilesPrefix, m.sender)));
     reply.tiles.clear();
     batch.clear();
   };
@@ -346,7 +346,7 @@ void Worker::StepScan(const fogslam::scan_t& m) {
   out.migrations_sent = migrations_sent_;
   out.migrated_bytes = migrated_bytes_;
   out.full_map_bytes = full_map_bytes_;
-  lcm_->PublishReliable(kResultChannel, &out, config_.edge_id);
+  lcm_->PublishReliable(kResultChannel, &out, config_.edge_id, LogGiveUp(config_.worker_id, kResultChannel));
 }
 
 }  // namespace fogslam_tiers

@@ -2,6 +2,8 @@
 #define FOGSLAM_TIERS_WORKER_H_
 
 #include <cstdint>
+#include <cstdio>
+#include <functional>
 #include <map>
 #include <memory>
 #include <set>
@@ -37,6 +39,15 @@ constexpr const char* kHeartbeatChannel = "FOGSLAM_HEARTBEAT";
 constexpr const char* kTierStatsChannel = "FOGSLAM_TIER_STATS";
 constexpr const char* kLinkStatsChannel = "FOGSLAM_LINK_STATS";
 constexpr const char* kDecisionChannel = "FOGSLAM_DECISION";
+
+// on_give_up for PublishReliable: a message that was never acknowledged is reported
+// (the run will then stall or fail; the log says why).
+inline std::function<void()> LogGiveUp(const std::string& me, const std::string& channel) {
+  return [me, channel] {
+    std::fprintf(stderr, "%s: gave up sending on %s (never acknowledged)\n", me.c_str(),
+                 channel.c_str());
+  };
+}
 
 inline std::string For(const char* prefix, const std::string& worker) {
   return std::string(prefix) + "_" + worker;

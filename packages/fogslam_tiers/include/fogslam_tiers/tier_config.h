@@ -23,7 +23,7 @@ struct TierConfig {
   double heartbeat_period_s = 0.1;  // heartbeat_period_s
   double loss_timeout_s = 0.5;      // loss_timeout_s: silent this long -> lost
   double retransmit_after_s = 0.05; // retransmit_after_s: reliable messages
-  int max_attempts = 40;            // max_attempts
+  int max_attempts = 200;           // max_attempts: resends before giving up (backoff 8x)
   double drop_probability = 0.0;    // drop_probability: injected receive loss (tests)
   int threads = 1;                  // threads: stepping this tier's particles
   std::string filter_config;        // filter_config: [slam] .ini ("" = defaults)
