@@ -85,7 +85,16 @@ void Worker::OnScan(const fogslam::scan_t& m) {
 
 void Worker::OnPlan(const fogslam::resampling_plan_t& m) {
   if (m.step <= plan_step_) return;
+  // A plan builds on the particles of the one before: while that one's migrations are
+  // still arriving (the final fetch can overtake them), the newer plan waits.
+  if (!expected_.empty()) {
+    if (!pending_plan_ || m.step > pending_plan_->step) pending_plan_ = m;
+    return;
+  }
   plan_step_ = m.step;
+  // Receivers of the previous plan's migrations may still ask for tiles (the final
+  // fetch follows the last resampling at once): keep that plan's tiles one plan longer.
+  outbox_prev_ = std::move(outbox_);
   outbox_.clear();
   expected_.clear();
   std::map<uint64_t, fogslam_rbpf::Particle> next;
@@ -208,17 +217,21 @@ void Worker::OnTileRequest(const fogslam::tile_request_t& m) {
     reply.tiles.clear();
     batch.clear();
   };
-  for (int64_t h : m.hashes) {
-    auto it = outbox_.find(static_cast<uint64_t>(h));
-    if (it == outbox_.end()) {
-      it = store_.find(static_cast<uint64_t>(h));
-      if (it == store_.end()) continue;  // not ours (any more): the receiver's plan is void
+  auto find = [&](uint64_t h) -> const fogslam_rbpf::Tile* {
+    for (const fogslam_rbpf::TileStore* s : {&outbox_, &outbox_prev_, &store_}) {
+      auto it = s->find(h);
+      if (it != s->end()) return it->second.get();
     }
+    return nullptr;
+  };
+  for (int64_t h : m.hashes) {
+    const fogslam_rbpf::Tile* tile = find(static_cast<uint64_t>(h));
+    if (tile == nullptr) continue;  // not ours (any more): the receiver's plan is void
     fogslam::tile_t t{};
     t.hash = h;
     t.num_bytes = 0;  // the cells travel in the batch
     reply.tiles.push_back(std::move(t));
-    batch.push_back(it->second.get());
+    batch.push_back(tile);
     if (reply.tiles.size() >= kTilesPerMessage) flush();
   }
   flush();
@@ -279,6 +292,12 @@ void Worker::Progress() {
     incoming_.erase(in);
     held_[*it] = std::move(p);
     it = expected_.erase(it);
+  }
+  if (expected_.empty() && pending_plan_) {
+    const fogslam::resampling_plan_t plan = *pending_plan_;
+    pending_plan_.reset();
+    OnPlan(plan);  // runs Progress again
+    return;
   }
   if (!expected_.empty() || next_step_ < 0) return;
   if (incoming_.empty()) {
