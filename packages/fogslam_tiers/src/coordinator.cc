@@ -329,6 +329,7 @@ void Coordinator::SendPlan(int64_t step, const std::vector<uint64_t>& child_ids,
                            const std::vector<std::string>& dests) {
   fogslam::resampling_plan_t plan{};
   plan.step = step;
+  plan.previous_step = plan_step_;
   plan.num_children = static_cast<int32_t>(child_ids.size());
   for (size_t k = 0; k < child_ids.size(); ++k) {
     plan.child_ids.push_back(static_cast<int32_t>(child_ids[k]));

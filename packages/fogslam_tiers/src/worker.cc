@@ -85,10 +85,13 @@ void Worker::OnScan(const fogslam::scan_t& m) {
 
 void Worker::OnPlan(const fogslam::resampling_plan_t& m) {
   if (m.step <= plan_step_) return;
-  // A plan builds on the particles of the one before: while that one's migrations are
-  // still arriving (the final fetch can overtake them), the newer plan waits.
-  if (!expected_.empty()) {
-    if (!pending_plan_ || m.step > pending_plan_->step) pending_plan_ = m;
+  // A plan builds on the particles of the one before: it waits until that one was
+  // carried out and its migrations have all arrived (under loss the final fetch can
+  // overtake the last resampling). A worker holding nothing (a rejoined one) takes
+  // whatever comes: it can be nobody's holder.
+  const bool holds = !held_.empty() || !expected_.empty();
+  if (!expected_.empty() || (holds && m.previous_step > plan_step_)) {
+    pending_plans_[m.step] = m;
     return;
   }
   plan_step_ = m.step;
@@ -293,9 +296,12 @@ void Worker::Progress() {
     held_[*it] = std::move(p);
     it = expected_.erase(it);
   }
-  if (expected_.empty() && pending_plan_) {
-    const fogslam::resampling_plan_t plan = *pending_plan_;
-    pending_plan_.reset();
+  while (!pending_plans_.empty() && pending_plans_.begin()->first <= plan_step_)
+    pending_plans_.erase(pending_plans_.begin());
+  if (expected_.empty() && !pending_plans_.empty() &&
+      (pending_plans_.begin()->second.previous_step <= plan_step_ || held_.empty())) {
+    const fogslam::resampling_plan_t plan = pending_plans_.begin()->second;
+    pending_plans_.erase(pending_plans_.begin());
     OnPlan(plan);  // runs Progress again
     return;
   }

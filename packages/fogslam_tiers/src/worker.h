@@ -107,7 +107,7 @@ class Worker {
   fogslam_rbpf::TileStore store_;           // every tile held: particles' + received
   std::set<uint64_t> requested_;            // tile hashes asked for since the last plan
   int64_t plan_step_ = -1;                  // step of the last plan carried out
-  std::optional<fogslam::resampling_plan_t> pending_plan_;  // waits for the current one
+  std::map<int64_t, fogslam::resampling_plan_t> pending_plans_;  // by step, waiting their turn
   fogslam_rbpf::TileStore outbox_;          // tiles of particles sent away (until next plan)
   fogslam_rbpf::TileStore outbox_prev_;     // the same for the plan before
   std::map<int64_t, fogslam::scan_t> queued_;  // scans by step
