@@ -75,7 +75,7 @@ void ThreadPool::ParallelFor(int n, const std::function<void(int)>& fn) {
 }
 
 Filter::Filter(const FilterOptions& options, int num_particles, uint64_t seed, int threads)
-    : options_(options), seed_(seed), pool_(threads) {
+    : options_(options), seed_(seed), pool_(threads), gate_(options) {
   const auto errors = options.Validate();
   if (!errors.empty()) throw std::invalid_argument("FilterOptions: " + errors.front());
   if (num_particles < 1) throw std::invalid_argument("Filter: need at least one particle");
@@ -110,36 +110,24 @@ std::vector<Particle> Filter::Resample(const std::vector<Particle>& in,
 }
 
 ProcessResult Filter::Process(const fogslam_io::LaserScan& scan) {
+  // The same pieces the distributed coordinator uses (coordination.h), so the two
+  // cannot diverge.
   ProcessResult res;
-  if (!started_) {
-    started_ = true;
-    last_odom_ = scan.odom;
-    prev_odom_ = scan.odom;
-    const PreparedScan prepared = PrepareScan(scan, options_);
+  fogslam_io::Pose2D u;
+  bool first = false;
+  if (!gate_.Offer(scan.odom, &u, &first)) return res;
+  const PreparedScan prepared = PrepareScan(scan, options_);
+  res.processed = true;
+  if (first) {
     pool_.ParallelFor(static_cast<int>(particles_.size()), [&](int i) {
-      Particle& p = particles_[i];
-      p.pose = scan.odom;
-      InsertScan(prepared, p.pose, &p.map);
-      p.head = std::make_shared<const TrajectoryNode>(nullptr, 0, scan.ipc_timestamp, p.pose);
+      InitParticle(prepared, scan.odom, scan.ipc_timestamp, &particles_[i]);
     });
-    res.processed = true;
     res.step = 0;
     res.neff = static_cast<double>(particles_.size());
     last_neff_ = res.neff;
     return res;
   }
-  const fogslam_io::Pose2D move = fogslam_io::Between(prev_odom_, scan.odom);
-  prev_odom_ = scan.odom;
-  acc_linear_ += std::hypot(move.x, move.y);
-  acc_angular_ += std::fabs(move.theta);
-  if (acc_linear_ < options_.linear_update_m && acc_angular_ < options_.angular_update_rad) {
-    return res;
-  }
-  acc_linear_ = acc_angular_ = 0.0;
-  const fogslam_io::Pose2D u = fogslam_io::Between(last_odom_, scan.odom);
-  last_odom_ = scan.odom;
   const uint64_t step = ++step_;
-  const PreparedScan prepared = PrepareScan(scan, options_);
   std::vector<StepResult> results(particles_.size());
   pool_.ParallelFor(static_cast<int>(particles_.size()), [&](int i) {
     results[i] = StepParticle(options_, prepared, u, seed_, step, &particles_[i]);
@@ -147,26 +135,13 @@ ProcessResult Filter::Process(const fogslam_io::LaserScan& scan) {
   for (const auto& r : results) res.matched += r.matched;
   std::vector<double> lw(particles_.size());
   for (size_t i = 0; i < particles_.size(); ++i) lw[i] = particles_[i].log_weight;
-  const auto w = NormalizeLogWeights(lw, options_.obs_gain * particles_.size());
-  res.neff = EffectiveSampleSize(w);
+  const ResampleDecision d = DecideResampling(lw, options_, seed_, step);
+  res.neff = d.neff;
   last_neff_ = res.neff;
-  res.processed = true;
   res.step = step;
-  best_index_ = 0;
-  for (int i = 1; i < static_cast<int>(w.size()); ++i) {
-    if (w[i] > w[best_index_]) best_index_ = i;
-  }
-  if (res.neff < options_.resample_threshold * particles_.size()) {
-    CounterRng rng(seed_, 0, step, kRngResample);
-    const auto parents = SystematicResample(w, rng.Uniform());
-    // The best particle is now its first child (it has one: it has the largest weight).
-    for (int k = 0; k < static_cast<int>(parents.size()); ++k) {
-      if (parents[k] == best_index_) {
-        best_index_ = k;
-        break;
-      }
-    }
-    std::vector<Particle> children = Resample(particles_, parents, next_id_);
+  best_index_ = d.best_after;
+  if (d.resample) {
+    std::vector<Particle> children = Resample(particles_, d.parents, next_id_);
     next_id_ += children.size();
     particles_.swap(children);
     res.resampled = true;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "fogslam_io/types.h"
+#include "fogslam_rbpf/coordination.h"
 #include "fogslam_rbpf/options.h"
 #include "fogslam_rbpf/particle.h"
 
@@ -78,12 +79,9 @@ class Filter {
   uint64_t seed_;
   std::vector<Particle> particles_;
   ThreadPool pool_;
-  bool started_ = false;
+  MotionGate gate_;
   uint64_t step_ = 0;
   uint64_t next_id_ = 0;
-  fogslam_io::Pose2D last_odom_;
-  double acc_linear_ = 0.0, acc_angular_ = 0.0;
-  fogslam_io::Pose2D prev_odom_;
   int resamplings_ = 0;
   int best_index_ = 0;
   double last_neff_ = 0.0;
