@@ -11,6 +11,7 @@ url='udpm://239.255.76.67:7667?ttl=0'
 printf 'url = %s\n' "$url" >"$dir/links"
 lcm-logger --lcm-url="$url" "$dir/run.lcmlog" >/dev/null 2>&1 &
 logger=$!
+trap 'kill "$logger" 2>/dev/null || true; rm -rf "$dir"' EXIT
 "$fogslam" run --log "$dir/sim/sim.clf" --particles 10 --seed 7 --max-scans 600 --policy ilp \
   --links "$dir/links" --out "$dir/run" >"$dir/run.out" 2>&1 &
 run=$!
@@ -18,7 +19,7 @@ for _ in $(seq 200); do [ -s "$dir/run/tiers/key" ] && break; sleep 0.05; done
 "$fogslam" monitor --lcm-url "$url" --key-file "$dir/run/tiers/key" --duration 2 --interval 0.5 \
   >"$dir/monitor.out" 2>&1 || true
 wait "$run" || { cat "$dir/run.out"; echo "FAIL: fogslam run failed"; exit 1; }
-kill "$logger"; wait "$logger" 2>/dev/null || true
+kill "$logger" 2>/dev/null || true; wait "$logger" 2>/dev/null || true
 cat "$dir/monitor.out"
 fail() { echo "FAIL: $1"; exit 1; }
 for tier in robot edge cloud; do
