@@ -1,4 +1,5 @@
 // fogslam slam: maps a log with the improved-proposal RBPF (fogslam_rbpf).
+#include <mrpt/maps/COccupancyGridMap2D.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -10,10 +11,9 @@
 #include <thread>
 #include <vector>
 
-#include <mrpt/maps/COccupancyGridMap2D.h>
-
 #include "commands.h"
 #include "fogslam_cli/flags.h"
+#include "fogslam_io/file_util.h"
 #include "fogslam_io/log_reader.h"
 #include "fogslam_io/map_writers.h"
 #include "fogslam_io/stats_writer.h"
@@ -45,17 +45,6 @@ bool MakeDir(const std::string& dir) {
   return ::mkdir(dir.c_str(), 0755) == 0;
 }
 
-void WriteFileAtomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".partial";
-  FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw std::runtime_error(path + ": cannot write");
-  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  if (std::fclose(f) != 0 || !ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": cannot write");
-  }
-}
-
 }  // namespace
 
 int RunSlam(int argc, char** argv, int first) {
@@ -77,7 +66,8 @@ int RunSlam(int argc, char** argv, int first) {
   flags.AddInt("max-scans", &max_scans, "stop after this many scans read (0: whole log)");
   if (auto code = ParseOrExit(flags, argc, argv, first)) return *code;
   if (particles < 1 || particles > 100000) {
-    std::cerr << "fogslam slam: error: --particles must be in [1, 100000], got " << particles << "\n";
+    std::cerr << "fogslam slam: error: --particles must be in [1, 100000], got " << particles
+              << "\n";
     return 2;
   }
   if (seed < 0) {
@@ -100,7 +90,8 @@ int RunSlam(int argc, char** argv, int first) {
     std::cerr << "fogslam slam: error: " << log_path << ": no laser scans\n";
     return 1;
   }
-  if (config_path.empty()) config_path = fogslam_rbpf::ChooseConfig(log_path, reader->info().header);
+  if (config_path.empty())
+    config_path = fogslam_rbpf::ChooseConfig(log_path, reader->info().header);
   fogslam_rbpf::FilterOptions options;
   if (!config_path.empty()) {
     try {
@@ -114,8 +105,8 @@ int RunSlam(int argc, char** argv, int first) {
     std::cerr << "fogslam slam: error: " << out_dir << ": cannot create directory\n";
     return 1;
   }
-  fogslam_rbpf::Filter filter(options, static_cast<int>(particles),
-                              static_cast<uint64_t>(seed), static_cast<int>(threads));
+  fogslam_rbpf::Filter filter(options, static_cast<int>(particles), static_cast<uint64_t>(seed),
+                              static_cast<int>(threads));
   const bool tty = isatty(STDERR_FILENO);
   int64_t read = 0, processed = 0;
   auto last_bar = t0;
@@ -169,7 +160,7 @@ int RunSlam(int argc, char** argv, int first) {
       .Add("threads", threads)
       .Add("seed", seed)
       .Add("config", config_path.empty() ? std::string("(defaults)") : config_path);
-  WriteFileAtomically(out_dir + "/stats.json", stats.str() + "\n");
+  fogslam_io::WriteFileAtomically(out_dir + "/stats.json", stats.str() + "\n");
   std::printf("%lld scans read, %lld processed in %.2f s (%.1f ms/scan), %d resamplings -> %s\n",
               static_cast<long long>(read), static_cast<long long>(processed), wall_s,
               processed > 0 ? 1000.0 * wall_s / processed : 0.0, filter.resamplings(),

@@ -1,4 +1,4 @@
-#include "file_util.h"
+#include "fogslam_io/file_util.h"
 
 #include <cerrno>
 #include <cmath>

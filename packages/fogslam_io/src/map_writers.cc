@@ -12,7 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "file_util.h"
+#include "fogslam_io/file_util.h"
 #include "fogslam_io/log_reader.h"
 
 namespace fogslam_io {

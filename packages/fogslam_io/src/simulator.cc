@@ -11,7 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "file_util.h"
+#include "fogslam_io/file_util.h"
 #include "fogslam_io/geometry.h"
 
 namespace fogslam_io {

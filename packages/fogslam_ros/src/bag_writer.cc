@@ -19,29 +19,10 @@
 #include <vector>
 
 #include "fogslam_io/log_reader.h"
+#include "fogslam_ros/conversions.h"
 
 namespace fogslam_ros {
 namespace {
-
-geometry_msgs::Quaternion YawToQuaternion(double yaw) {
-  geometry_msgs::Quaternion q;
-  q.z = std::sin(0.5 * yaw);
-  q.w = std::cos(0.5 * yaw);
-  return q;
-}
-
-geometry_msgs::TransformStamped Transform(const ros::Time& stamp, const std::string& parent,
-                                          const std::string& child,
-                                          const fogslam_io::Pose2D& pose) {
-  geometry_msgs::TransformStamped t;
-  t.header.stamp = stamp;
-  t.header.frame_id = parent;
-  t.child_frame_id = child;
-  t.transform.translation.x = pose.x;
-  t.transform.translation.y = pose.y;
-  t.transform.rotation = YawToQuaternion(pose.theta);
-  return t;
-}
 
 bool SamePose(const fogslam_io::Pose2D& a, const fogslam_io::Pose2D& b) {
   return a.x == b.x && a.y == b.y && a.theta == b.theta;
@@ -172,7 +153,7 @@ ConvertStats ConvertLogToBag(const ConvertOptions& options) {
         offsets.push_back(scan.laser_offset);
         tf2_msgs::TFMessage tf_static;
         tf_static.transforms.push_back(
-            Transform(stamp, options.base_frame, laser_frame, scan.laser_offset));
+            ToTransform(scan.laser_offset, options.base_frame, laser_frame, stamp));
         bag.write("/tf_static", record_time(stamp), tf_static);
       }
       nav_msgs::Odometry odom;
@@ -184,7 +165,8 @@ ConvertStats ConvertLogToBag(const ConvertOptions& options) {
       odom.pose.pose.orientation = YawToQuaternion(scan.odom.theta);
       bag.write(odom_topic, record_time(stamp), odom);
       tf2_msgs::TFMessage tf;
-      tf.transforms.push_back(Transform(stamp, options.odom_frame, options.base_frame, scan.odom));
+      tf.transforms.push_back(
+          ToTransform(scan.odom, options.odom_frame, options.base_frame, stamp));
       bag.write("/tf", record_time(stamp), tf);
 
       sensor_msgs::LaserScan msg;

@@ -7,14 +7,14 @@
 #include "fogslam_io/map_writers.h"
 
 namespace fogslam_ros {
-namespace {
-
 geometry_msgs::Quaternion YawToQuaternion(double yaw) {
   geometry_msgs::Quaternion q;
   q.z = std::sin(0.5 * yaw);
   q.w = std::cos(0.5 * yaw);
   return q;
 }
+
+namespace {
 
 double Yaw(const geometry_msgs::Quaternion& q) {
   return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));

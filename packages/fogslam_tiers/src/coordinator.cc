@@ -13,6 +13,7 @@
 #include "fogslam/location_update_t.hpp"
 #include "fogslam/particle_assignment_t.hpp"
 #include "fogslam/resampling_plan_t.hpp"
+#include "fogslam_io/file_util.h"
 #include "fogslam_io/stats_writer.h"
 #include "fogslam_offload/model.h"
 #include "fogslam_offload/solver.h"
@@ -28,20 +29,7 @@ constexpr double kPriorRobotS = 0.004, kPriorEdgeS = 0.002, kPriorCloudS = 0.001
 // few tiles); per-scan message sizes.
 constexpr double kMigrationBytes = 20000.0, kScanBytes = 3000.0, kUpdateBytes = 300.0;
 
-void WriteFileAtomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".partial";
-  FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw std::runtime_error(path + ": cannot write");
-  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  if (std::fclose(f) != 0 || !ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": cannot write");
-  }
-}
-
-int RoleRank(const std::string& role) {
-  return role == "robot" ? 0 : role == "edge" ? 1 : 2;
-}
+int RoleRank(const std::string& role) { return role == "robot" ? 0 : role == "edge" ? 1 : 2; }
 
 }  // namespace
 
@@ -55,17 +43,18 @@ Coordinator::Coordinator(const TierConfig& config, const fogslam_rbpf::FilterOpt
       fallback_(fogslam_offload::CreatePolicy("ilp")),
       liveness_(config.loss_timeout_s),
       start_s_(Now()) {
-  lcm_->Subscribe<fogslam::scan_t>(kScanChannel, [this](const auto& m) { OnScan(m); }, true);
-  lcm_->Subscribe<fogslam::step_result_t>(kResultChannel, [this](const auto& m) { OnResult(m); },
-                                          true);
-  lcm_->Subscribe<fogslam::control_t>(kEndChannel, [this](const auto& m) { OnEnd(m); }, true);
+  lcm_->Subscribe<fogslam::scan_t>(
+      kScanChannel, [this](const auto& m) { OnScan(m); }, true);
+  lcm_->Subscribe<fogslam::step_result_t>(
+      kResultChannel, [this](const auto& m) { OnResult(m); }, true);
+  lcm_->Subscribe<fogslam::control_t>(
+      kEndChannel, [this](const auto& m) { OnEnd(m); }, true);
   steps_.open(config_.out_dir + "/steps.jsonl");
   if (!steps_) throw std::runtime_error(config_.out_dir + "/steps.jsonl: cannot write");
 }
 
 double Coordinator::Now() const {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 std::vector<std::string> Coordinator::OrderedAlive() const {
@@ -115,8 +104,8 @@ void Coordinator::OnResult(const fogslam::step_result_t& m) {
 
 void Coordinator::OnEnd(const fogslam::control_t& m) { end_step_ = m.step; }
 
-std::map<std::string, int64_t> Coordinator::Decide(
-    const std::string& reason, const std::map<std::string, int64_t>* natural) {
+std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
+                                                   const std::map<std::string, int64_t>* natural) {
   const bool after_resampling = natural != nullptr;
   const std::vector<std::string> order = OrderedAlive();
   fogslam_offload::OffloadInputs in;
@@ -149,8 +138,7 @@ std::map<std::string, int64_t> Coordinator::Decide(
     wi.name = id;
     const bool cloud = w.role == "cloud";
     wi.kind = cloud ? fogslam_offload::TierKind::kCloud : fogslam_offload::TierKind::kEdge;
-    wi.process_s =
-        w.per_particle_s > 0.0 ? w.per_particle_s : (cloud ? kPriorCloudS : kPriorEdgeS);
+    wi.process_s = w.per_particle_s > 0.0 ? w.per_particle_s : (cloud ? kPriorCloudS : kPriorEdgeS);
     wi.send_s = kScanBytes / re + (cloud ? kScanBytes / ec : 0.0);
     wi.return_s = kUpdateBytes / re + (cloud ? kUpdateBytes / ec : 0.0);
     wi.cost = cloud ? 0.0005 : 0.001;
@@ -209,7 +197,8 @@ std::map<std::string, int64_t> Coordinator::Decide(
   d.solve_us = r.solve_us;
   lcm_->Publish(kDecisionChannel, &d);
   std::string text;
-  for (const auto& [id, n] : split) text += (text.empty() ? "" : " ") + id + "=" + std::to_string(n);
+  for (const auto& [id, n] : split)
+    text += (text.empty() ? "" : " ") + id + "=" + std::to_string(n);
   events_.push_back("step " + std::to_string(step_) + ": decision (" + reason + ", " + used +
                     "): " + text);
   return split;
@@ -231,7 +220,8 @@ void Coordinator::Start() {
       slots_.push_back(id++);
     }
     a.num_particles = static_cast<int32_t>(a.particle_ids.size());
-    lcm_->PublishReliable(For(kAssignPrefix, w), &a, w, LogGiveUp(config_.worker_id, For(kAssignPrefix, w)));
+    lcm_->PublishReliable(For(kAssignPrefix, w), &a, w,
+                          LogGiveUp(config_.worker_id, For(kAssignPrefix, w)));
   }
   next_id_ = id;
   started_ = true;
@@ -248,7 +238,8 @@ void Coordinator::ForwardNext() {
   for (const auto& [w, n] : split_) {
     if (n <= 0 || !workers_[w].alive) continue;
     fogslam::scan_t copy = m;
-    lcm_->PublishReliable(For(kWorkPrefix, w), &copy, w, LogGiveUp(config_.worker_id, For(kWorkPrefix, w)));
+    lcm_->PublishReliable(For(kWorkPrefix, w), &copy, w,
+                          LogGiveUp(config_.worker_id, For(kWorkPrefix, w)));
   }
   gathering_ = true;
   results_.clear();
@@ -285,7 +276,8 @@ std::vector<std::string> Coordinator::Place(const std::vector<int>& parents,
       auto best = groups->end();
       for (auto it = groups->begin(); it != groups->end(); ++it) {
         const int64_t size = static_cast<int64_t>(it->second.size());
-        if (size <= want && (best == groups->end() || size > static_cast<int64_t>(best->second.size())))
+        if (size <= want &&
+            (best == groups->end() || size > static_cast<int64_t>(best->second.size())))
           best = it;
       }
       if (best == groups->end()) {  // every group is larger: split the smallest
@@ -342,7 +334,8 @@ void Coordinator::SendPlan(int64_t step, const std::vector<uint64_t>& child_ids,
   for (uint64_t p : parent_ids) plan_parent_holders_.push_back(holder_.at(p));
   for (const auto& w : OrderedAlive()) {
     fogslam::resampling_plan_t copy = plan;
-    lcm_->PublishReliable(For(kPlanPrefix, w), &copy, w, LogGiveUp(config_.worker_id, For(kPlanPrefix, w)));
+    lcm_->PublishReliable(For(kPlanPrefix, w), &copy, w,
+                          LogGiveUp(config_.worker_id, For(kPlanPrefix, w)));
   }
   plan_step_ = step;
 }
@@ -419,7 +412,8 @@ void Coordinator::CompleteStep() {
     int64_t b = w.bytes_sent;
     for (const auto& [ch, sent] : lcm_->bytes_sent()) {
       const std::string suffix = "_" + id;
-      if ((ch.size() > suffix.size() && ch.compare(ch.size() - suffix.size(), suffix.size(), suffix) == 0) ||
+      if ((ch.size() > suffix.size() &&
+           ch.compare(ch.size() - suffix.size(), suffix.size(), suffix) == 0) ||
           (w.role == "robot" && ch == kPoseChannel))
         b += sent;
     }
@@ -452,7 +446,8 @@ void Coordinator::CompleteStep() {
     }
     split_ = Decide(reason, reason == "resampling" ? &natural : nullptr);
     std::string text;
-    for (const auto& [w, c] : split_) text += (text.empty() ? "" : " ") + w + "=" + std::to_string(c);
+    for (const auto& [w, c] : split_)
+      text += (text.empty() ? "" : " ") + w + "=" + std::to_string(c);
     line.Add("decision", text);
     const std::vector<std::string> dests = Place(d.parents, split_);
     std::vector<uint64_t> children(n), parent_ids(n);
@@ -501,9 +496,9 @@ void Coordinator::WriteOutputs() {
       .Add("final_neff", last_neff_)
       .Add("particles", config_.particles)
       .Add("seed", config_.seed)
-      .Add("config", config_.filter_config.empty() ? std::string("(defaults)")
-                                                   : config_.filter_config);
-  WriteFileAtomically(config_.out_dir + "/stats.json", stats.str() + "\n");
+      .Add("config",
+           config_.filter_config.empty() ? std::string("(defaults)") : config_.filter_config);
+  fogslam_io::WriteFileAtomically(config_.out_dir + "/stats.json", stats.str() + "\n");
   fogslam_io::JsonObject summary, split;
   for (const auto& [w, n] : split_) split.Add(w, n);
   std::string events;
@@ -530,7 +525,7 @@ void Coordinator::WriteOutputs() {
       .Add("final_neff", last_neff_)
       .Add("wall_s", wall_s)
       .Add("events", events);
-  WriteFileAtomically(config_.out_dir + "/summary.json", summary.str() + "\n");
+  fogslam_io::WriteFileAtomically(config_.out_dir + "/summary.json", summary.str() + "\n");
 }
 
 void Coordinator::Poll() {
@@ -571,7 +566,8 @@ void Coordinator::Poll() {
       c.command = "abandon";
       c.step = plan_step_;
       c.num_ids = static_cast<int32_t>(c.particle_ids.size());
-      lcm_->PublishReliable(For(kControlPrefix, dest), &c, dest, LogGiveUp(config_.worker_id, For(kControlPrefix, dest)));
+      lcm_->PublishReliable(For(kControlPrefix, dest), &c, dest,
+                            LogGiveUp(config_.worker_id, For(kControlPrefix, dest)));
     }
     if (finishing_ && holder_.count(final_id_) && holder_[final_id_] == w) {
       std::fprintf(stderr, "edge: the best particle's holder was lost while finishing\n");
@@ -618,7 +614,8 @@ void Coordinator::Poll() {
         fogslam::control_t c{};
         c.command = "shutdown";
         c.step = end_step_;
-        lcm_->PublishReliable(For(kControlPrefix, w), &c, w, LogGiveUp(config_.worker_id, For(kControlPrefix, w)));
+        lcm_->PublishReliable(For(kControlPrefix, w), &c, w,
+                              LogGiveUp(config_.worker_id, For(kControlPrefix, w)));
       }
       finish_s_ = now;
     }

@@ -52,6 +52,9 @@ geometry_msgs::PoseWithCovarianceStamped ToPoseWithCovariance(const PoseEstimate
 fogslam_io::Pose2D MapToOdom(const fogslam_io::Pose2D& base_in_map,
                              const fogslam_io::Pose2D& base_in_odom);
 
+// The rotation by `yaw` about z.
+geometry_msgs::Quaternion YawToQuaternion(double yaw);
+
 geometry_msgs::TransformStamped ToTransform(const fogslam_io::Pose2D& pose,
                                             const std::string& parent, const std::string& child,
                                             const ros::Time& stamp);

@@ -1,5 +1,5 @@
-#ifndef FOGSLAM_IO_SRC_FILE_UTIL_H_
-#define FOGSLAM_IO_SRC_FILE_UTIL_H_
+#ifndef FOGSLAM_IO_FILE_UTIL_H_
+#define FOGSLAM_IO_FILE_UTIL_H_
 
 #include <functional>
 #include <string>
@@ -27,4 +27,4 @@ void ForEachNumberRow(const std::string& path, const std::string& what, int fiel
 
 }  // namespace fogslam_io
 
-#endif  // FOGSLAM_IO_SRC_FILE_UTIL_H_
+#endif  // FOGSLAM_IO_FILE_UTIL_H_
