@@ -398,6 +398,7 @@ void Coordinator::CompleteStep() {
       fogslam::location_update_t copy = up;
       lcm_->PublishReliable(kPoseChannel, &copy, id, LogGiveUp(config_.worker_id, kPoseChannel));
     }
+  if (on_update) on_update(up);
 
   // steps.jsonl
   fogslam_io::JsonObject line, compute, particles, bytes;

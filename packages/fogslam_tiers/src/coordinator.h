@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -11,6 +12,7 @@
 
 #include "fogslam/control_t.hpp"
 #include "fogslam/heartbeat_t.hpp"
+#include "fogslam/location_update_t.hpp"
 #include "fogslam/scan_t.hpp"
 #include "fogslam/step_result_t.hpp"
 #include "fogslam_offload/policy.h"
@@ -38,6 +40,13 @@ class Coordinator {
   // Heartbeats reach the tier's one heartbeat subscription, which passes them on.
   void OnHeartbeat(const fogslam::heartbeat_t& m);
   int exit_code() const { return exit_code_; }
+  // Replaces the policy made from config.policy (e.g. a pluginlib plugin); call before
+  // the first Poll().
+  void SetPolicy(std::unique_ptr<fogslam_offload::PolicyInterface> policy) {
+    policy_ = std::move(policy);
+  }
+  // Called with every location update once the step is complete (the tier's API).
+  std::function<void(const fogslam::location_update_t&)> on_update;
 
  private:
   struct WorkerState {

@@ -68,6 +68,8 @@ class Worker {
   int64_t tiles_held() const;
   // The particle with this id, or null (the edge's coordinator reads the final best).
   const fogslam_rbpf::Particle* Find(uint64_t id) const;
+  // Every particle held, by id (the tier's API looks for a copy of the best one).
+  const std::map<uint64_t, fogslam_rbpf::Particle>& held() const { return held_; }
   bool ready() const { return expected_.empty(); }
   bool shutdown() const { return shutdown_; }
   int64_t migrated_bytes() const { return migrated_bytes_; }
