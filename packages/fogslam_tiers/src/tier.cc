@@ -1,15 +1,22 @@
-// One tier process: a Worker on every tier, the Coordinator on the edge, the log
-// streamer on the robot; heartbeats and statistics on LCM.
+// One tier: a Worker on every tier, the Coordinator on the edge, the scan streamer on
+// the robot; heartbeats and statistics on LCM; on a thread of its own (tier.h).
+#include "fogslam_tiers/tier.h"
+
 #include <poll.h>
 #include <signal.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
+#include <condition_variable>
 #include <cstdio>
+#include <exception>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <set>
 #include <thread>
 
@@ -18,6 +25,7 @@
 #include "fogslam/link_stats_t.hpp"
 #include "fogslam/location_update_t.hpp"
 #include "fogslam/tier_stats_t.hpp"
+#include "fogslam_io/geometry.h"
 #include "fogslam_io/log_reader.h"
 #include "fogslam_rbpf/coordination.h"
 #include "fogslam_rbpf/options.h"
@@ -28,8 +36,7 @@ namespace fogslam_tiers {
 namespace {
 
 double Now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 double RssMb() {
@@ -38,18 +45,26 @@ double RssMb() {
   return ru.ru_maxrss / 1024.0;
 }
 
-// The robot's source of scans: reads the log, applies the motion gate and sends each
-// scan that passes to the edge, one at a time (the next after the pose for the last
-// came back: as fast as the pipeline allows).
+// The robot's streamer: takes the scans from its source, applies the motion gate and
+// sends each scan that passes to the edge, one at a time (the next after the pose for
+// the last came back: as fast as the pipeline allows).
 class Streamer {
  public:
-  Streamer(const TierConfig& config, const fogslam_rbpf::FilterOptions& options, SecureLcm* lcm)
-      : config_(config), lcm_(lcm), gate_(options), reader_(fogslam_io::OpenLog(config.log)) {
+  Streamer(const TierConfig& config, const fogslam_rbpf::FilterOptions& options, SecureLcm* lcm,
+           std::shared_ptr<ScanSourceInterface> source, bool from_log,
+           std::function<void(const fogslam::location_update_t&)> on_pose)
+      : config_(config),
+        lcm_(lcm),
+        gate_(options),
+        source_(std::move(source)),
+        from_log_(from_log),
+        on_pose_(std::move(on_pose)) {
     lcm_->Subscribe<fogslam::location_update_t>(
         kPoseChannel,
         [this](const fogslam::location_update_t& m) {
           if (m.step == waiting_) waiting_ = -1;
           last_pose_ = m;
+          if (on_pose_) on_pose_(m);
         },
         true);
   }
@@ -65,8 +80,13 @@ class Streamer {
     }
     fogslam_io::LaserScan scan;
     for (;;) {
-      if ((config_.max_scans > 0 && read_ >= config_.max_scans) || !reader_->Next(&scan)) {
-        if (step_ == 0) throw std::runtime_error(config_.log + ": no laser scans");
+      ScanSourceInterface::Status status = ScanSourceInterface::Status::kEnd;
+      if (!(config_.max_scans > 0 && read_ >= config_.max_scans)) status = source_->Next(&scan);
+      if (status == ScanSourceInterface::Status::kPending) return;
+      if (status == ScanSourceInterface::Status::kEnd) {
+        if (step_ == 0)
+          throw std::runtime_error((from_log_ ? config_.log : "the scan source") +
+                                   ": no laser scans");
         fogslam::control_t end{};
         end.command = "end";
         end.step = step_ - 1;
@@ -120,7 +140,9 @@ class Streamer {
   TierConfig config_;
   SecureLcm* lcm_;
   fogslam_rbpf::MotionGate gate_;
-  std::unique_ptr<fogslam_io::LogReaderInterface> reader_;
+  std::shared_ptr<ScanSourceInterface> source_;
+  bool from_log_;
+  std::function<void(const fogslam::location_update_t&)> on_pose_;
   int64_t read_ = 0, step_ = 0, waiting_ = -1;
   bool finished_ = false, failed_ = false;
   bool held_ = false;  // a scan waiting for its recorded time
@@ -170,8 +192,9 @@ class Bridge {
                   (channel == kHeartbeatChannel && sender == self->edge_id_);
     for (const auto& w : self->b_workers_) {
       const std::string suffix = "_" + w;
-      wanted = wanted || (channel.size() > suffix.size() &&
-                          channel.compare(channel.size() - suffix.size(), suffix.size(), suffix) == 0);
+      wanted =
+          wanted || (channel.size() > suffix.size() &&
+                     channel.compare(channel.size() - suffix.size(), suffix.size(), suffix) == 0);
     }
     if (!wanted) return;
     self->b_.publish(channel, rb->data, rb->data_size);
@@ -199,97 +222,265 @@ class Bridge {
   std::thread thread_;
 };
 
-}  // namespace
+class LogScanSource : public ScanSourceInterface {
+ public:
+  LogScanSource(const std::string& path, int64_t max_scans)
+      : reader_(fogslam_io::OpenLog(path)), max_scans_(max_scans) {}
+  Status Next(fogslam_io::LaserScan* scan) override {
+    if (max_scans_ > 0 && read_ >= max_scans_) return Status::kEnd;
+    if (!reader_->Next(scan)) return Status::kEnd;
+    ++read_;
+    return Status::kScan;
+  }
 
-int RunTier(const TierConfig& config) {
-  const auto errors = config.Validate();
+ private:
+  std::unique_ptr<fogslam_io::LogReaderInterface> reader_;
+  int64_t max_scans_, read_ = 0;
+};
+
+// Forwards to a policy owned elsewhere (the Coordinator owns its policy).
+class SharedPolicy : public fogslam_offload::PolicyInterface {
+ public:
+  explicit SharedPolicy(std::shared_ptr<const fogslam_offload::PolicyInterface> policy)
+      : policy_(std::move(policy)) {}
+  std::string Name() const override { return policy_->Name(); }
+  fogslam_offload::SolveResult Decide(const fogslam_offload::Model& model,
+                                      const fogslam_offload::Migration* migration) const override {
+    return policy_->Decide(model, migration);
+  }
+
+ private:
+  std::shared_ptr<const fogslam_offload::PolicyInterface> policy_;
+};
+
+TierEstimate ToEstimate(const fogslam::location_update_t& m) {
+  TierEstimate e;
+  e.step = m.step;
+  e.ipc_timestamp = m.ipc_timestamp;
+  e.pose = {m.x, m.y, m.theta};
+  e.map_to_odom = {m.map_to_odom[0], m.map_to_odom[1], m.map_to_odom[2]};
+  e.odom = fogslam_io::Compose(fogslam_io::Inverse(e.map_to_odom), e.pose);
+  for (int i = 0; i < 9; ++i) e.covariance[i] = m.covariance[i];
+  e.neff = m.neff;
+  return e;
+}
+
+class Tier : public TierInterface {
+ public:
+  Tier(const TierConfig& config, TierOptions options)
+      : config_(config), options_(std::move(options)) {}
+  ~Tier() override { Stop(); }
+
+  void Start() override;
+  void Stop() override;
+  int Wait() override;
+  bool running() const override { return running_.load(); }
+  void RequestMap() override { map_requested_.store(true); }
+
+ private:
+  int Loop();
+  void OnEstimate(const fogslam::location_update_t& m);
+  // on_map with a held copy of the best particle, when one is here.
+  bool MaybeMap(bool final);
+  void StopHeartbeats();
+
+  const TierConfig config_;
+  TierOptions options_;
+  bool started_ = false;
+  std::unique_ptr<SecureLcm> lcm_, hb_lcm_;
+  std::unique_ptr<Bridge> bridge_;
+  std::unique_ptr<Worker> worker_;
+  std::unique_ptr<Coordinator> coordinator_;
+  std::unique_ptr<Streamer> streamer_;
+  std::thread loop_thread_, heartbeat_thread_;
+  std::atomic<bool> stop_{false}, stop_heartbeats_{false}, running_{false};
+  std::atomic<bool> map_requested_{false};
+  std::atomic<int> worker_particles_{0};
+  std::atomic<int64_t> worker_last_step_{-1};
+  std::atomic<double> worker_step_s_{0.0};
+  // Loop thread only.
+  double last_edge_s_ = 0.0;
+  bool edge_heard_ = false;
+  std::optional<TierEstimate> estimate_;  // the newest
+  int64_t mapped_step_ = -1;              // step of the last on_map
+  double last_map_s_ = -1e300;
+  // The loop's end.
+  std::mutex mutex_;
+  std::condition_variable ended_cv_;
+  bool ended_ = false;
+  int exit_code_ = 0;
+  std::exception_ptr error_;
+};
+
+void Tier::Start() {
+  if (started_) throw std::logic_error("tier " + config_.worker_id + ": Start() called twice");
+  started_ = true;
+  const auto errors = ValidateTierConfig(config_, options_.source != nullptr);
   if (!errors.empty()) throw std::runtime_error("tier config: " + errors.front());
-  fogslam_rbpf::FilterOptions options;
-  if (!config.filter_config.empty()) options = fogslam_rbpf::LoadOptions(config.filter_config);
+  fogslam_rbpf::FilterOptions filter;
+  if (options_.filter) {
+    filter = *options_.filter;
+  } else if (!config_.filter_config.empty()) {
+    filter = fogslam_rbpf::LoadOptions(config_.filter_config);
+  }
   SecureLcmOptions so;
-  so.url = config.url;
-  so.sender = config.worker_id;
-  so.key = config.key;
-  so.retransmit_after_s = config.retransmit_after_s;
-  so.max_attempts = config.max_attempts;
-  so.drop_probability = config.drop_probability;
-  so.drop_seed = std::hash<std::string>()(config.worker_id);
-  SecureLcm lcm(so);
-  std::unique_ptr<Bridge> bridge;
-  if (config.role == "edge" && !config.cloud_url.empty() && config.cloud_url != config.url)
-    bridge = std::make_unique<Bridge>(config.url, config.cloud_url, config.cloud_workers,
-                                      config.worker_id);
-  Worker worker(config, options, &lcm);
-  std::unique_ptr<Coordinator> coordinator;
-  if (config.role == "edge") coordinator = std::make_unique<Coordinator>(config, options, &lcm, &worker);
-  std::unique_ptr<Streamer> streamer;
-  if (config.role == "robot") streamer = std::make_unique<Streamer>(config, options, &lcm);
-
-  const double t0 = Now();
-  std::atomic<int> worker_particles{0};
-  std::atomic<int64_t> worker_last_step{-1};
-  std::atomic<double> worker_step_s{0.0};
-  double last_edge_s = 0.0;
-  bool edge_heard = false;
-  lcm.Subscribe<fogslam::heartbeat_t>(kHeartbeatChannel, [&](const fogslam::heartbeat_t& m) {
-    if (m.sender == config.edge_id) {
-      edge_heard = true;
-      last_edge_s = Now();
+  so.url = config_.url;
+  so.sender = config_.worker_id;
+  so.key = config_.key;
+  so.retransmit_after_s = config_.retransmit_after_s;
+  so.max_attempts = config_.max_attempts;
+  so.drop_probability = config_.drop_probability;
+  so.drop_seed = std::hash<std::string>()(config_.worker_id);
+  lcm_ = std::make_unique<SecureLcm>(so);
+  if (config_.role == "edge" && !config_.cloud_url.empty() && config_.cloud_url != config_.url)
+    bridge_ = std::make_unique<Bridge>(config_.url, config_.cloud_url, config_.cloud_workers,
+                                       config_.worker_id);
+  worker_ = std::make_unique<Worker>(config_, filter, lcm_.get());
+  if (config_.role == "edge") {
+    coordinator_ = std::make_unique<Coordinator>(config_, filter, lcm_.get(), worker_.get());
+    if (options_.policy) coordinator_->SetPolicy(std::make_unique<SharedPolicy>(options_.policy));
+    coordinator_->on_update = [this](const fogslam::location_update_t& m) { OnEstimate(m); };
+  }
+  if (config_.role == "robot") {
+    const bool from_log = options_.source == nullptr;
+    std::shared_ptr<ScanSourceInterface> source = options_.source;
+    if (from_log) source = CreateLogScanSource(config_.log);
+    streamer_ =
+        std::make_unique<Streamer>(config_, filter, lcm_.get(), std::move(source), from_log,
+                                   [this](const fogslam::location_update_t& m) { OnEstimate(m); });
+  }
+  lcm_->Subscribe<fogslam::heartbeat_t>(kHeartbeatChannel, [this](const fogslam::heartbeat_t& m) {
+    if (m.sender == config_.edge_id) {
+      edge_heard_ = true;
+      last_edge_s_ = Now();
     }
-    if (coordinator) coordinator->OnHeartbeat(m);
+    if (coordinator_) coordinator_->OnHeartbeat(m);
   });
   // Heartbeats come from their own thread and LCM instance, so a tier busy stepping
   // particles for longer than the loss timeout is still heard.
-  std::atomic<bool> stop_heartbeats{false};
   SecureLcmOptions hbo = so;
   hbo.drop_probability = 0.0;
-  SecureLcm hb_lcm(hbo);
-  std::thread heartbeats([&] {
+  hb_lcm_ = std::make_unique<SecureLcm>(hbo);
+  running_.store(true);
+  heartbeat_thread_ = std::thread([this] {
     const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    while (!stop_heartbeats.load()) {
+    while (!stop_heartbeats_.load()) {
       fogslam::heartbeat_t hb{};
-      hb.role = config.role;
+      hb.role = config_.role;
       hb.cores = cores;
       hb.memory_mb = RssMb();
       hb.max_particles = 0;
-      const int n = worker_particles.load();
-      hb.particle_step_s = n > 0 ? worker_step_s.load() / n : 0.0;
+      const int n = worker_particles_.load();
+      hb.particle_step_s = n > 0 ? worker_step_s_.load() / n : 0.0;
       hb.num_particles = n;
-      hb.last_step = worker_last_step.load();
+      hb.last_step = worker_last_step_.load();
       try {
-        hb_lcm.Publish(kHeartbeatChannel, &hb);
+        hb_lcm_->Publish(kHeartbeatChannel, &hb);
       } catch (const std::exception& e) {
-        std::fprintf(stderr, "%s: heartbeat: %s\n", config.worker_id.c_str(), e.what());
+        std::fprintf(stderr, "%s: heartbeat: %s\n", config_.worker_id.c_str(), e.what());
       }
-      std::this_thread::sleep_for(std::chrono::duration<double>(config.heartbeat_period_s));
+      // Sleeps in short pieces so Stop() does not wait a whole period.
+      const double until = Now() + config_.heartbeat_period_s;
+      while (!stop_heartbeats_.load() && Now() < until)
+        std::this_thread::sleep_for(
+            std::chrono::duration<double>(std::min(0.02, std::max(0.0, until - Now()))));
     }
   });
-  struct Joiner {
-    std::atomic<bool>* stop;
-    std::thread* t;
-    ~Joiner() {
-      stop->store(true);
-      t->join();
+  loop_thread_ = std::thread([this] {
+    int code = 1;
+    std::exception_ptr error;
+    try {
+      code = Loop();
+    } catch (...) {
+      error = std::current_exception();
     }
-  } joiner{&stop_heartbeats, &heartbeats};
+    StopHeartbeats();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ended_ = true;
+      exit_code_ = code;
+      error_ = error;
+    }
+    running_.store(false);
+    ended_cv_.notify_all();
+    if (!stop_.load() && options_.callbacks.on_finished) options_.callbacks.on_finished(code);
+  });
+}
+
+void Tier::StopHeartbeats() {
+  stop_heartbeats_.store(true);
+  if (heartbeat_thread_.joinable()) heartbeat_thread_.join();
+}
+
+void Tier::Stop() {
+  stop_.store(true);
+  if (loop_thread_.joinable()) loop_thread_.join();
+  StopHeartbeats();
+  running_.store(false);
+  // Reverse order of construction: nothing is left that could use the LCM links.
+  streamer_.reset();
+  coordinator_.reset();
+  worker_.reset();
+  hb_lcm_.reset();
+  bridge_.reset();
+  lcm_.reset();
+}
+
+int Tier::Wait() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (!started_) throw std::logic_error("tier " + config_.worker_id + ": Wait() before Start()");
+  ended_cv_.wait(lock, [this] { return ended_; });
+  if (error_) std::rethrow_exception(error_);
+  return exit_code_;
+}
+
+void Tier::OnEstimate(const fogslam::location_update_t& m) {
+  estimate_ = ToEstimate(m);
+  if (options_.callbacks.on_estimate) options_.callbacks.on_estimate(*estimate_);
+}
+
+bool Tier::MaybeMap(bool final) {
+  if (!estimate_ || !options_.callbacks.on_map) return false;
+  // The particle that gave the estimate, or a copy of it made by resampling: same pose
+  // (the estimate carries the pose bit for bit), so same map.
+  const fogslam_rbpf::Particle* best = nullptr;
+  for (const auto& [id, p] : worker_->held()) {
+    if (p.pose.x == estimate_->pose.x && p.pose.y == estimate_->pose.y &&
+        p.pose.theta == estimate_->pose.theta) {
+      best = &p;
+      break;
+    }
+  }
+  if (best == nullptr) return false;
+  mrpt::maps::COccupancyGridMap2D grid;
+  best->map.ExportTo(&grid);
+  options_.callbacks.on_map(grid, *estimate_, final);
+  mapped_step_ = estimate_->step;
+  return true;
+}
+
+int Tier::Loop() {
+  const double t0 = Now();
   double next_link_stats = 0.0, shutdown_s = 0.0;
   int64_t stats_step = -1;
   int stats_particles = -1;
-  for (;;) {
+  SecureLcm& lcm = *lcm_;
+  Worker& worker = *worker_;
+  while (!stop_.load()) {
     if (lcm.Handle(2) < 0) {
-      std::fprintf(stderr, "%s: LCM error\n", config.worker_id.c_str());
+      std::fprintf(stderr, "%s: LCM error\n", config_.worker_id.c_str());
       return 1;
     }
     const double now = Now();
-    if (config.exit_after_s > 0.0 && now - t0 > config.exit_after_s) raise(SIGKILL);
-    worker_particles.store(worker.num_particles());
-    worker_last_step.store(worker.last_step());
-    worker_step_s.store(worker.last_step_s());
+    if (config_.exit_after_s > 0.0 && now - t0 > config_.exit_after_s) raise(SIGKILL);
+    worker_particles_.store(worker.num_particles());
+    worker_last_step_.store(worker.last_step());
+    worker_step_s_.store(worker.last_step_s());
     if (worker.last_step() != stats_step || worker.num_particles() != stats_particles) {
       stats_step = worker.last_step();
       stats_particles = worker.num_particles();
       fogslam::tier_stats_t ts{};
-      ts.role = config.role;
+      ts.role = config_.role;
       ts.step = stats_step;
       ts.num_particles = worker.num_particles();
       ts.step_ms = 1000.0 * worker.last_step_s();
@@ -302,40 +493,121 @@ int RunTier(const TierConfig& config) {
     if (now >= next_link_stats) {
       next_link_stats = now + 0.5;
       fogslam::link_stats_t ls{};
-      ls.link = config.role == "robot" ? "robot-edge" : config.role == "edge" ? "edge" : "edge-" + config.worker_id;
+      ls.link = config_.role == "robot"  ? "robot-edge"
+                : config_.role == "edge" ? "edge"
+                                         : "edge-" + config_.worker_id;
       for (const auto& [ch, b] : lcm.bytes_sent()) ls.bytes_sent += b;
       for (const auto& [ch, b] : lcm.bytes_received()) ls.bytes_received += b;
       ls.retransmissions = lcm.retransmissions();
-      ls.bandwidth_mbps = config.role == "cloud" ? config.edge_cloud_mbps : config.robot_edge_mbps;
+      ls.bandwidth_mbps =
+          config_.role == "cloud" ? config_.edge_cloud_mbps : config_.robot_edge_mbps;
       lcm.Publish(kLinkStatsChannel, &ls);
     }
-    if (streamer) {
-      streamer->Poll(edge_heard);
-      if (streamer->failed()) {
-        std::fprintf(stderr, "%s: the edge never acknowledged a scan\n", config.worker_id.c_str());
+    if (options_.callbacks.on_map && estimate_ && estimate_->step != mapped_step_) {
+      const bool requested = map_requested_.load();
+      const bool due = options_.map_period_s > 0.0 && now - last_map_s_ >= options_.map_period_s;
+      if ((requested || due) && MaybeMap(false)) {
+        map_requested_.store(false);
+        last_map_s_ = now;
+      }
+    }
+    if (streamer_) {
+      streamer_->Poll(edge_heard_);
+      if (streamer_->failed()) {
+        std::fprintf(stderr, "%s: the edge never acknowledged a scan\n", config_.worker_id.c_str());
         return 1;
       }
     }
-    if (coordinator) {
-      coordinator->Poll();
-      if (coordinator->done()) return coordinator->exit_code();
+    if (coordinator_) {
+      coordinator_->Poll();
+      if (coordinator_->done()) {
+        if (coordinator_->exit_code() == 0) MaybeMap(true);
+        return coordinator_->exit_code();
+      }
     } else {
       if (worker.shutdown()) {
         if (shutdown_s == 0.0) shutdown_s = now;
         if (lcm.pending_reliable() == 0 || now - shutdown_s > 1.0) return 0;
       }
-      const double silence_limit = std::max(10.0, 20.0 * config.loss_timeout_s);
-      if (edge_heard && now - last_edge_s > silence_limit) {
+      const double silence_limit = std::max(10.0, 20.0 * config_.loss_timeout_s);
+      if (edge_heard_ && now - last_edge_s_ > silence_limit) {
         std::fprintf(stderr, "%s: the edge has been silent for %.1f s; exiting\n",
-                     config.worker_id.c_str(), now - last_edge_s);
+                     config_.worker_id.c_str(), now - last_edge_s_);
         return 1;
       }
-      if (!edge_heard && now - t0 > 60.0) {
-        std::fprintf(stderr, "%s: never heard the edge; exiting\n", config.worker_id.c_str());
+      if (!edge_heard_ && now - t0 > 60.0) {
+        std::fprintf(stderr, "%s: never heard the edge; exiting\n", config_.worker_id.c_str());
         return 1;
       }
     }
   }
+  return 0;  // Stop()
+}
+
+}  // namespace
+
+PushScanSource::PushScanSource(size_t max_queued) : max_queued_(std::max<size_t>(1, max_queued)) {}
+
+void PushScanSource::Push(const fogslam_io::LaserScan& scan) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (closed_) return;
+  ++pushed_;
+  if (queue_.size() >= max_queued_) {
+    queue_.pop_front();
+    ++dropped_;
+  }
+  queue_.push_back(scan);
+}
+
+void PushScanSource::Close() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  closed_ = true;
+}
+
+int64_t PushScanSource::pushed() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return pushed_;
+}
+
+int64_t PushScanSource::dropped() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return dropped_;
+}
+
+ScanSourceInterface::Status PushScanSource::Next(fogslam_io::LaserScan* scan) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (queue_.empty()) return closed_ ? Status::kEnd : Status::kPending;
+  *scan = std::move(queue_.front());
+  queue_.pop_front();
+  return Status::kScan;
+}
+
+std::unique_ptr<ScanSourceInterface> CreateLogScanSource(const std::string& path,
+                                                         int64_t max_scans) {
+  return std::make_unique<LogScanSource>(path, max_scans);
+}
+
+std::vector<std::string> ValidateTierConfig(const TierConfig& config, bool has_scan_source) {
+  std::vector<std::string> errors = config.Validate();
+  if (has_scan_source && config.role == "robot" && config.log.empty()) {
+    // TierConfig::Validate's "log: ..." is about the log the robot would read.
+    errors.erase(std::remove_if(errors.begin(), errors.end(),
+                                [](const std::string& e) { return e.rfind("log:", 0) == 0; }),
+                 errors.end());
+  }
+  return errors;
+}
+
+std::unique_ptr<TierInterface> CreateTier(const TierConfig& config, TierOptions options) {
+  const auto errors = ValidateTierConfig(config, options.source != nullptr);
+  if (!errors.empty()) throw std::runtime_error("tier config: " + errors.front());
+  return std::make_unique<Tier>(config, std::move(options));
+}
+
+int RunTier(const TierConfig& config) {
+  auto tier = CreateTier(config);
+  tier->Start();
+  return tier->Wait();
 }
 
 }  // namespace fogslam_tiers
