@@ -39,11 +39,24 @@ fi
 sum=0
 for role in robot edge cloud; do
   q=$(cat "/sys/fs/cgroup/cpu/$name-$role/cpu.cfs_quota_us")
+  p=$(cat "/sys/fs/cgroup/cpu/$name-$role/cpu.cfs_period_us")
+  [ "$p" = 10000 ] || fail "$role: CFS period $p, not 10 ms"
   sum=$((sum + q))
 done
-within "$sum" $(( $(nproc) * 100000 - 10 )) $(( $(nproc) * 100000 + 10 )) || fail "quotas add up to $sum"
+within "$sum" $(( $(nproc) * 10000 - 10 )) $(( $(nproc) * 10000 + 10 )) || fail "quotas add up to $sum"
+robot_q=$(cat "/sys/fs/cgroup/cpu/$name-robot/cpu.cfs_quota_us")
+within "$robot_q" $(( $(nproc) * 10000 * 24 / 180 - 2 )) $(( $(nproc) * 10000 * 24 / 180 + 2 )) ||
+  fail "robot quota $robot_q is not 2.4/18 of the host"
 [ "$(cat /sys/fs/cgroup/memory/$name-robot/memory.limit_in_bytes)" = $((512 << 20)) ] || fail "robot memory limit"
 "$tb" exec --name "$name" robot -- cat /proc/self/cgroup | grep -q "cpu:/$name-robot" || fail "exec did not join the cgroup"
+if [ -d /sys/fs/cgroup/cpuacct ] && [ ! -e /sys/fs/cgroup/cpu/cpuacct.usage ]; then
+  "$tb" exec --name "$name" cloud -- cat /proc/self/cgroup | grep -q "cpuacct:/$name-cloud" ||
+    fail "exec did not join the cpuacct group"
+  before=$(cat "/sys/fs/cgroup/cpuacct/$name-cloud/cpuacct.usage")
+  "$tb" exec --name "$name" cloud -- timeout 0.3 sh -c 'while :; do :; done' || true
+  after=$(cat "/sys/fs/cgroup/cpuacct/$name-cloud/cpuacct.usage")
+  [ "$after" -gt "$before" ] || fail "cpuacct.usage of the cloud did not grow"
+fi
 
 # LCM udpm crosses robot-edge (ttl=1, the link's own group), and stops when it is cut.
 url='udpm://239.255.231.1:7667?ttl=1'
@@ -70,7 +83,7 @@ within "$ec2" 2 4.4 || fail "edge-cloud goodput $ec2 after set 4"
 
 "$tb" down --name "$name"
 ip netns list | grep -q "^$name-" && fail "namespaces left after down"
-ls /sys/fs/cgroup/cpu | grep -q "^$name-" && fail "cgroups left after down"
+ls /sys/fs/cgroup/cpu /sys/fs/cgroup/cpuacct /sys/fs/cgroup/memory 2>/dev/null | grep -q "^$name-" && fail "cgroups left after down"
 
 # run: torn down after a failing command and after SIGINT.
 "$tb" run --name "$name" -- false && fail "run hid the command's failure"
