@@ -87,5 +87,41 @@ TEST(TierConfig, LoadNamesFileLineAndKey) {
   EXPECT_THROW(LoadTierConfig(dir / "missing.conf"), std::runtime_error);
 }
 
+TEST(TierConfig, BrokerInputsAreKeysWithTheOldDefaults) {
+  const TierConfig d;
+  EXPECT_EQ(d.prior_robot_particle_s, 0.004);
+  EXPECT_EQ(d.prior_edge_particle_s, 0.002);
+  EXPECT_EQ(d.prior_cloud_particle_s, 0.001);
+  EXPECT_EQ(d.broker_rho, 1000.0);
+  EXPECT_EQ(d.broker_deadline_s, 1e6);
+  EXPECT_EQ(d.migration_bytes_prior, 20000.0);
+  fogslam_test::TempDir dir;
+  std::ofstream(dir / "edge.conf") << TierConfigToText(Valid()) << "edge_cost = 0.25\n"
+                                   << "prior_cloud_particle_s = 0.0125\nbroker_rho = 7\n"
+                                   << "broker_deadline_s = 0.5\nscan_bytes = 1234\n";
+  const TierConfig c = LoadTierConfig(dir / "edge.conf");
+  EXPECT_EQ(c.edge_cost, 0.25);
+  EXPECT_EQ(c.prior_cloud_particle_s, 0.0125);
+  EXPECT_EQ(c.broker_rho, 7.0);
+  EXPECT_EQ(c.broker_deadline_s, 0.5);
+  EXPECT_EQ(c.scan_bytes, 1234.0);
+  EXPECT_EQ(TierConfigToText(LoadTierConfig(dir / "edge.conf")), TierConfigToText(c));
+  TierConfig bad = Valid();
+  bad.prior_edge_particle_s = 0.0;
+  bad.cloud_cost = -1.0;
+  const auto e = bad.Validate();
+  ASSERT_EQ(e.size(), 2u);
+  EXPECT_EQ(e[0].rfind("prior_edge_particle_s: must be > 0", 0), 0u) << e[0];
+  EXPECT_EQ(e[1].rfind("cloud_cost: must be >= 0", 0), 0u) << e[1];
+  std::ofstream(dir / "bad.conf") << TierConfigToText(Valid()) << "broker_rho = fast\n";
+  try {
+    LoadTierConfig(dir / "bad.conf");
+    FAIL() << "no error";
+  } catch (const std::runtime_error& ex) {
+    EXPECT_NE(std::string(ex.what()).find("broker_rho: not a number: 'fast'"), std::string::npos)
+        << ex.what();
+  }
+}
+
 }  // namespace
 }  // namespace fogslam_tiers

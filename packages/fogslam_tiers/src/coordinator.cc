@@ -22,13 +22,6 @@
 namespace fogslam_tiers {
 namespace {
 
-// Priors for one particle's step time until a tier has reported (s). Measured values
-// replace them after the first step.
-constexpr double kPriorRobotS = 0.004, kPriorEdgeS = 0.002, kPriorCloudS = 0.001;
-// Bytes per particle a migration moves, as the broker's estimate (a state record plus a
-// few tiles); per-scan message sizes.
-constexpr double kMigrationBytes = 20000.0, kScanBytes = 3000.0, kUpdateBytes = 300.0;
-
 int RoleRank(const std::string& role) { return role == "robot" ? 0 : role == "edge" ? 1 : 2; }
 
 }  // namespace
@@ -110,8 +103,8 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
   const std::vector<std::string> order = OrderedAlive();
   fogslam_offload::OffloadInputs in;
   in.particles = config_.particles;
-  in.rho = 1000.0;
-  in.deadline_s = 1e6;
+  in.rho = config_.broker_rho;
+  in.deadline_s = config_.broker_deadline_s;
   const double re = config_.robot_edge_mbps * 1e6 / 8.0, ec = config_.edge_cloud_mbps * 1e6 / 8.0;
   std::vector<std::string> names;  // model tier k -> worker id
   bool have_robot = false;
@@ -120,12 +113,12 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
     if (w.role != "robot" || have_robot) continue;
     have_robot = true;
     names.push_back(id);
-    const double pr = w.per_particle_s > 0.0 ? w.per_particle_s : kPriorRobotS;
+    const double pr = w.per_particle_s > 0.0 ? w.per_particle_s : config_.prior_robot_particle_s;
     in.robot.process_s = pr;
-    in.robot.energy_per_particle_j = 2.0 * pr;  // a ~2 W CPU share per particle
-    in.robot.comm_energy_j = 1e-4;
-    in.robot.energy_factor = 0.0;
-    in.robot.energy_budget_j = 1e9;
+    in.robot.energy_per_particle_j = config_.robot_particle_power_w * pr;
+    in.robot.comm_energy_j = config_.robot_comm_energy_j;
+    in.robot.energy_factor = config_.robot_energy_factor;
+    in.robot.energy_budget_j = config_.robot_energy_budget_j;
   }
   if (!have_robot) {
     names.push_back("");
@@ -138,11 +131,11 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
     wi.name = id;
     const bool cloud = w.role == "cloud";
     wi.kind = cloud ? fogslam_offload::TierKind::kCloud : fogslam_offload::TierKind::kEdge;
-    wi.process_s = w.per_particle_s > 0.0 ? w.per_particle_s : (cloud ? kPriorCloudS : kPriorEdgeS);
-    wi.send_s = kScanBytes / re + (cloud ? kScanBytes / ec : 0.0);
-    wi.return_s = kUpdateBytes / re + (cloud ? kUpdateBytes / ec : 0.0);
-    wi.cost = cloud ? 0.0005 : 0.001;
-    wi.cost_weight = 1.0;
+    wi.process_s = w.per_particle_s > 0.0 ? w.per_particle_s : (cloud ? config_.prior_cloud_particle_s : config_.prior_edge_particle_s);
+    wi.send_s = config_.scan_bytes / re + (cloud ? config_.scan_bytes / ec : 0.0);
+    wi.return_s = config_.update_bytes / re + (cloud ? config_.update_bytes / ec : 0.0);
+    wi.cost = cloud ? config_.cloud_cost : config_.edge_cost;
+    wi.cost_weight = cloud ? config_.cloud_cost_weight : config_.edge_cost_weight;
     in.workers.push_back(wi);
     names.push_back(id);
   }
@@ -156,7 +149,7 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
       moved += self ? local_->migrations_sent() : w.migrations_sent;
       bytes += self ? local_->migrated_bytes() : w.migrated_bytes;
     }
-    const double per = moved > 0 ? static_cast<double>(bytes) / moved : kMigrationBytes;
+    const double per = moved > 0 ? static_cast<double>(bytes) / moved : config_.migration_bytes_prior;
     for (size_t k = 0; k < names.size(); ++k) {
       // "Current" is where the children are if none moves: on their parents' tiers.
       auto it = natural->find(names[k]);

@@ -5,6 +5,7 @@
 #include <map>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 namespace fogslam_tiers {
 namespace {
@@ -88,6 +89,28 @@ std::vector<std::string> TierConfig::Validate() const {
   if (!(edge_cloud_mbps > 0.0)) e.push_back("edge_cloud_mbps: must be > 0");
   if (!(deadline_s > 0.0)) e.push_back("deadline_s: must be > 0");
   if (!(exit_after_s >= 0.0)) e.push_back("exit_after_s: must be >= 0");
+  const std::pair<const char*, double> positive[] = {
+      {"prior_robot_particle_s", prior_robot_particle_s},
+      {"prior_edge_particle_s", prior_edge_particle_s},
+      {"prior_cloud_particle_s", prior_cloud_particle_s},
+      {"robot_energy_budget_j", robot_energy_budget_j},
+      {"broker_deadline_s", broker_deadline_s},
+      {"scan_bytes", scan_bytes},
+      {"update_bytes", update_bytes},
+      {"migration_bytes_prior", migration_bytes_prior}};
+  for (const auto& [name, v] : positive)
+    if (!(v > 0.0)) e.push_back(std::string(name) + ": must be > 0, got " + std::to_string(v));
+  const std::pair<const char*, double> non_negative[] = {
+      {"robot_particle_power_w", robot_particle_power_w},
+      {"robot_comm_energy_j", robot_comm_energy_j},
+      {"robot_energy_factor", robot_energy_factor},
+      {"edge_cost", edge_cost},
+      {"cloud_cost", cloud_cost},
+      {"edge_cost_weight", edge_cost_weight},
+      {"cloud_cost_weight", cloud_cost_weight},
+      {"broker_rho", broker_rho}};
+  for (const auto& [name, v] : non_negative)
+    if (!(v >= 0.0)) e.push_back(std::string(name) + ": must be >= 0, got " + std::to_string(v));
   return e;
 }
 
@@ -125,25 +148,44 @@ TierConfig LoadTierConfig(const std::string& path) {
       else
         *out = static_cast<int>(t);
     };
-    if (k == "role") str(&c.role);
-    else if (k == "worker_id") str(&c.worker_id);
-    else if (k == "edge_id") str(&c.edge_id);
-    else if (k == "url") str(&c.url);
-    else if (k == "key") str(&c.key);
-    else if (k == "heartbeat_period_s") dbl(&c.heartbeat_period_s);
-    else if (k == "loss_timeout_s") dbl(&c.loss_timeout_s);
-    else if (k == "retransmit_after_s") dbl(&c.retransmit_after_s);
-    else if (k == "max_attempts") i32(&c.max_attempts);
-    else if (k == "drop_probability") dbl(&c.drop_probability);
-    else if (k == "threads") i32(&c.threads);
-    else if (k == "filter_config") str(&c.filter_config);
-    else if (k == "seed") i64(&c.seed);
-    else if (k == "log") str(&c.log);
-    else if (k == "max_scans") i64(&c.max_scans);
-    else if (k == "particles") i64(&c.particles);
-    else if (k == "policy") str(&c.policy);
-    else if (k == "out_dir") str(&c.out_dir);
-    else if (k == "cloud_url") str(&c.cloud_url);
+    if (k == "role")
+      str(&c.role);
+    else if (k == "worker_id")
+      str(&c.worker_id);
+    else if (k == "edge_id")
+      str(&c.edge_id);
+    else if (k == "url")
+      str(&c.url);
+    else if (k == "key")
+      str(&c.key);
+    else if (k == "heartbeat_period_s")
+      dbl(&c.heartbeat_period_s);
+    else if (k == "loss_timeout_s")
+      dbl(&c.loss_timeout_s);
+    else if (k == "retransmit_after_s")
+      dbl(&c.retransmit_after_s);
+    else if (k == "max_attempts")
+      i32(&c.max_attempts);
+    else if (k == "drop_probability")
+      dbl(&c.drop_probability);
+    else if (k == "threads")
+      i32(&c.threads);
+    else if (k == "filter_config")
+      str(&c.filter_config);
+    else if (k == "seed")
+      i64(&c.seed);
+    else if (k == "log")
+      str(&c.log);
+    else if (k == "max_scans")
+      i64(&c.max_scans);
+    else if (k == "particles")
+      i64(&c.particles);
+    else if (k == "policy")
+      str(&c.policy);
+    else if (k == "out_dir")
+      str(&c.out_dir);
+    else if (k == "cloud_url")
+      str(&c.cloud_url);
     else if (k == "workers" || k == "cloud_workers") {
       std::vector<std::string>* list = k == "workers" ? &c.workers : &c.cloud_workers;
       list->clear();
@@ -153,20 +195,64 @@ TierConfig LoadTierConfig(const std::string& path) {
         w = Trim(w);
         if (!w.empty()) list->push_back(w);
       }
-    } else if (k == "join_wait_s") dbl(&c.join_wait_s);
-    else if (k == "robot_edge_mbps") dbl(&c.robot_edge_mbps);
-    else if (k == "edge_cloud_mbps") dbl(&c.edge_cloud_mbps);
-    else if (k == "deadline_s") dbl(&c.deadline_s);
+    } else if (k == "join_wait_s")
+      dbl(&c.join_wait_s);
+    else if (k == "robot_edge_mbps")
+      dbl(&c.robot_edge_mbps);
+    else if (k == "edge_cloud_mbps")
+      dbl(&c.edge_cloud_mbps);
+    else if (k == "deadline_s")
+      dbl(&c.deadline_s);
     else if (k == "realtime") {
-      if (v == "true" || v == "1") c.realtime = true;
-      else if (v == "false" || v == "0") c.realtime = false;
-      else errors.push_back(where + k + ": must be true or false, got '" + v + "'");
+      if (v == "true" || v == "1")
+        c.realtime = true;
+      else if (v == "false" || v == "0")
+        c.realtime = false;
+      else
+        errors.push_back(where + k + ": must be true or false, got '" + v + "'");
     } else if (k == "measure_full_map") {
-      if (v == "true" || v == "1") c.measure_full_map = true;
-      else if (v == "false" || v == "0") c.measure_full_map = false;
-      else errors.push_back(where + k + ": must be true or false, got '" + v + "'");
-    } else if (k == "exit_after_s") dbl(&c.exit_after_s);
-    else errors.push_back(where + "unknown key '" + k + "'");
+      if (v == "true" || v == "1")
+        c.measure_full_map = true;
+      else if (v == "false" || v == "0")
+        c.measure_full_map = false;
+      else
+        errors.push_back(where + k + ": must be true or false, got '" + v + "'");
+    } else if (k == "exit_after_s")
+      dbl(&c.exit_after_s);
+    else if (k == "prior_robot_particle_s")
+      dbl(&c.prior_robot_particle_s);
+    else if (k == "prior_edge_particle_s")
+      dbl(&c.prior_edge_particle_s);
+    else if (k == "prior_cloud_particle_s")
+      dbl(&c.prior_cloud_particle_s);
+    else if (k == "robot_particle_power_w")
+      dbl(&c.robot_particle_power_w);
+    else if (k == "robot_comm_energy_j")
+      dbl(&c.robot_comm_energy_j);
+    else if (k == "robot_energy_factor")
+      dbl(&c.robot_energy_factor);
+    else if (k == "robot_energy_budget_j")
+      dbl(&c.robot_energy_budget_j);
+    else if (k == "edge_cost")
+      dbl(&c.edge_cost);
+    else if (k == "cloud_cost")
+      dbl(&c.cloud_cost);
+    else if (k == "edge_cost_weight")
+      dbl(&c.edge_cost_weight);
+    else if (k == "cloud_cost_weight")
+      dbl(&c.cloud_cost_weight);
+    else if (k == "broker_rho")
+      dbl(&c.broker_rho);
+    else if (k == "broker_deadline_s")
+      dbl(&c.broker_deadline_s);
+    else if (k == "scan_bytes")
+      dbl(&c.scan_bytes);
+    else if (k == "update_bytes")
+      dbl(&c.update_bytes);
+    else if (k == "migration_bytes_prior")
+      dbl(&c.migration_bytes_prior);
+    else
+      errors.push_back(where + "unknown key '" + k + "'");
   }
   for (const auto& e : c.Validate()) errors.push_back(path + ": " + e);
   if (!errors.empty()) {
@@ -188,12 +274,25 @@ std::string TierConfigToText(const TierConfig& c) {
     << "\nretransmit_after_s = " << c.retransmit_after_s << "\nmax_attempts = " << c.max_attempts
     << "\ndrop_probability = " << c.drop_probability << "\nthreads = " << c.threads
     << "\nfilter_config = " << c.filter_config << "\nseed = " << c.seed << "\nlog = " << c.log
-    << "\nmax_scans = " << c.max_scans << "\nrealtime = " << (c.realtime ? "true" : "false") << "\nparticles = " << c.particles
-    << "\npolicy = " << c.policy << "\nout_dir = " << c.out_dir
+    << "\nmax_scans = " << c.max_scans << "\nrealtime = " << (c.realtime ? "true" : "false")
+    << "\nparticles = " << c.particles << "\npolicy = " << c.policy << "\nout_dir = " << c.out_dir
     << "\nworkers = " << Join(c.workers) << "\njoin_wait_s = " << c.join_wait_s
     << "\nrobot_edge_mbps = " << c.robot_edge_mbps << "\nedge_cloud_mbps = " << c.edge_cloud_mbps
-    << "\ndeadline_s = " << c.deadline_s << "\nmeasure_full_map = " << (c.measure_full_map ? "true" : "false")
-    << "\nexit_after_s = " << c.exit_after_s << "\n";
+    << "\ndeadline_s = " << c.deadline_s
+    << "\nmeasure_full_map = " << (c.measure_full_map ? "true" : "false")
+    << "\nexit_after_s = " << c.exit_after_s
+    << "\nprior_robot_particle_s = " << c.prior_robot_particle_s
+    << "\nprior_edge_particle_s = " << c.prior_edge_particle_s
+    << "\nprior_cloud_particle_s = " << c.prior_cloud_particle_s
+    << "\nrobot_particle_power_w = " << c.robot_particle_power_w
+    << "\nrobot_comm_energy_j = " << c.robot_comm_energy_j
+    << "\nrobot_energy_factor = " << c.robot_energy_factor
+    << "\nrobot_energy_budget_j = " << c.robot_energy_budget_j << "\nedge_cost = " << c.edge_cost
+    << "\ncloud_cost = " << c.cloud_cost << "\nedge_cost_weight = " << c.edge_cost_weight
+    << "\ncloud_cost_weight = " << c.cloud_cost_weight << "\nbroker_rho = " << c.broker_rho
+    << "\nbroker_deadline_s = " << c.broker_deadline_s << "\nscan_bytes = " << c.scan_bytes
+    << "\nupdate_bytes = " << c.update_bytes
+    << "\nmigration_bytes_prior = " << c.migration_bytes_prior << "\n";
   return o.str();
 }
 

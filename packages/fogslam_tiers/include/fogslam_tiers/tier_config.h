@@ -11,39 +11,59 @@ namespace fogslam_tiers {
 // `key = value` lines ('#' starts a comment). Every key is listed below; unknown keys are
 // errors. Keys marked (edge) or (robot) matter only for that role.
 struct TierConfig {
-  std::string role;               // role: robot | edge | cloud
-  std::string worker_id;          // worker_id: unique on the bus, e.g. "cloud-1"
-  std::string edge_id = "edge";   // edge_id: the coordinator's worker id
-  std::string url;                // url: LCM URL of this tier's link (robot, edge:
-                                  //   robot-edge; cloud: edge-cloud); udpm://... or tcpq://...
-  std::string cloud_url;          // cloud_url: (edge) the edge-cloud link when it is not
-                                  //   `url`; the edge bridges the two ("" = one bus)
+  std::string role;              // role: robot | edge | cloud
+  std::string worker_id;         // worker_id: unique on the bus, e.g. "cloud-1"
+  std::string edge_id = "edge";  // edge_id: the coordinator's worker id
+  std::string url;               // url: LCM URL of this tier's link (robot, edge:
+                                 //   robot-edge; cloud: edge-cloud); udpm://... or tcpq://...
+  std::string cloud_url;         // cloud_url: (edge) the edge-cloud link when it is not
+                                 //   `url`; the edge bridges the two ("" = one bus)
   std::vector<std::string> cloud_workers;  // cloud_workers: (edge) ids on the cloud link
-  std::string key;                // key: shared HMAC secret (>= 16 characters)
-  double heartbeat_period_s = 0.1;  // heartbeat_period_s
-  double loss_timeout_s = 0.5;      // loss_timeout_s: silent this long -> lost
-  double retransmit_after_s = 0.05; // retransmit_after_s: reliable messages
-  int max_attempts = 200;           // max_attempts: resends before giving up (backoff 8x)
-  double drop_probability = 0.0;    // drop_probability: injected receive loss (tests)
-  int threads = 1;                  // threads: stepping this tier's particles
-  std::string filter_config;        // filter_config: [slam] .ini ("" = defaults)
-  int64_t seed = 1;                 // seed: run seed (every tier must agree)
+  std::string key;                         // key: shared HMAC secret (>= 16 characters)
+  double heartbeat_period_s = 0.1;         // heartbeat_period_s
+  double loss_timeout_s = 0.5;             // loss_timeout_s: silent this long -> lost
+  double retransmit_after_s = 0.05;        // retransmit_after_s: reliable messages
+  int max_attempts = 200;                  // max_attempts: resends before giving up (backoff 8x)
+  double drop_probability = 0.0;           // drop_probability: injected receive loss (tests)
+  int threads = 1;                         // threads: stepping this tier's particles
+  std::string filter_config;               // filter_config: [slam] .ini ("" = defaults)
+  int64_t seed = 1;                        // seed: run seed (every tier must agree)
   // (robot)
-  std::string log;                  // log: input log
-  int64_t max_scans = 0;            // max_scans: stop after this many read (0 = all)
-  bool realtime = false;            // realtime: send each scan at its recorded time
-                                    //   (false: as fast as the pipeline allows)
+  std::string log;        // log: input log
+  int64_t max_scans = 0;  // max_scans: stop after this many read (0 = all)
+  bool realtime = false;  // realtime: send each scan at its recorded time
+                          //   (false: as fast as the pipeline allows)
   // (edge)
-  int64_t particles = 30;           // particles
-  std::string policy = "ilp";       // policy: static_robot|static_edge|static_cloud|ilp
-  std::string out_dir;              // out_dir: where the run's outputs go
-  std::vector<std::string> workers; // workers: ids expected, comma-separated
-  double join_wait_s = 3.0;         // join_wait_s: wait at start for every worker
-  double robot_edge_mbps = 100.0;   // robot_edge_mbps: link bandwidth for the broker
-  double edge_cloud_mbps = 15.0;    // edge_cloud_mbps
-  double deadline_s = 1.0;          // deadline_s: Tres, a step slower than this is a miss
-  bool measure_full_map = true;     // measure_full_map: compute full_map_bytes_equivalent
-  double exit_after_s = 0.0;        // exit_after_s: (tests) SIGKILL-like exit after this long
+  int64_t particles = 30;            // particles
+  std::string policy = "ilp";        // policy: static_robot|static_edge|static_cloud|ilp
+  std::string out_dir;               // out_dir: where the run's outputs go
+  std::vector<std::string> workers;  // workers: ids expected, comma-separated
+  double join_wait_s = 3.0;          // join_wait_s: wait at start for every worker
+  double robot_edge_mbps = 100.0;    // robot_edge_mbps: link bandwidth for the broker
+  double edge_cloud_mbps = 15.0;     // edge_cloud_mbps
+  double deadline_s = 1.0;           // deadline_s: Tres, a step slower than this is a miss
+  bool measure_full_map = true;      // measure_full_map: compute full_map_bytes_equivalent
+  // (edge) The broker's model (DESIGN.md 5). The per-particle step times are priors:
+  // each tier's measured time (an EWMA of its reports) replaces its prior after its
+  // first step, and the measured bytes per migration replace migration_bytes_prior.
+  double prior_robot_particle_s = 0.004;   // prior_robot_particle_s: Pr, s per particle
+  double prior_edge_particle_s = 0.002;    // prior_edge_particle_s: Pe, s per particle
+  double prior_cloud_particle_s = 0.001;   // prior_cloud_particle_s: Pc, s per particle
+  double robot_particle_power_w = 2.0;     // robot_particle_power_w: Er = this * Pr, W
+  double robot_comm_energy_j = 1e-4;       // robot_comm_energy_j: Eo, J per particle
+  double robot_energy_factor = 0.0;        // robot_energy_factor: omega, J per particle
+  double robot_energy_budget_j = 1e9;      // robot_energy_budget_j: Ethr, J
+  double edge_cost = 0.001;                // edge_cost: Ce, cost units per particle
+  double cloud_cost = 0.0005;              // cloud_cost: Cc, cost units per particle
+  double edge_cost_weight = 1.0;           // edge_cost_weight: alpha (dimensionless)
+  double cloud_cost_weight = 1.0;          // cloud_cost_weight: beta (dimensionless)
+  double broker_rho = 1000.0;              // broker_rho: rho, cost units per s of makespan
+  double broker_deadline_s = 1e6;          // broker_deadline_s: Tres, x*T <= this on every
+                                           //   tier, s (1e6: no limit)
+  double scan_bytes = 3000.0;              // scan_bytes: one observation on the wire, bytes
+  double update_bytes = 300.0;             // update_bytes: one location update, bytes
+  double migration_bytes_prior = 20000.0;  // migration_bytes_prior: one migration, bytes
+  double exit_after_s = 0.0;  // exit_after_s: (tests) SIGKILL-like exit after this long
 
   // Empty when valid; otherwise one message per bad key, naming it.
   std::vector<std::string> Validate() const;
