@@ -193,6 +193,17 @@ TEST(MapWritersTest, OctomapEqualsTheTreeBuiltVoxelByVoxel) {
   EXPECT_TRUE(fast == slow) << "sizes " << fast.size() << " vs " << slow.size();
 }
 
+TEST(MapWritersTest, OctomapOfAnAllUnknownGridIsAnEmptyTree) {
+  mrpt::maps::COccupancyGridMap2D g(-1.0, 1.0, -1.0, 1.0, 0.05);
+  g.fill(0.5f);
+  TempDir dir;
+  WriteOctomapBt(g, dir / "m.bt", 1.0);
+  octomap::OcTree tree(0.1);
+  ASSERT_TRUE(tree.readBinary(dir / "m.bt"));
+  EXPECT_EQ(tree.size(), 0u);
+  EXPECT_NEAR(tree.getResolution(), 0.05, 1e-9);
+}
+
 TEST(MapWritersTest, OctomapRejectsNonPositiveHeight) {
   TempDir dir;
   EXPECT_THROW(WriteOctomapBt(TestGrid(), dir / "m.bt", 0.0), std::invalid_argument);

@@ -75,87 +75,111 @@ void WriteMapPgmYaml(const mrpt::maps::COccupancyGridMap2D& grid, const std::str
 
 namespace {
 
-// Builds the extruded tree directly, node by node: an aligned cube whose footprint is
-// all occupied (or all free) grid cells and whose height lies inside the column becomes
-// one (pruned) leaf; a cube touching no known cell is left out; anything else is split.
-// That costs O(nodes) instead of one setNodeValue() per voxel (a 40 m x 40 m map,
-// 2 m high, is 25 million voxels: 20 s the simple way). A subclass, because an empty
-// OcTree's root can only be created from inside.
-class ExtrudedTree : public octomap::OcTree {
+// Writes the extruded tree's .bt file straight from the grid, without building an
+// OcTree: octomap's binary format is the pruned tree depth first, two bytes per inner
+// node (two bits per child: 00 none, 01 occupied leaf, 10 free leaf, 11 inner). A cube
+// whose footprint is all occupied (or all free) grid cells and whose height lies inside
+// the column is one leaf; a cube touching no known cell is left out; anything else is
+// inner. The footprints come from a pyramid of aligned squares (one byte per square:
+// which classes it holds), 4/3 byte per grid cell in all; the output is the tree's
+// 2 bytes per inner node. Equal, byte for byte, to OcTree::writeBinary of the tree built
+// voxel by voxel (writers_test).
+class ExtrudedTreeWriter {
  public:
-  using octomap::OcTree::OcTree;
+  static constexpr uint8_t kOcc = 1, kFree = 2, kUnknown = 4;
 
   // Cell (cx, cy) has key (kx0 + cx, ky0 + cy); layers have keys [kz0, kz0 + layers).
-  void Build(const mrpt::maps::COccupancyGridMap2D& grid, int kx0, int ky0, int kz0, int layers) {
-    w_ = static_cast<int>(grid.getSizeX());
-    h_ = static_cast<int>(grid.getSizeY());
-    kx0_ = kx0;
-    ky0_ = ky0;
-    kz0_ = kz0;
-    kz1_ = kz0 + layers;
-    // Summed-area tables of occupied and free cells: sat[(y) * (w+1) + x] counts cells
-    // with cx < x and cy < y.
-    occ_.assign(size_t(w_ + 1) * (h_ + 1), 0);
-    free_.assign(occ_.size(), 0);
-    for (int cy = 0; cy < h_; ++cy)
-      for (int cx = 0; cx < w_; ++cx) {
+  ExtrudedTreeWriter(const mrpt::maps::COccupancyGridMap2D& grid, unsigned tree_depth, int kx0,
+                     int ky0, int kz0, int layers)
+      : depth_(tree_depth), kz0_(kz0), kz1_(kz0 + layers) {
+    Level base;
+    base.x0 = kx0;
+    base.y0 = ky0;
+    base.w = static_cast<int>(grid.getSizeX());
+    base.h = static_cast<int>(grid.getSizeY());
+    base.bits.resize(size_t(base.w) * base.h);
+    for (int cy = 0; cy < base.h; ++cy)
+      for (int cx = 0; cx < base.w; ++cx) {
         const CellClass c = ClassifyCell(grid.getCell(cx, cy));
-        const size_t i = size_t(cy + 1) * (w_ + 1) + cx + 1;
-        const size_t up = size_t(cy) * (w_ + 1) + cx + 1, left = i - 1, diag = up - 1;
-        occ_[i] = occ_[up] + occ_[left] - occ_[diag] + (c == CellClass::kOccupied);
-        free_[i] = free_[up] + free_[left] - free_[diag] + (c == CellClass::kFree);
+        base.bits[size_t(cy) * base.w + cx] = c == CellClass::kOccupied ? kOcc
+                                              : c == CellClass::kFree   ? kFree
+                                                                        : kUnknown;
       }
-    occ_value_ = getClampingThresMaxLog();
-    free_value_ = getClampingThresMinLog();
-    clear();
-    root = new octomap::OcTreeNode();
-    tree_size = 1;
-    if (!Fill(root, 0, 0, 0, 0)) {
-      clear();  // nothing known
-      return;
+    levels_.push_back(std::move(base));
+    for (unsigned k = 1; k <= depth_; ++k) {
+      const Level& lo = levels_.back();
+      Level up;
+      up.x0 = lo.x0 >> 1;
+      up.y0 = lo.y0 >> 1;
+      up.w = ((lo.x0 + lo.w - 1) >> 1) - up.x0 + 1;
+      up.h = ((lo.y0 + lo.h - 1) >> 1) - up.y0 + 1;
+      up.bits.resize(size_t(up.w) * up.h);
+      for (int y = 0; y < up.h; ++y)
+        for (int x = 0; x < up.w; ++x) {
+          const int X = 2 * (up.x0 + x), Y = 2 * (up.y0 + y);
+          up.bits[size_t(y) * up.w + x] =
+              lo.At(X, Y) | lo.At(X + 1, Y) | lo.At(X, Y + 1) | lo.At(X + 1, Y + 1);
+        }
+      levels_.push_back(std::move(up));
     }
-    updateInnerOccupancy();
+  }
+
+  // The tree's node count (the header's "size") and its binary data.
+  void Write(uint64_t* nodes, std::string* data) {
+    *nodes = 0;
+    data->clear();
+    if (Classify(0, 0, 0, 0) == 0) return;  // nothing known: an empty tree
+    *nodes = 1;  // the root (never a leaf: the grid is checked to fit the tree)
+    WriteNode(0, 0, 0, 0, nodes, data);
   }
 
  private:
-  int64_t Count(const std::vector<int64_t>& sat, int x0, int y0, int x1, int y1) const {
-    auto at = [&](int x, int y) { return sat[size_t(y) * (w_ + 1) + x]; };
-    return at(x1, y1) - at(x0, y1) - at(x1, y0) + at(x0, y0);
+  struct Level {
+    int x0 = 0, y0 = 0, w = 0, h = 0;  // squares [x0, x0 + w) x [y0, y0 + h) of this size
+    std::vector<uint8_t> bits;
+    uint8_t At(int x, int y) const {
+      x -= x0;
+      y -= y0;
+      if (x < 0 || y < 0 || x >= w || y >= h) return kUnknown;
+      return bits[size_t(y) * w + x];
+    }
+  };
+
+  // 0: no known voxel, 1: occupied leaf, 2: free leaf, 3: inner. (bx, by, bz): the
+  // cube's smallest keys.
+  int Classify(unsigned depth, int bx, int by, int bz) const {
+    const unsigned k = depth_ - depth;
+    const int size = 1 << k;
+    if (bz >= kz1_ || bz + size <= kz0_) return 0;
+    const uint8_t b = levels_[k].At(bx >> k, by >> k);
+    if ((b & (kOcc | kFree)) == 0) return 0;
+    if (bz >= kz0_ && bz + size <= kz1_ && (b == kOcc || b == kFree)) return b;
+    return 3;
   }
 
-  // Fills `node`, the cube at `depth` with smallest keys (bx, by, bz). Returns false
-  // when the cube holds no known voxel (the caller then deletes it).
-  bool Fill(octomap::OcTreeNode* node, unsigned depth, int bx, int by, int bz) {
-    const int size = 1 << (tree_depth - depth);
-    if (bz >= kz1_ || bz + size <= kz0_) return false;
-    const int x0 = std::max(bx - kx0_, 0), x1 = std::min(bx + size - kx0_, w_);
-    const int y0 = std::max(by - ky0_, 0), y1 = std::min(by + size - ky0_, h_);
-    if (x0 >= x1 || y0 >= y1) return false;
-    const int64_t n_occ = Count(occ_, x0, y0, x1, y1), n_free = Count(free_, x0, y0, x1, y1);
-    if (n_occ + n_free == 0) return false;
-    const int64_t area = int64_t(size) * size;
-    const bool z_inside = bz >= kz0_ && bz + size <= kz1_;
-    if (z_inside && (n_occ == area || n_free == area)) {
-      node->setLogOdds(n_occ == area ? occ_value_ : free_value_);
-      return true;
-    }
-    const int half = size / 2;
-    bool any = false;
+  void WriteNode(unsigned depth, int bx, int by, int bz, uint64_t* nodes, std::string* data) {
+    const int half = 1 << (depth_ - depth - 1);
+    int kind[8];
+    unsigned code = 0;
     for (unsigned i = 0; i < 8; ++i) {
-      octomap::OcTreeNode* child = createNodeChild(node, i);
-      if (Fill(child, depth + 1, bx + ((i & 1) ? half : 0), by + ((i & 2) ? half : 0),
-               bz + ((i & 4) ? half : 0))) {
-        any = true;
-      } else {
-        deleteNodeChild(node, i);
-      }
+      kind[i] = Classify(depth + 1, bx + ((i & 1) ? half : 0), by + ((i & 2) ? half : 0),
+                         bz + ((i & 4) ? half : 0));
+      // octomap's bit order: bit 2i set = free, bit 2i+1 set = occupied, both = inner.
+      static constexpr unsigned kBits[4] = {0, 2, 1, 3};
+      code |= kBits[kind[i]] << (2 * i);
+      *nodes += kind[i] != 0;
     }
-    return any;
+    data->push_back(static_cast<char>(code & 0xff));
+    data->push_back(static_cast<char>(code >> 8));
+    for (unsigned i = 0; i < 8; ++i)
+      if (kind[i] == 3)
+        WriteNode(depth + 1, bx + ((i & 1) ? half : 0), by + ((i & 2) ? half : 0),
+                  bz + ((i & 4) ? half : 0), nodes, data);
   }
 
-  int w_ = 0, h_ = 0, kx0_ = 0, ky0_ = 0, kz0_ = 0, kz1_ = 0;
-  std::vector<int64_t> occ_, free_;
-  float occ_value_ = 0.f, free_value_ = 0.f;
+  unsigned depth_;
+  int kz0_, kz1_;
+  std::vector<Level> levels_;  // levels_[k]: squares of 2^k cells
 };
 
 }  // namespace
@@ -169,7 +193,8 @@ void WriteOctomapBt(const mrpt::maps::COccupancyGridMap2D& grid, const std::stri
   const int w = static_cast<int>(grid.getSizeX()), h = static_cast<int>(grid.getSizeY());
   if (w == 0 || h == 0) throw std::runtime_error(path + ": the grid is empty");
   const int layers = std::max(1, static_cast<int>(std::lround(height_m / res)));
-  ExtrudedTree tree(res);
+  // An empty tree of the resolution: its key arithmetic and its file header.
+  octomap::OcTree tree(res);
   const int kx0 = tree.coordToKey(grid.idx2x(0)), ky0 = tree.coordToKey(grid.idx2y(0));
   const int kz0 = tree.coordToKey(0.5 * res);
   const int max_key = 1 << tree.getTreeDepth();
@@ -180,13 +205,24 @@ void WriteOctomapBt(const mrpt::maps::COccupancyGridMap2D& grid, const std::stri
       tree.coordToKey(grid.idx2y(h - 1)) != ky0 + h - 1 ||
       tree.coordToKey((layers - 0.5) * res) != kz0 + layers - 1)
     throw std::runtime_error(path + ": the grid does not fit an octree of its resolution");
-  tree.Build(grid, kx0, ky0, kz0, layers);
-  const std::string tmp = path + ".tmp";
-  if (!tree.writeBinary(tmp)) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": cannot write octomap");
+  uint64_t nodes = 0;
+  std::string data;
+  {
+    ExtrudedTreeWriter writer(grid, tree.getTreeDepth(), kx0, ky0, kz0, layers);
+    writer.Write(&nodes, &data);
   }
-  CommitFile(tmp, path);
+  // octomap's own header for an empty tree, with the node count put in.
+  std::ostringstream header_stream;
+  if (!tree.writeBinaryConst(header_stream))
+    throw std::runtime_error(path + ": cannot write octomap header");
+  std::string header = header_stream.str();
+  const size_t at = header.find("\nsize 0\n");
+  if (at == std::string::npos || header.size() < 5 ||
+      header.compare(header.size() - 5, 5, "data\n") != 0)
+    throw std::runtime_error(path + ": unexpected octomap header layout");
+  header.replace(at, 8, "\nsize " + std::to_string(nodes) + "\n");
+  header += data;
+  CommitFile(WriteTemp(path, header), path);
 }
 
 void WriteTrajectory(const std::vector<TrajectoryRow>& rows, const std::string& path) {
