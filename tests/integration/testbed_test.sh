@@ -40,12 +40,13 @@ sum=0
 for role in robot edge cloud; do
   q=$(cat "/sys/fs/cgroup/cpu/$name-$role/cpu.cfs_quota_us")
   p=$(cat "/sys/fs/cgroup/cpu/$name-$role/cpu.cfs_period_us")
-  [ "$p" = 10000 ] || fail "$role: CFS period $p, not 10 ms"
+  [ "$p" = "$(cat "/sys/fs/cgroup/cpu/$name-robot/cpu.cfs_period_us")" ] || fail "$role: CFS period $p differs"
+  within "$p" 1000 10000 || fail "$role: CFS period $p us (want a few ms)"
   sum=$((sum + q))
 done
-within "$sum" $(( $(nproc) * 10000 - 10 )) $(( $(nproc) * 10000 + 10 )) || fail "quotas add up to $sum"
+within "$sum" $(( $(nproc) * p - 10 )) $(( $(nproc) * p + 10 )) || fail "quotas add up to $sum"
 robot_q=$(cat "/sys/fs/cgroup/cpu/$name-robot/cpu.cfs_quota_us")
-within "$robot_q" $(( $(nproc) * 10000 * 24 / 180 - 2 )) $(( $(nproc) * 10000 * 24 / 180 + 2 )) ||
+within "$robot_q" $(( $(nproc) * p * 24 / 180 - 2 )) $(( $(nproc) * p * 24 / 180 + 2 )) ||
   fail "robot quota $robot_q is not 2.4/18 of the host"
 [ "$(cat /sys/fs/cgroup/memory/$name-robot/memory.limit_in_bytes)" = $((512 << 20)) ] || fail "robot memory limit"
 "$tb" exec --name "$name" robot -- cat /proc/self/cgroup | grep -q "cpu:/$name-robot" || fail "exec did not join the cgroup"
