@@ -1,4 +1,5 @@
 // fogslam slam: maps a log with the improved-proposal RBPF (fogslam_rbpf).
+#include <malloc.h>
 #include <mrpt/maps/COccupancyGridMap2D.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -7,6 +8,7 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -50,7 +52,7 @@ bool MakeDir(const std::string& dir) {
 int RunSlam(int argc, char** argv, int first) {
   std::string log_path, out_dir, config_path;
   int64_t particles = 30, seed = 1, max_scans = 0;
-  int64_t threads = static_cast<int64_t>(std::max(1u, std::thread::hardware_concurrency()));
+  int64_t threads = 0;  // 0: one per core
   FlagParser flags("fogslam slam",
                    "Maps a log with the improved-proposal RBPF and writes DIR/trajectory.txt "
                    "(best particle, every processed scan: ipc_timestamp x y theta), "
@@ -59,7 +61,7 @@ int RunSlam(int argc, char** argv, int first) {
   flags.AddInt("particles", &particles, "number of particles", true);
   flags.AddInt("seed", &seed, "run seed (same seed, same result, any --threads)", true);
   flags.AddString("out", &out_dir, "output directory (created)", true);
-  flags.AddInt("threads", &threads, "threads stepping particles (default: all cores)");
+  flags.AddInt("threads", &threads, "threads stepping particles, 0: one per core");
   flags.AddString("config", &config_path,
                   "filter .ini ([slam] section); default: the shipped config chosen from the "
                   "log's header or name");
@@ -74,10 +76,12 @@ int RunSlam(int argc, char** argv, int first) {
     std::cerr << "fogslam slam: error: --seed must be >= 0, got " << seed << "\n";
     return 2;
   }
-  if (threads < 1 || threads > 1024) {
-    std::cerr << "fogslam slam: error: --threads must be in [1, 1024], got " << threads << "\n";
+  if (threads < 0 || threads > 1024) {
+    std::cerr << "fogslam slam: error: --threads must be in [0, 1024], got " << threads << "\n";
     return 2;
   }
+  if (threads == 0)
+    threads = static_cast<int64_t>(std::max(1u, std::thread::hardware_concurrency()));
   if (max_scans < 0) {
     std::cerr << "fogslam slam: error: --max-scans must be >= 0, got " << max_scans << "\n";
     return 2;
@@ -105,14 +109,14 @@ int RunSlam(int argc, char** argv, int first) {
     std::cerr << "fogslam slam: error: " << out_dir << ": cannot create directory\n";
     return 1;
   }
-  fogslam_rbpf::Filter filter(options, static_cast<int>(particles), static_cast<uint64_t>(seed),
-                              static_cast<int>(threads));
+  auto filter = std::make_unique<fogslam_rbpf::Filter>(
+      options, static_cast<int>(particles), static_cast<uint64_t>(seed), static_cast<int>(threads));
   const bool tty = isatty(STDERR_FILENO);
   int64_t read = 0, processed = 0;
   auto last_bar = t0;
   do {
     ++read;
-    const auto r = filter.Process(scan);
+    const auto r = filter->Process(scan);
     processed += r.processed;
     if (tty) {
       const auto now = std::chrono::steady_clock::now();
@@ -123,11 +127,11 @@ int RunSlam(int argc, char** argv, int first) {
           std::fprintf(stderr, "\r[%s%s] %lld/%lld scans, %lld processed, N_eff %.1f ",
                        std::string(done, '#').c_str(), std::string(width - done, '.').c_str(),
                        static_cast<long long>(read), static_cast<long long>(max_scans),
-                       static_cast<long long>(processed), filter.last_neff());
+                       static_cast<long long>(processed), filter->last_neff());
         } else {
           std::fprintf(stderr, "\r%lld scans read, %lld processed, N_eff %.1f ",
                        static_cast<long long>(read), static_cast<long long>(processed),
-                       filter.last_neff());
+                       filter->last_neff());
         }
       }
     }
@@ -139,8 +143,15 @@ int RunSlam(int argc, char** argv, int first) {
   const double filter_peak_rss_mb = PeakRssMb();
   const double filter_cpu_s = CpuSeconds();
 
+  // Keep the best particle (its tiles are shared, not copied), free the rest of the filter
+  // and hand the memory back before the exports, so their buffers reuse it.
+  const fogslam_rbpf::Particle best = filter->particles()[filter->BestIndex()];
+  const int resamplings = filter->resamplings();
+  const double final_neff = filter->last_neff();
+  filter.reset();
+  malloc_trim(0);
   // The same writer `fogslam run`'s edge uses, so the two outputs compare byte for byte.
-  fogslam_rbpf::WriteParticleOutputs(filter.particles()[filter.BestIndex()], out_dir);
+  fogslam_rbpf::WriteParticleOutputs(best, out_dir);
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   fogslam_io::JsonObject stats;
@@ -154,8 +165,8 @@ int RunSlam(int argc, char** argv, int first) {
       .Add("output_s", wall_s - filter_s)
       .Add("filter_cpu_s", filter_cpu_s)
       .Add("cpu_s", CpuSeconds())
-      .Add("resamplings", filter.resamplings())
-      .Add("final_neff", filter.last_neff())
+      .Add("resamplings", resamplings)
+      .Add("final_neff", final_neff)
       .Add("particles", particles)
       .Add("threads", threads)
       .Add("seed", seed)
@@ -163,8 +174,7 @@ int RunSlam(int argc, char** argv, int first) {
   fogslam_io::WriteFileAtomically(out_dir + "/stats.json", stats.str() + "\n");
   std::printf("%lld scans read, %lld processed in %.2f s (%.1f ms/scan), %d resamplings -> %s\n",
               static_cast<long long>(read), static_cast<long long>(processed), wall_s,
-              processed > 0 ? 1000.0 * wall_s / processed : 0.0, filter.resamplings(),
-              out_dir.c_str());
+              processed > 0 ? 1000.0 * wall_s / processed : 0.0, resamplings, out_dir.c_str());
   return 0;
 }
 

@@ -72,7 +72,8 @@ inline double FastExpNeg(double x) {
   const int n = static_cast<int>(x * (1.0 / kLn2));
   const double r = x - n * kLn2;
   double p = 1.0 - r * (1.0 - r * (0.5 - r * (1.0 / 6 - r * (1.0 / 24 - r * (1.0 / 120 - r * (1.0 / 720 - r * (1.0 / 5040)))))));
-  return std::ldexp(p, -n);
+  // Scores see x < ln 2 (n = 0) almost always: skip the libm call (same value).
+  return n == 0 ? p : std::ldexp(p, -n);
 }
 
 // The nearest occupied cell mean within the kernel around the endpoint (hx, hy);
