@@ -28,3 +28,9 @@ add_test(NAME tiers_watch_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/in-netns ${CMAKE_CURRENT_SOURCE_DIR}/tiers_watch_test.sh
           ${FOGSLAM_BIN_DIR}/fogslam)
 set_tests_properties(tiers_watch_test PROPERTIES TIMEOUT 120)
+
+# tools/bench-offload on the testbed (root): sim, 2 particle counts, 20 scans, every strategy.
+add_test(NAME bench_offload_test
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_offload_test.sh ${CMAKE_SOURCE_DIR}
+          ${FOGSLAM_BIN_DIR}/fogslam)
+set_tests_properties(bench_offload_test PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)

@@ -1,0 +1,91 @@
+#!/usr/bin/env bash
+# tools/bench-offload on the testbed (root): the simulated world, 2 particle counts, 20
+# processed scans per run. Checks the CSV's columns, that every strategy ran every count
+# to the end, that the splits are what each strategy means, that the numbers are sane
+# (no timing thresholds), the plot, the summary table, the teardown, and bad input.
+# usage: bench_offload_test.sh SOURCE_DIR FOGSLAM
+set -euo pipefail
+src="$1"; fogslam="$2"
+bench="$src/tools/bench-offload"
+work="$(mktemp -d)"
+name="b$(printf '%04x' $((RANDOM % 65536)))"
+trap 'rm -rf "$work"; "$src/tools/testbed" down --name "$name" >/dev/null 2>&1 || true' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+
+"$fogslam" simulate --out "$work/world" --seed 3 >/dev/null
+"$bench" --dataset "$work/world/sim.clf" --particles 4,12 --max-scans 20 --out "$work/out" \
+  --robot-all --name "$name" --fogslam "$fogslam" >"$work/stdout" 2>"$work/stderr" ||
+  { cat "$work/stderr"; fail "bench-offload failed"; }
+cat "$work/stdout"
+
+ip netns list | grep -q "^$name-" && fail "testbed namespaces left behind"
+ls /sys/fs/cgroup/cpu | grep -q "^$name-" && fail "testbed cgroups left behind"
+grep -q "^machine: " "$work/stdout" || fail "no machine line in the summary"
+grep -q "^scaling: robot 0.27 cores / 512 MB" "$work/stdout" ||
+  [ "$(nproc)" != 2 ] || fail "no scaling line in the summary"
+[ "$(head -c 8 "$work/out/sim.png" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ] ||
+  fail "sim.png is not a PNG"
+
+python3 - "$work/out/sim.csv" <<'EOF'
+import csv, sys
+want = ("dataset,particles,policy,mean_block_ms,p95_block_ms,deadline_misses,feasible,"
+        "peak_robot_mb,bytes_robot_edge,bytes_edge_cloud").split(",")
+rows = list(csv.DictReader(open(sys.argv[1])))
+head = open(sys.argv[1]).readline().strip().split(",")
+assert head[:len(want)] == want, "CSV columns %s" % head
+policies = ["static_robot", "static_edge", "static_cloud", "ilp", "ilp_nocloud"]
+got = sorted((r["policy"], int(r["particles"])) for r in rows)
+assert got == sorted((p, n) for p in policies for n in (4, 12)), "rows %s" % got
+by = {(r["policy"], int(r["particles"])): r for r in rows}
+# A tier that failed is the tiers' bug, not the bench's: the bench must say so in the row
+# (and not count it feasible). At most one such run is tolerated, loudly.
+failed = [(k, r["note"]) for k, r in by.items() if int(r["processed_scans"]) != 20]
+for k, note in failed:
+    print("WARN: %s at %d particles did not complete: %s" % (k[0], k[1], note))
+    assert note, "%s: incomplete run without a note" % (k,)
+    assert by[k]["feasible"] == "0", "%s: an incomplete run counted feasible" % (k,)
+assert len(failed) <= 1, "%d runs did not complete" % len(failed)
+for (pol, n), r in by.items():
+    where = "%s at %d particles" % (pol, n)
+    assert r["dataset"] == "sim", where
+    if int(r["processed_scans"]) != 20:
+        continue
+    mean, p95 = float(r["mean_block_ms"]), float(r["p95_block_ms"])
+    assert 0 < mean < 10000 and 0 < p95 < 10000, "%s: block %s / %s ms" % (where, mean, p95)
+    assert 0 <= int(r["deadline_misses"]) <= 20, where
+    assert r["feasible"] in ("0", "1"), where
+    assert 5 < float(r["peak_robot_mb"]) < 512, "%s: robot peak %s MB" % (where,
+                                                                          r["peak_robot_mb"])
+    assert int(r["bytes_robot_edge"]) > 20 * 1000, "%s: robot-edge bytes" % where
+    for t in ("pr_ms", "pe_ms", "pc_ms"):
+        assert 0 < float(r[t]) < 1000, "%s: %s = %s" % (where, t, r[t])
+    split = dict(kv.split("=") for kv in r["split"].split())
+    split = {k: int(v) for k, v in split.items()}
+    assert sum(split.values()) == n, "%s: split %s" % (where, r["split"])
+    if pol == "static_robot": assert split["r"] == n, where
+    if pol == "static_edge": assert split["e"] == n, where
+    if pol == "static_cloud": assert split["c"] == n, where
+    if pol == "ilp_nocloud": assert split["c"] == 0, where
+    # The link is down from the start: only what the edge tried to send crosses it.
+    if pol == "ilp_nocloud":
+        assert int(r["bytes_edge_cloud"]) * 10 < int(by[("static_cloud", n)]["bytes_edge_cloud"]), \
+            "%s: %s bytes on a cut link" % (where, r["bytes_edge_cloud"])
+    # The model: robot-only at 12 particles takes 3x its time at 4.
+    if pol == "static_robot" and n == 12:
+        m4, m12 = float(by[(pol, 4)]["model_makespan_ms"]), float(r["model_makespan_ms"])
+        assert m12 > m4, "robot-only model makespan %s at 12, %s at 4" % (m12, m4)
+    assert float(r["loadavg_1m"]) >= 0 and float(r["others_cpu_cores"]) >= 0, where
+# The cloud carries the work only when it has particles.
+assert int(by[("static_cloud", 12)]["bytes_edge_cloud"]) > int(by[("static_edge", 12)]["bytes_edge_cloud"])
+print("csv ok: %d rows" % len(rows))
+EOF
+
+# Bad input: a clear error, no testbed made.
+out=$("$bench" --dataset "$work/world/sim.clf" --particles 4,x --out "$work/bad" --name "$name" \
+  --fogslam "$fogslam" 2>&1 || true)
+grep -q "particles" <<<"$out" || fail "bad --particles not named: $out"
+out=$("$bench" --dataset "$work/nope.clf" --particles 4 --out "$work/bad" --name "$name" \
+  --fogslam "$fogslam" 2>&1 || true)
+grep -q "no such file" <<<"$out" || fail "missing dataset not named: $out"
+ip netns list | grep -q "^$name-" && fail "namespaces left after bad input"
+echo "PASS: bench-offload"
