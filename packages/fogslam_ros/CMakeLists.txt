@@ -17,6 +17,7 @@ add_library(fogslam_ros
   src/param_table.cc
   src/params.cc
   src/ros_io.cc
+  src/tier_node.cc
 )
 target_include_directories(fogslam_ros PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(fogslam_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
@@ -29,3 +30,18 @@ add_library(fogslam_ros_policies SHARED
   src/policy_plugins.cc
 )
 target_link_libraries(fogslam_ros_policies PRIVATE fogslam_ros)
+
+# The tiers as nodelets (nodelet_plugins.xml), loaded from <devel>/lib.
+add_library(fogslam_ros_nodelets SHARED
+  src/tier_nodelets.cc
+)
+target_link_libraries(fogslam_ros_nodelets PRIVATE fogslam_ros)
+
+# The same tiers as standalone nodes: `rosrun fogslam_ros robot_tier_node` (rosrun looks
+# in <devel>/lib/fogslam_ros).
+foreach(role robot edge cloud)
+  add_executable(${role}_tier_node src/${role}_tier_node.cc)
+  target_link_libraries(${role}_tier_node PRIVATE fogslam_ros)
+  set_target_properties(${role}_tier_node PROPERTIES
+    RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+endforeach()

@@ -2,7 +2,7 @@
 <package format="2">
   <name>fogslam_ros</name>
   <version>0.1.0</version>
-  <description>ROS 1 shell around fogslam: broker policies as pluginlib plugins, map/pose/tf conversions, parameter loading, CARMEN log to bag conversion.</description>
+  <description>ROS 1 shell around fogslam: the tiers as nodelets and standalone nodes, broker policies as pluginlib plugins, map/pose/tf conversions, parameter loading, CARMEN log to bag conversion.</description>
   <maintainer email="fogslam@example.org">fogslam developers</maintainer>
   <license>BSD-3-Clause</license>
   <buildtool_depend>catkin</buildtool_depend>
@@ -23,5 +23,7 @@
   <export>
     <!-- Broker policies: base class fogslam_ros::PolicyPlugin. -->
     <fogslam_ros plugin="${prefix}/policy_plugins.xml"/>
+    <!-- The tiers as nodelets. -->
+    <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
   </export>
 </package>

@@ -200,7 +200,7 @@ TEST(SolveParams, LoadValidateDump) {
   t["relative_tolerance"] = 1e-9;
   const auto o = SolveOptionsFromParams(t, "/edge/fogslam_offload/Ilp");
   EXPECT_EQ(o.node_limit, 5000000000LL);
-  EXPECT_EQ(DumpSolveOptions(o), "node_limit: 5000000000\nrelative_tolerance: 1e-09\n");
+  EXPECT_EQ(DumpSolveOptions(o), "node_limit: 5000000000\nrelative_tolerance: 1.0e-09\n");
   t["relative_tolerance"] = 0.5;
   EXPECT_NE(ErrorOf([&] {
               SolveOptionsFromParams(t, "/edge/fogslam_offload/Ilp");

@@ -52,6 +52,10 @@ std::string FormatDouble(double v) {
   // YAML reads "30" as an integer; ParamTable accepts that for doubles, but keep the dump
   // unambiguous for other readers too.
   if (std::isfinite(v) && s.find_first_of(".en") == std::string::npos) s += ".0";
+  // YAML 1.1 (rosparam's PyYAML) reads "1e+06" as a string: a float needs a '.'.
+  const std::string::size_type e = s.find('e');
+  if (std::isfinite(v) && e != std::string::npos && s.find('.') == std::string::npos)
+    s.insert(e, ".0");
   return s;
 }
 

@@ -2,6 +2,7 @@
 
 #include <ros/names.h>
 
+#include "fogslam_tiers/tier.h"
 #include "param_table.h"
 
 namespace fogslam_ros {
@@ -27,6 +28,9 @@ ParamTable NodeTable(NodeOptions* o) {
   t.AddDouble("transform_tolerance_s", &o->transform_tolerance_s);
   t.AddString("save_map_stem", &o->save_map_stem);
   t.AddString("policy", &o->policy);
+  t.AddBool("publish_tf", &o->publish_tf);
+  t.AddDouble("end_after_idle_s", &o->end_after_idle_s);
+  t.AddInt("max_queued_scans", &o->max_queued_scans);
   t.AddNamespace("filter");
   t.AddNamespace("tier");
   // The policy's own namespace is "<package>/<Name>": its first component.
@@ -117,6 +121,22 @@ ParamTable TierTable(fogslam_tiers::TierConfig* c) {
   t.AddDouble("edge_cloud_mbps", &c->edge_cloud_mbps);
   t.AddDouble("deadline_s", &c->deadline_s);
   t.AddBool("measure_full_map", &c->measure_full_map);
+  t.AddDouble("prior_robot_particle_s", &c->prior_robot_particle_s);
+  t.AddDouble("prior_edge_particle_s", &c->prior_edge_particle_s);
+  t.AddDouble("prior_cloud_particle_s", &c->prior_cloud_particle_s);
+  t.AddDouble("robot_particle_power_w", &c->robot_particle_power_w);
+  t.AddDouble("robot_comm_energy_j", &c->robot_comm_energy_j);
+  t.AddDouble("robot_energy_factor", &c->robot_energy_factor);
+  t.AddDouble("robot_energy_budget_j", &c->robot_energy_budget_j);
+  t.AddDouble("edge_cost", &c->edge_cost);
+  t.AddDouble("cloud_cost", &c->cloud_cost);
+  t.AddDouble("edge_cost_weight", &c->edge_cost_weight);
+  t.AddDouble("cloud_cost_weight", &c->cloud_cost_weight);
+  t.AddDouble("broker_rho", &c->broker_rho);
+  t.AddDouble("broker_deadline_s", &c->broker_deadline_s);
+  t.AddDouble("scan_bytes", &c->scan_bytes);
+  t.AddDouble("update_bytes", &c->update_bytes);
+  t.AddDouble("migration_bytes_prior", &c->migration_bytes_prior);
   t.AddDouble("exit_after_s", &c->exit_after_s);
   return t;
 }
@@ -164,6 +184,8 @@ std::vector<std::string> NodeOptions::Validate() const {
   if (!(transform_publish_period_s >= 0.0)) e.push_back("transform_publish_period_s must be >= 0");
   if (!(transform_tolerance_s >= 0.0)) e.push_back("transform_tolerance_s must be >= 0");
   if (save_map_stem.empty()) e.push_back("save_map_stem must not be empty");
+  if (!(end_after_idle_s >= 0.0)) e.push_back("end_after_idle_s must be >= 0");
+  if (max_queued_scans < 1) e.push_back("max_queued_scans must be >= 1");
   const std::string::size_type slash = policy.find('/');
   if (slash == std::string::npos || slash == 0 || slash + 1 == policy.size()) {
     e.push_back(
@@ -213,8 +235,10 @@ fogslam_tiers::TierConfig TierConfigFromParams(const XmlRpc::XmlRpcValue& tree,
                                                const std::string& where,
                                                const fogslam_tiers::TierConfig& defaults) {
   fogslam_tiers::TierConfig c = defaults;
-  // TierConfig::Validate messages read "key: rule".
-  LoadAndValidate(TierTable(&c), tree, where, [&c] { return c.Validate(); });
+  // TierConfig::Validate messages read "key: rule". A robot node without a log takes
+  // its scans from the `scan` topic.
+  LoadAndValidate(TierTable(&c), tree, where,
+                  [&c] { return fogslam_tiers::ValidateTierConfig(c, /*has_scan_source=*/true); });
   return c;
 }
 

@@ -124,7 +124,7 @@ SlamOutput::SlamOutput(ros::NodeHandle nh, ros::NodeHandle private_nh, const Nod
   metadata_pub_ = nh.advertise<nav_msgs::MapMetaData>("map_metadata", 1, /*latch=*/true);
   pose_pub_ = nh.advertise<geometry_msgs::PoseWithCovarianceStamped>("pose", 10);
   save_map_srv_ = private_nh.advertiseService("save_map", &SlamOutput::OnSaveMap, this);
-  if (options_.transform_publish_period_s > 0.0) {
+  if (options_.publish_tf && options_.transform_publish_period_s > 0.0) {
     transform_timer_ = nh.createTimer(ros::Duration(options_.transform_publish_period_s),
                                       &SlamOutput::OnTransformTimer, this);
   }
@@ -137,7 +137,7 @@ void SlamOutput::UpdatePose(const PoseEstimate& estimate, const fogslam_io::Pose
   map_to_odom_ = MapToOdom(estimate.mean, odom);
   transform_stamp_ = stamp;
   have_transform_ = true;
-  SendTransform(stamp);
+  if (options_.publish_tf) SendTransform(stamp);
 }
 
 void SlamOutput::SendTransform(const ros::Time& stamp) {

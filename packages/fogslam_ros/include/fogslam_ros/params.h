@@ -46,6 +46,16 @@ struct NodeOptions {
   std::string save_map_stem = "fogslam_map";
   // (edge) the broker policy plugin, by pluginlib lookup name.
   std::string policy = "fogslam_offload/Ilp";
+  // Broadcast map -> odom (false: only `pose`, e.g. when another tier on the same tf
+  // tree already broadcasts the same transform).
+  bool publish_tf = true;
+  // (robot, scans from `scan`) End the run once no scan came for this long (wall time)
+  // after the first: the edge then writes its outputs and publishes the final map. 0:
+  // never (the run lasts as long as the node).
+  double end_after_idle_s = 0.0;
+  // (robot) Scans received but not yet taken by the tier, at most; beyond, the oldest
+  // are dropped (counted, warned).
+  int max_queued_scans = 100000;
 
   // Empty when valid; otherwise one message per bad field, naming it.
   std::vector<std::string> Validate() const;
@@ -65,7 +75,8 @@ fogslam_rbpf::FilterOptions FilterOptionsFromParams(const XmlRpc::XmlRpcValue& t
                                                     const std::string& where);
 fogslam_offload::SolveOptions SolveOptionsFromParams(const XmlRpc::XmlRpcValue& tree,
                                                      const std::string& where);
-// Starts from `defaults` (e.g. role and worker id set by the node).
+// Starts from `defaults` (e.g. role and worker id set by the node). A robot without a
+// `log` is valid (its scans come from the `scan` topic).
 fogslam_tiers::TierConfig TierConfigFromParams(const XmlRpc::XmlRpcValue& tree,
                                                const std::string& where,
                                                const fogslam_tiers::TierConfig& defaults = {});

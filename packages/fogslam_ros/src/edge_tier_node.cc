@@ -1,0 +1,4 @@
+// rosrun fogslam_ros edge_tier_node: the edge tier as a standalone node (TierNode).
+#include "fogslam_ros/tier_node.h"
+
+int main(int argc, char** argv) { return fogslam_ros::TierNodeMain(argc, argv, "edge"); }
