@@ -25,8 +25,11 @@ TiledGrid KnownMap(const FilterOptions& o) {
   return map;
 }
 
-const Pose2D kOffsets[] = {{0.15, -0.1, 0.05}, {-0.12, 0.08, -0.06}, {0.0, 0.18, 0.0},
-                           {0.08, -0.05, 0.03}, {-0.05, 0.07, -0.04}};
+const Pose2D kOffsets[] = {{0.15, -0.1, 0.05},
+                           {-0.12, 0.08, -0.06},
+                           {0.0, 0.18, 0.0},
+                           {0.08, -0.05, 0.03},
+                           {-0.05, 0.07, -0.04}};
 
 TEST(ScanMatcherTest, RecoversAKnownOffsetOnAnExactMap) {
   FilterOptions o;
@@ -61,6 +64,39 @@ TEST(ScanMatcherTest, RecoversAKnownOffsetOnAnInsertedMap) {
     EXPECT_LT(err, 0.04) << "offset " << off.x << "," << off.y << "," << off.theta;
     EXPECT_NEAR(m.theta, truth.theta, 0.015);
   }
+}
+
+// Offsets beyond hill climbing's basin (about a cell and a few degrees on this map):
+// the wide search recovers them; off (fraction 0) it is the plain match.
+TEST(ScanMatcherTest, WideSearchRecoversOffsetsBeyondHillClimbing) {
+  FilterOptions o;
+  const TiledGrid map = ExactMap(o.resolution_m);
+  const Pose2D truth{0.3, -0.2, 0.1};
+  const PreparedScan scan = PrepareScan(CastScan(RoomWorld(), truth), o);
+  FilterOptions wide = o;
+  wide.wide_match_score_fraction = 0.9;
+  wide.wide_match_linear_m = 0.3;
+  wide.wide_match_angular_rad = 0.15;
+  wide.wide_match_angular_steps = 3;
+  int plain_misses = 0;
+  for (const Pose2D& off : {Pose2D{0.6, -0.5, 0.45}, Pose2D{-0.55, 0.45, -0.4},
+                            Pose2D{0.3, 0.4, 0.4}, Pose2D{-0.5, -0.6, 0.35}}) {
+    const Pose2D start{truth.x + off.x, truth.y + off.y, truth.theta + off.theta};
+    ScanFit plain_fit, wide_fit, off_fit;
+    const Pose2D plain = MatchScan(map, scan, start, o, &plain_fit);
+    plain_misses += std::hypot(plain.x - truth.x, plain.y - truth.y) > 0.05;
+    const Pose2D m = MatchScanWide(map, scan, start, wide, &wide_fit);
+    EXPECT_NEAR(m.x, truth.x, 0.015) << "offset " << off.x << "," << off.y << "," << off.theta;
+    EXPECT_NEAR(m.y, truth.y, 0.015) << "offset " << off.x << "," << off.y << "," << off.theta;
+    EXPECT_NEAR(m.theta, truth.theta, 0.006);
+    EXPECT_GE(wide_fit.score, plain_fit.score);
+    const Pose2D same = MatchScanWide(map, scan, start, o, &off_fit);
+    EXPECT_EQ(same.x, plain.x);
+    EXPECT_EQ(same.y, plain.y);
+    EXPECT_EQ(same.theta, plain.theta);
+    EXPECT_EQ(off_fit.score, plain_fit.score);
+  }
+  EXPECT_GE(plain_misses, 3) << "the offsets must lie beyond hill climbing's reach";
 }
 
 TEST(ScanMatcherTest, ScoreAndLikelihoodPeakAtTheTruth) {

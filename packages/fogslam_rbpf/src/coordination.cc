@@ -1,10 +1,10 @@
 #include "fogslam_rbpf/coordination.h"
 
+#include <mrpt/maps/COccupancyGridMap2D.h>
+
 #include <cmath>
 #include <limits>
 #include <memory>
-
-#include <mrpt/maps/COccupancyGridMap2D.h>
 
 #include "fogslam_io/geometry.h"
 #include "fogslam_io/map_writers.h"

@@ -95,8 +95,7 @@ std::vector<const TrajectoryNode*> Filter::BestTrajectory() const {
 }
 
 std::vector<Particle> Filter::Resample(const std::vector<Particle>& in,
-                                       const std::vector<int>& parents,
-                                       uint64_t first_child_id) {
+                                       const std::vector<int>& parents, uint64_t first_child_id) {
   std::vector<Particle> out(parents.size());
   for (size_t k = 0; k < parents.size(); ++k) {
     const Particle& p = in[parents[k]];

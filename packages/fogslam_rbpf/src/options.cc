@@ -1,5 +1,6 @@
 #include "fogslam_rbpf/options.h"
 
+#include <mrpt/config/CConfigFile.h>
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -10,8 +11,6 @@
 #include <functional>
 #include <map>
 #include <stdexcept>
-
-#include <mrpt/config/CConfigFile.h>
 
 #ifndef FOGSLAM_RBPF_CONFIG_DIR
 #define FOGSLAM_RBPF_CONFIG_DIR ""
@@ -58,6 +57,16 @@ std::vector<std::string> FilterOptions::Validate() const {
   Check(match_max_iterations >= 1, "match_max_iterations", "must be >= 1", &e);
   Check(beam_skip >= 0, "beam_skip", "must be >= 0", &e);
   Check(likelihood_beam_skip >= 0, "likelihood_beam_skip", "must be >= 0", &e);
+  Check(wide_match_score_fraction >= 0.0 && wide_match_score_fraction <= 1.0,
+        "wide_match_score_fraction", "must be in [0, 1]", &e);
+  Check(wide_match_linear_m > 0.0 && wide_match_linear_m <= 2.0, "wide_match_linear_m",
+        "must be in (0, 2]", &e);
+  Check(wide_match_angular_rad > 0.0 && wide_match_angular_rad <= 0.5, "wide_match_angular_rad",
+        "must be in (0, 0.5]", &e);
+  Check(wide_match_angular_steps >= 0 && wide_match_angular_steps <= 10, "wide_match_angular_steps",
+        "must be in [0, 10]", &e);
+  Check(wide_match_climbs >= 1 && wide_match_climbs <= 10, "wide_match_climbs",
+        "must be in [1, 10]", &e);
   Check(gmapping_motion_scale >= 0.0 && gmapping_motion_scale <= 1.0, "gmapping_motion_scale",
         "must be in [0, 1]", &e);
   Check(proposal_half_steps >= 1 && proposal_half_steps <= 4, "proposal_half_steps",
@@ -120,8 +129,12 @@ FilterOptions LoadOptions(const std::string& path) {
       {"beam_skip", integer(&o.beam_skip)},
       {"likelihood_beam_skip", integer(&o.likelihood_beam_skip)},
       {"min_score", dbl(&o.min_score)},
-      {"proposal",
-       Setter([&o](const std::string& s) {
+      {"wide_match_score_fraction", dbl(&o.wide_match_score_fraction)},
+      {"wide_match_linear_m", dbl(&o.wide_match_linear_m)},
+      {"wide_match_angular_rad", dbl(&o.wide_match_angular_rad)},
+      {"wide_match_angular_steps", integer(&o.wide_match_angular_steps)},
+      {"wide_match_climbs", integer(&o.wide_match_climbs)},
+      {"proposal", Setter([&o](const std::string& s) {
          if (s == "paper") return o.proposal = ProposalMode::kPaper, true;
          if (s == "gmapping") return o.proposal = ProposalMode::kGmapping, true;
          return false;

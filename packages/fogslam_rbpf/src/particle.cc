@@ -1,10 +1,9 @@
 #include "fogslam_rbpf/particle.h"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <limits>
-
-#include <Eigen/Cholesky>
 
 #include "fogslam_io/geometry.h"
 
@@ -54,8 +53,7 @@ MotionSigma MotionSigmas(const Pose2D& u, const FilterOptions& o) {
 
 }  // namespace
 
-Pose2D SampleMotion(const Pose2D& from, const Pose2D& u, const FilterOptions& o,
-                    CounterRng* rng) {
+Pose2D SampleMotion(const Pose2D& from, const Pose2D& u, const FilterOptions& o, CounterRng* rng) {
   const MotionSigma s = MotionSigmas(u, o);
   Pose2D n;
   n.x = u.x + s.x * rng->Gaussian();
@@ -92,8 +90,7 @@ Proposal ComputeProposal(const TiledGrid& map, const PreparedScan& scan, const P
         const Eigen::Vector3d off(i * o.proposal_linear_step_m, j * o.proposal_linear_step_m,
                                   k * o.proposal_angular_step_rad);
         Pose2D p{match.x + off.x(), match.y + off.y(), match.theta + off.z()};
-        const double lt = ScanLogLikelihood(map, scan, p, o) +
-                          MotionLogDensity(from, u, p, o);
+        const double lt = ScanLogLikelihood(map, scan, p, o) + MotionLogDensity(from, u, p, o);
         log_tau.push_back(lt);
         offsets.push_back(off);
         max_lt = std::max(max_lt, lt);
@@ -140,7 +137,7 @@ StepResult StepParticle(const FilterOptions& o, const PreparedScan& scan, const 
   }
   // 2. Match.
   ScanFit fit;
-  const Pose2D match = MatchScan(particle->map, scan, predicted, o, &fit);
+  const Pose2D match = MatchScanWide(particle->map, scan, predicted, o, &fit);
   r.score = fit.score;
   Pose2D x;
   if (fit.score <= o.min_score || fit.matched_beams == 0) {

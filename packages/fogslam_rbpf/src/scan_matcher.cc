@@ -71,7 +71,11 @@ inline double FastExpNeg(double x) {
   const double kLn2 = 0.6931471805599453;
   const int n = static_cast<int>(x * (1.0 / kLn2));
   const double r = x - n * kLn2;
-  double p = 1.0 - r * (1.0 - r * (0.5 - r * (1.0 / 6 - r * (1.0 / 24 - r * (1.0 / 120 - r * (1.0 / 720 - r * (1.0 / 5040)))))));
+  double p =
+      1.0 -
+      r * (1.0 -
+           r * (0.5 - r * (1.0 / 6 -
+                           r * (1.0 / 24 - r * (1.0 / 120 - r * (1.0 / 720 - r * (1.0 / 5040)))))));
   // Scores see x < ln 2 (n = 0) almost always: skip the libm call (same value).
   return n == 0 ? p : std::ldexp(p, -n);
 }
@@ -200,12 +204,24 @@ Pose2D MatchScan(const TiledGrid& map, const PreparedScan& scan, const Pose2D& s
     for (int move = 0; move < 8; ++move) {
       Pose2D p = current;
       switch (move) {
-        case 0: p.x += ldelta; break;
-        case 1: p.x -= ldelta; break;
-        case 2: p.y -= ldelta; break;
-        case 3: p.y += ldelta; break;
-        case 4: p.theta += adelta; break;
-        case 5: p.theta -= adelta; break;
+        case 0:
+          p.x += ldelta;
+          break;
+        case 1:
+          p.x -= ldelta;
+          break;
+        case 2:
+          p.y -= ldelta;
+          break;
+        case 3:
+          p.y += ldelta;
+          break;
+        case 4:
+          p.theta += adelta;
+          break;
+        case 5:
+          p.theta -= adelta;
+          break;
         default: {
           // Rotate by +-adelta about the centroid g: p' = g + R(d) (p - g).
           const double d = move == 6 ? adelta : -adelta;
@@ -230,6 +246,54 @@ Pose2D MatchScan(const TiledGrid& map, const PreparedScan& scan, const Pose2D& s
   current.theta = std::atan2(std::sin(current.theta), std::cos(current.theta));
   if (fit_out) *fit_out = EvaluateScan(map, scan, current, o);
   return current;
+}
+
+Pose2D MatchScanWide(const TiledGrid& map, const PreparedScan& scan, const Pose2D& start,
+                     const FilterOptions& o, ScanFit* fit_out) {
+  ScanFit fit;
+  Pose2D best = MatchScan(map, scan, start, o, &fit);
+  if (o.wide_match_score_fraction <= 0.0) {
+    if (fit_out) *fit_out = fit;
+    return best;
+  }
+  int match_beams = 0;
+  for (const auto& b : scan.beams) match_beams += b.use_in_match;
+  // The plain match's score on the same footing as the candidates' (ScoreScan).
+  double best_score = ScoreScan(map, scan, best, o);
+  if (match_beams == 0 || best_score >= o.wide_match_score_fraction * match_beams) {
+    if (fit_out) *fit_out = fit;
+    return best;
+  }
+  // Score every start; climb from the best few (stable order: ties keep the earlier).
+  struct Start {
+    Pose2D pose;
+    double score;
+  };
+  std::vector<Start> starts;
+  const int ka = o.wide_match_angular_steps;
+  for (int k = -ka; k <= ka; ++k)
+    for (int j = -1; j <= 1; ++j)
+      for (int i = -1; i <= 1; ++i) {
+        if (i == 0 && j == 0 && k == 0) continue;  // the plain match's start
+        Pose2D p{start.x + i * o.wide_match_linear_m, start.y + j * o.wide_match_linear_m,
+                 start.theta + k * o.wide_match_angular_rad};
+        starts.push_back({p, ScoreScan(map, scan, p, o)});
+      }
+  std::stable_sort(starts.begin(), starts.end(),
+                   [](const Start& a, const Start& b) { return a.score > b.score; });
+  const int climbs = std::min<int>(o.wide_match_climbs, static_cast<int>(starts.size()));
+  for (int c = 0; c < climbs; ++c) {
+    ScanFit f;
+    const Pose2D m = MatchScan(map, scan, starts[c].pose, o, &f);
+    const double sc = ScoreScan(map, scan, m, o);
+    if (sc > best_score) {
+      best_score = sc;
+      best = m;
+      fit = f;
+    }
+  }
+  if (fit_out) *fit_out = fit;
+  return best;
 }
 
 void InsertScan(const PreparedScan& scan, const Pose2D& pose, TiledGrid* map) {

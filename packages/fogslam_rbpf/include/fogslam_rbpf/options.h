@@ -41,6 +41,17 @@ struct FilterOptions {
   int beam_skip = 0;               // hill climbing scores every (beam_skip+1)-th hit
   int likelihood_beam_skip = 0;    // likelihood (proposal, weights): every (n+1)-th hit
   double min_score = 0.0;          // below: the match failed -> motion model
+  // Wide search when hill climbing ends poorly (fogslam's, off by default): when the
+  // score is below wide_match_score_fraction times the number of matching beams (each
+  // beam scores at most 1), the score is evaluated at the starts x + (i, j) *
+  // wide_match_linear_m, theta + k * wide_match_angular_rad for i, j in [-1, 1], k in
+  // [-wide_match_angular_steps, wide_match_angular_steps], hill climbing runs again from
+  // the wide_match_climbs best of them, and the best of all matches is kept.
+  double wide_match_score_fraction = 0.0;  // 0: off
+  double wide_match_linear_m = 0.15;
+  double wide_match_angular_rad = 0.05;
+  int wide_match_angular_steps = 3;
+  int wide_match_climbs = 3;
   // Proposal.
   ProposalMode proposal = ProposalMode::kPaper;
   // Where hill climbing starts in the paper mode: false = the odometry prediction x ⊕ u
@@ -51,10 +62,10 @@ struct FilterOptions {
   // between processed scans its noise grows only as sqrt(n); the shortcut draws once per
   // processed scan with the motion sigmas times this factor (~1/sqrt(10), intel-like).
   double gmapping_motion_scale = 0.3;
-  int proposal_half_steps = 1;     // K = (2h+1)^3 poses around the match
+  int proposal_half_steps = 1;  // K = (2h+1)^3 poses around the match
   double proposal_linear_step_m = 0.02;
   double proposal_angular_step_rad = 0.01;
-  double proposal_min_sigma_m = 0.002;     // floor on the drawn Gaussian's std
+  double proposal_min_sigma_m = 0.002;  // floor on the drawn Gaussian's std
   double proposal_min_sigma_rad = 0.001;
   // Odometry motion model (GMapping srr, srt, str, stt).
   double motion_srr = 0.1;  // m/m

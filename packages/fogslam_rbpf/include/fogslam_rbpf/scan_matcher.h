@@ -15,10 +15,10 @@ using fogslam_io::Pose2D;
 // Prepared once per scan and shared (read-only) by every particle.
 struct PreparedScan {
   struct Beam {
-    double ex, ey;    // endpoint (clipped to the usable range), base frame
-    double fx, fy;    // a point one cell before the endpoint along the beam
-    bool hit;         // a real return within the usable range
-    bool use_in_match;  // a hit not skipped by beam_skip (hill climbing's score)
+    double ex, ey;           // endpoint (clipped to the usable range), base frame
+    double fx, fy;           // a point one cell before the endpoint along the beam
+    bool hit;                // a real return within the usable range
+    bool use_in_match;       // a hit not skipped by beam_skip (hill climbing's score)
     bool use_in_likelihood;  // a hit not skipped by likelihood_beam_skip
   };
   Pose2D laser_offset;  // laser origin in the base frame
@@ -34,10 +34,10 @@ PreparedScan PrepareScan(const fogslam_io::LaserScan& scan, const FilterOptions&
 
 // GMapping's score and likelihood of a scan at `pose` in `map` (the likelihood over
 // the use_in_likelihood beams, the score over the use_in_match beams; EvaluateScan,
-// which gives both, uses the likelihood's beams for both): for every such beam, the nearest occupied cell mean within the kernel whose cell one step back
-// along the beam is not occupied; score += exp(-d^2/score_sigma),
-// log_likelihood += -d^2/likelihood_sigma (or null_likelihood/likelihood_sigma when
-// none is found).
+// which gives both, uses the likelihood's beams for both): for every such beam, the nearest
+// occupied cell mean within the kernel whose cell one step back along the beam is not occupied;
+// score += exp(-d^2/score_sigma), log_likelihood += -d^2/likelihood_sigma (or
+// null_likelihood/likelihood_sigma when none is found).
 struct ScanFit {
   double score = 0.0;
   double log_likelihood = 0.0;
@@ -55,10 +55,18 @@ double ScanLogLikelihood(const TiledGrid& map, const PreparedScan& scan, const P
 
 // Hill climbing from `start` (GMapping's optimiser: six moves, step halving after
 // each non-improving round, match_refinements halvings), plus two rotations about the
-// scan centroid, which follow the valley where heading and lateral offset trade off. Returns the best pose and
-// its fit in *fit.
+// scan centroid, which follow the valley where heading and lateral offset trade off. Returns the
+// best pose and its fit in *fit.
 Pose2D MatchScan(const TiledGrid& map, const PreparedScan& scan, const Pose2D& start,
                  const FilterOptions& options, ScanFit* fit);
+
+// MatchScan from `start`; when its score is below wide_match_score_fraction times the
+// number of matching beams, also the wide search of FilterOptions (a grid of starts
+// around `start`, hill climbing from the best few). Returns the best-scoring match
+// (ties: the plain match, then the earlier start). Deterministic: a function of its
+// arguments only.
+Pose2D MatchScanWide(const TiledGrid& map, const PreparedScan& scan, const Pose2D& start,
+                     const FilterOptions& options, ScanFit* fit);
 
 // Inserts the scan seen from `pose` into the map (GMapping's counting model: cells
 // along each beam are visited, the endpoint cell of a hit is hit).
