@@ -129,6 +129,8 @@ TEST(LcmTypes, CoordinationRoundTrips) {
   p.child_ids = {0, 1};
   p.parent_ids = {1, 1};
   p.destinations = {"edge", "cloud"};
+  p.anchor_ids = {-2, 0};
+  p.anchor_steps = {7, 3};
   p.num_children = 2;
   ExpectRoundTrip(p);
 
@@ -136,6 +138,8 @@ TEST(LcmTypes, CoordinationRoundTrips) {
   r.holder = "edge";
   r.hashes = {1, 2, 3};
   r.num_hashes = 3;
+  r.state_ids = {4};
+  r.num_states = 1;
   ExpectRoundTrip(r);
 
   fogslam::location_update_t l;

@@ -2,17 +2,15 @@
 // namespace): `fogslam run` must give byte for byte what `fogslam slam` gives under every
 // policy, with two cloud workers, with lossy links and forged traffic, and must survive a
 // cloud killed with SIGKILL.
+#include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
-#include <gtest/gtest.h>
-
-#include <sys/wait.h>
-
 #include <chrono>
-#include <functional>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <regex>
 #include <sstream>
@@ -86,10 +84,9 @@ class TiersTest : public ::testing::Test {
                                          const std::string& extra = "") {
     // A hung run fails the test instead of the whole suite (SIGTERM takes its tiers).
     return RunShell(std::string("timeout 180 ") + std::getenv("FOGSLAM_BIN_DIR") +
-                    "/fogslam run --log " + Log() + " --particles " +
-                    std::to_string(kParticles) + " --seed 7 --max-scans " +
-                    std::to_string(kSimScans) + " --policy " + policy + " --out " + Out(name) +
-                    " " + extra + " 2>&1");
+                    "/fogslam run --log " + Log() + " --particles " + std::to_string(kParticles) +
+                    " --seed 7 --max-scans " + std::to_string(kSimScans) + " --policy " + policy +
+                    " --out " + Out(name) + " " + extra + " 2>&1");
   }
 
   static TempDir* dir_;
@@ -134,6 +131,30 @@ TEST_F(TiersTest, TwoCloudWorkers) {
   EXPECT_GT(JsonNumber(summary, "full_map_bytes_equivalent"), 0) << summary;
 }
 
+TEST_F(TiersTest, TwoCloudWorkersMigrateByReplay) {
+  // The same run with migrations as trajectories: each migrating particle carries only
+  // the ancestry nodes its receiver lacks (siblings none), the receiver rebuilds the map
+  // from the scans it holds and checks its digest. Same outputs, far fewer bytes.
+  {
+    std::ofstream links(Out("replay.links"));
+    links << "migrate_by_replay = 1\n";
+  }
+  const auto r =
+      Run("two-clouds-replay", "static_cloud", "--clouds 2 --links " + Out("replay.links"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ExpectSameOutputs(Slam(), Out("two-clouds-replay"));
+  const std::string summary = ReadFile(Out("two-clouds-replay") + "/summary.json");
+  EXPECT_GT(JsonNumber(summary, "migrations"), 0) << summary;
+  EXPECT_GT(JsonNumber(summary, "migrations_rebuilt"), 0) << summary;
+  EXPECT_EQ(JsonNumber(summary, "migrations_fallback"), 0) << summary;
+  const std::string tiles = ReadFile(Out("two-clouds") + "/summary.json");
+  const double per_replay =
+      JsonNumber(summary, "migrated_bytes") / JsonNumber(summary, "migrations");
+  const double per_tiles = JsonNumber(tiles, "migrated_bytes") / JsonNumber(tiles, "migrations");
+  std::printf("bytes per migration: by tiles %.0f, by replay %.0f\n", per_tiles, per_replay);
+  EXPECT_LT(per_replay, 0.5 * per_tiles) << summary;
+}
+
 TEST_F(TiersTest, NoCloudModel) {
   // static_cloud without a cloud falls back to the broker over the tiers there are.
   const auto r = Run("no-cloud", "static_cloud", "--clouds 0");
@@ -156,10 +177,9 @@ TEST_F(TiersTest, CloudUnreachableAtStartGivesTheNoCloudModel) {
                 .exit_code,
             0);
   const std::string bin = std::getenv("FOGSLAM_BIN_DIR");
-  const auto r = RunShell(bin + "/fogslam tier --role robot --config " + from +
-                          "/robot.conf > " + out + "/robot.log 2>&1 & " + bin +
-                          "/fogslam tier --role edge --config " + out + "/edge.conf > " + out +
-                          "/edge.log 2>&1; e=$?; wait; exit $e");
+  const auto r = RunShell(bin + "/fogslam tier --role robot --config " + from + "/robot.conf > " +
+                          out + "/robot.log 2>&1 & " + bin + "/fogslam tier --role edge --config " +
+                          out + "/edge.conf > " + out + "/edge.log 2>&1; e=$?; wait; exit $e");
   ASSERT_EQ(r.exit_code, 0) << ReadFile(out + "/edge.log");
   ExpectSameOutputs(Slam(), out);
   const std::string summary = ReadFile(out + "/summary.json");
@@ -274,8 +294,7 @@ TEST_F(TiersTest, CloudKilledMidRunIsReplacedAndRejoins) {
   // gives it particles again.
   const pid_t pid = StartRun("--log " + Log() + " --particles " + std::to_string(kParticles) +
                                  " --seed 7 --clouds 2 --policy static_cloud --links " +
-                                 Out("kill.links") +
-                                 " --out " + out,
+                                 Out("kill.links") + " --out " + out,
                              Out("killed.log"));
   ASSERT_TRUE(WaitFor([&] { return Lines(out + "/steps.jsonl") >= 20; }, 60.0));
   const std::string cloud_pid = ReadFile(out + "/tiers/cloud-1.pid");
@@ -283,9 +302,9 @@ TEST_F(TiersTest, CloudKilledMidRunIsReplacedAndRejoins) {
   ASSERT_EQ(kill(std::stoi(cloud_pid), SIGKILL), 0);
   const auto killed_at = std::chrono::steady_clock::now();
   // Detected: the edge logs the loss.
-  ASSERT_TRUE(WaitFor([&] { return ReadFile(out + "/tiers/edge.log").find("cloud-1 lost") !=
-                                   std::string::npos; },
-                      20.0));
+  ASSERT_TRUE(WaitFor(
+      [&] { return ReadFile(out + "/tiers/edge.log").find("cloud-1 lost") != std::string::npos; },
+      20.0));
   const double detect_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - killed_at).count();
   std::printf("cloud-1 loss detected after %.3f s (loss_timeout_s 0.3)\n", detect_s);
@@ -319,9 +338,8 @@ TEST_F(TiersTest, CloudKilledMidRunIsReplacedAndRejoins) {
   EXPECT_TRUE(lost_seen);
   EXPECT_TRUE(cloud_back) << "the restarted cloud never stepped particles";
   // Accuracy within 10 % of the fault-free run on the simulated world (whole log).
-  const auto ref = RunFogslam("slam --log " + Log() + " --particles " +
-                              std::to_string(kParticles) + " --seed 7 --threads 1 --out " +
-                              Out("slam-full"));
+  const auto ref = RunFogslam("slam --log " + Log() + " --particles " + std::to_string(kParticles) +
+                              " --seed 7 --threads 1 --out " + Out("slam-full"));
   ASSERT_EQ(ref.exit_code, 0) << ref.output;
   const auto e_ref = RunFogslam("eval --json --log " + Log() + " --traj " + Out("slam-full") +
                                 "/trajectory.txt --relations " + (*dir_ / "sim/sim.relations"));
@@ -338,8 +356,7 @@ TEST_F(TiersTest, CloudKilledMidRunIsReplacedAndRejoins) {
 TEST(TiersIntel, FirstScansOfIntelAreIdentical) {
   FOGSLAM_REQUIRE_DATASET(intel, "intel.clf.gz");
   TempDir dir;
-  const std::string common =
-      "--log " + intel + " --particles 20 --seed 3 --max-scans 600 --out ";
+  const std::string common = "--log " + intel + " --particles 20 --seed 3 --max-scans 600 --out ";
   const auto slam = RunFogslam("slam " + common + (dir / "slam") + " --threads 1");
   ASSERT_EQ(slam.exit_code, 0) << slam.output;
   for (const char* policy : {"static_edge", "ilp"}) {

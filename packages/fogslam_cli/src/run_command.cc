@@ -86,6 +86,7 @@ void ApplyLinks(const std::string& path, fogslam_tiers::TierConfig* base,
     else if (k == "retransmit_after_s") base->retransmit_after_s = num();
     else if (k == "join_wait_s") base->join_wait_s = num();
     else if (k == "deadline_s") base->deadline_s = num();
+    else if (k == "migrate_by_replay") base->migrate_by_replay = num() != 0.0;
     else throw std::runtime_error(where + "unknown key '" + k + "'");
   }
 }
@@ -140,7 +141,8 @@ int RunRun(int argc, char** argv, int first) {
                   "link settings, 'key = value' lines: url (robot-edge link), edge_cloud_url "
                   "(the same as url: one bus), robot_edge_mbps, edge_cloud_mbps, "
                   "drop_probability, cloud_drop_probability, heartbeat_period_s, "
-                  "loss_timeout_s, retransmit_after_s, join_wait_s, deadline_s");
+                  "loss_timeout_s, retransmit_after_s, join_wait_s, deadline_s, migrate_by_replay (1: "
+                  "migrations as trajectories rebuilt from scans)");
   flags.AddString("config", &config_path, "filter .ini (default: chosen as `fogslam slam` does)");
   flags.AddInt("clouds", &clouds, "cloud workers to start (0: the no-cloud model)");
   flags.AddInt("threads", &threads, "threads per tier stepping particles");

@@ -4,6 +4,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "fogslam_io/geometry.h"
+
 namespace fogslam_rbpf {
 namespace {
 
@@ -25,8 +27,8 @@ class Reader {
   template <typename T>
   T Get(const char* what) {
     if (pos_ + sizeof(T) > s_.size()) {
-      throw std::runtime_error(std::string("particle bytes: truncated at ") + what +
-                               " (offset " + std::to_string(pos_) + ")");
+      throw std::runtime_error(std::string("particle bytes: truncated at ") + what + " (offset " +
+                               std::to_string(pos_) + ")");
     }
     T v;
     std::memcpy(&v, s_.data() + pos_, sizeof(T));
@@ -159,6 +161,152 @@ Particle DeserializeParticle(const std::string& bytes, const TileStore& store) {
   if (!r.AtEnd()) throw std::runtime_error("particle bytes: trailing data");
   p.head = std::move(head);
   return p;
+}
+
+namespace {
+
+constexpr uint32_t kReplayMagic = 0x31525346;  // "FSR1"
+
+uint64_t Mix(uint64_t h, uint64_t v) {
+  h ^= v + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2);
+  h ^= h >> 31;
+  h *= 0xbf58476d1ce4e5b9ULL;
+  return h ^ (h >> 29);
+}
+
+template <typename T>
+uint64_t Bits(T v) {
+  uint64_t b = 0;
+  std::memcpy(&b, &v, sizeof(T));
+  return b;
+}
+
+}  // namespace
+
+uint64_t MapDigest(const TiledGrid& map) {
+  uint64_t h = Mix(0x46535231ULL, Bits(map.resolution()));
+  h = Mix(h, static_cast<uint64_t>(static_cast<uint32_t>(map.tile_x0())));
+  h = Mix(h, static_cast<uint64_t>(static_cast<uint32_t>(map.tile_y0())));
+  h = Mix(h, static_cast<uint64_t>(map.tiles_w()));
+  h = Mix(h, static_cast<uint64_t>(map.tiles_h()));
+  for (uint64_t t : map.TileHashes()) h = Mix(h, t);
+  return h;
+}
+
+namespace {
+
+Pose2D Predict(const Pose2D& prev, uint64_t step, bool with_odometry,
+               const OdometryLookup& odometry, bool* ok) {
+  if (!with_odometry) return prev;
+  Pose2D u;
+  if (!odometry || !odometry(step, &u)) {
+    *ok = false;
+    return prev;
+  }
+  return fogslam_io::Compose(prev, u);
+}
+
+}  // namespace
+
+std::string SerializeReplay(const Particle& p, int32_t anchor_id, int64_t anchor_step,
+                            const OdometryLookup& odometry) {
+  const auto lineage = LineageOf(p.head.get());
+  for (size_t k = 0; k < lineage.size(); ++k)
+    if (lineage[k]->step != k)
+      throw std::invalid_argument("replay: the lineage is not one node per step from 0");
+  const int64_t head_step = static_cast<int64_t>(lineage.size()) - 1;
+  if (anchor_step < -1 || anchor_step > head_step)
+    throw std::invalid_argument("replay: anchor step " + std::to_string(anchor_step) +
+                                " outside [-1, " + std::to_string(head_step) + "]");
+  const size_t first = static_cast<size_t>(anchor_step + 1);
+  bool with_odometry = true;
+  for (size_t k = std::max<size_t>(first, 1); k < lineage.size() && with_odometry; ++k) {
+    Pose2D u;
+    with_odometry = odometry && odometry(lineage[k]->step, &u);
+  }
+  std::vector<uint64_t> words;
+  Pose2D prev = first > 0 ? lineage[first - 1]->pose : Pose2D{};
+  for (size_t k = first; k < lineage.size(); ++k) {
+    bool ok = true;
+    const Pose2D pred = k == 0 ? Pose2D{} : Predict(prev, k, with_odometry, odometry, &ok);
+    const Pose2D& q = lineage[k]->pose;
+    words.push_back(Bits(q.x) ^ Bits(pred.x));
+    words.push_back(Bits(q.y) ^ Bits(pred.y));
+    words.push_back(Bits(q.theta) ^ Bits(pred.theta));
+    prev = q;
+  }
+  Writer w;
+  w.Put(kReplayMagic);
+  w.Put(p.id);
+  w.Put(p.pose.x);
+  w.Put(p.pose.y);
+  w.Put(p.pose.theta);
+  w.Put(p.log_weight);
+  w.Put(p.map.resolution());
+  w.Put(MapDigest(p.map));
+  w.Put(head_step);
+  w.Put(anchor_id);
+  w.Put(anchor_step);
+  w.Put(static_cast<uint8_t>(with_odometry ? 1 : 0));
+  for (int b = 0; b < 8; ++b)
+    for (uint64_t v : words) w.Put(static_cast<uint8_t>(v >> (8 * b)));
+  return std::move(w.str());
+}
+
+bool IsReplayRecord(const std::string& bytes) {
+  uint32_t magic = 0;
+  if (bytes.size() < sizeof(magic)) return false;
+  std::memcpy(&magic, bytes.data(), sizeof(magic));
+  return magic == kReplayMagic;
+}
+
+ReplayRecord ParseReplay(const std::string& bytes) {
+  Reader r(bytes);
+  if (r.Get<uint32_t>("magic") != kReplayMagic) throw std::runtime_error("replay bytes: bad magic");
+  ReplayRecord rec;
+  rec.id = r.Get<uint64_t>("id");
+  rec.pose.x = r.Get<double>("pose");
+  rec.pose.y = r.Get<double>("pose");
+  rec.pose.theta = r.Get<double>("pose");
+  rec.log_weight = r.Get<double>("log_weight");
+  rec.resolution = r.Get<double>("resolution");
+  rec.map_digest = r.Get<uint64_t>("map digest");
+  rec.head_step = r.Get<int64_t>("head step");
+  rec.anchor_id = r.Get<int32_t>("anchor id");
+  rec.anchor_step = r.Get<int64_t>("anchor step");
+  rec.odometry_predicted = r.Get<uint8_t>("prediction mode") != 0;
+  if (!(rec.resolution > 0.0) || rec.head_step < 0 || rec.head_step > (1LL << 28) ||
+      rec.anchor_step < -1 || rec.anchor_step > rec.head_step)
+    throw std::runtime_error("replay bytes: bad resolution or steps");
+  const size_t n = 3 * static_cast<size_t>(rec.head_step - rec.anchor_step);
+  if (bytes.size() < n * 8) throw std::runtime_error("replay bytes: truncated trajectory");
+  rec.words.assign(n, 0);
+  for (int b = 0; b < 8; ++b)
+    for (auto& v : rec.words) v |= static_cast<uint64_t>(r.Get<uint8_t>("node pose")) << (8 * b);
+  if (!r.AtEnd()) throw std::runtime_error("replay bytes: trailing data");
+  return rec;
+}
+
+bool DecodeReplayPoses(const ReplayRecord& rec, const Pose2D& anchor_pose,
+                       const OdometryLookup& odometry, std::vector<Pose2D>* poses) {
+  poses->clear();
+  Pose2D prev = anchor_pose;
+  for (size_t i = 0; 3 * i < rec.words.size(); ++i) {
+    const uint64_t step = static_cast<uint64_t>(rec.anchor_step + 1) + i;
+    bool ok = true;
+    const Pose2D pred =
+        step == 0 ? Pose2D{} : Predict(prev, step, rec.odometry_predicted, odometry, &ok);
+    if (!ok) return false;
+    Pose2D q;
+    const uint64_t x = rec.words[3 * i] ^ Bits(pred.x), y = rec.words[3 * i + 1] ^ Bits(pred.y),
+                   t = rec.words[3 * i + 2] ^ Bits(pred.theta);
+    std::memcpy(&q.x, &x, sizeof(double));
+    std::memcpy(&q.y, &y, sizeof(double));
+    std::memcpy(&q.theta, &t, sizeof(double));
+    poses->push_back(q);
+    prev = q;
+  }
+  return true;
 }
 
 }  // namespace fogslam_rbpf

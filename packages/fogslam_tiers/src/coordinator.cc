@@ -6,8 +6,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
+#include <unordered_map>
 
 #include "fogslam/broker_decision_t.hpp"
 #include "fogslam/location_update_t.hpp"
@@ -78,6 +80,7 @@ void Coordinator::OnHeartbeat(const fogslam::heartbeat_t& m) {
 
 void Coordinator::OnScan(const fogslam::scan_t& m) {
   if (m.step > step_) scans_[m.step] = m;
+  local_->CacheScan(m);
 }
 
 void Coordinator::OnResult(const fogslam::step_result_t& m) {
@@ -88,6 +91,8 @@ void Coordinator::OnResult(const fogslam::step_result_t& m) {
   w.migrations_sent = m.migrations_sent;
   w.migrated_bytes = m.migrated_bytes;
   w.full_map_bytes = m.full_map_bytes;
+  w.rebuilt = m.migrations_rebuilt;
+  w.fallbacks = m.migrations_fallback;
   if (m.num_results > 0) {
     const double s = m.compute_s / m.num_results;
     w.per_particle_s = w.per_particle_s > 0.0 ? 0.8 * w.per_particle_s + 0.2 * s : s;
@@ -131,7 +136,9 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
     wi.name = id;
     const bool cloud = w.role == "cloud";
     wi.kind = cloud ? fogslam_offload::TierKind::kCloud : fogslam_offload::TierKind::kEdge;
-    wi.process_s = w.per_particle_s > 0.0 ? w.per_particle_s : (cloud ? config_.prior_cloud_particle_s : config_.prior_edge_particle_s);
+    wi.process_s = w.per_particle_s > 0.0
+                       ? w.per_particle_s
+                       : (cloud ? config_.prior_cloud_particle_s : config_.prior_edge_particle_s);
     wi.send_s = config_.scan_bytes / re + (cloud ? config_.scan_bytes / ec : 0.0);
     wi.return_s = config_.update_bytes / re + (cloud ? config_.update_bytes / ec : 0.0);
     wi.cost = cloud ? config_.cloud_cost : config_.edge_cost;
@@ -149,7 +156,8 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
       moved += self ? local_->migrations_sent() : w.migrations_sent;
       bytes += self ? local_->migrated_bytes() : w.migrated_bytes;
     }
-    const double per = moved > 0 ? static_cast<double>(bytes) / moved : config_.migration_bytes_prior;
+    const double per =
+        moved > 0 ? static_cast<double>(bytes) / moved : config_.migration_bytes_prior;
     for (size_t k = 0; k < names.size(); ++k) {
       // "Current" is where the children are if none moves: on their parents' tiers.
       auto it = natural->find(names[k]);
@@ -321,6 +329,53 @@ void Coordinator::SendPlan(int64_t step, const std::vector<uint64_t>& child_ids,
     plan.parent_ids.push_back(static_cast<int32_t>(parent_ids[k]));
     plan.destinations.push_back(dests[k]);
   }
+  // Replay anchors: for a child migrating to worker D, the newest node of its parent's
+  // lineage that a particle on D also descends from (D holds that node already).
+  using fogslam_rbpf::TrajectoryNode;
+  std::map<std::string, std::unordered_map<const TrajectoryNode*, uint64_t>> has;
+  auto nodes_on = [&](const std::string& d) -> const auto& {
+    auto it = has.find(d);
+    if (it != has.end()) return it->second;
+    auto& set = has[d];
+    for (const auto& [id, h] : holder_) {
+      if (h != d) continue;
+      auto head = heads_.find(id);
+      for (const TrajectoryNode* n = head == heads_.end() ? nullptr : head->second.get();
+           n != nullptr && set.emplace(n, id).second; n = n->parent.get()) {
+      }
+    }
+    return set;
+  };
+  for (size_t k = 0; k < child_ids.size(); ++k) {
+    int32_t anchor_id = -1;
+    int64_t anchor_step = -1;
+    const std::string& from = holder_.at(parent_ids[k]);
+    auto head = heads_.find(parent_ids[k]);
+    if (from != dests[k] && head != heads_.end() && head->second) {
+      if (dests[k] == config_.edge_id) {
+        anchor_id = -2;  // the edge has every lineage
+        anchor_step = static_cast<int64_t>(head->second->step);
+        local_->ProvideLineage(child_ids[k], head->second);
+      } else {
+        nodes_on(dests[k]);
+        auto& set = has[dests[k]];
+        for (const TrajectoryNode* n = head->second.get(); n != nullptr; n = n->parent.get()) {
+          auto f = set.find(n);
+          if (f == set.end()) continue;
+          anchor_id = static_cast<int32_t>(f->second);
+          anchor_step = static_cast<int64_t>(n->step);
+          break;
+        }
+        // Later children for the same worker can anchor on this one's lineage (a
+        // sibling sends no nodes at all; a cousin those after the common ancestor).
+        for (const TrajectoryNode* n = head->second.get();
+             n != nullptr && set.emplace(n, child_ids[k]).second; n = n->parent.get()) {
+        }
+      }
+    }
+    plan.anchor_ids.push_back(anchor_id);
+    plan.anchor_steps.push_back(anchor_step);
+  }
   plan_children_ = child_ids;
   plan_dests_ = dests;
   plan_parent_holders_.clear();
@@ -340,6 +395,22 @@ void Coordinator::CompleteStep() {
     for (const auto& pr : r.results) by_id[static_cast<uint64_t>(pr.particle_id)] = &pr;
   std::vector<double> lw(n);
   bool missing = false;
+  std::shared_ptr<const fogslam_rbpf::TrajectoryNode> root;  // step 0: one node for all
+  for (int i = 0; i < n; ++i) {
+    auto it = by_id.find(slots_[i]);
+    if (it == by_id.end()) continue;
+    auto& head = heads_[slots_[i]];
+    const fogslam_io::Pose2D q{it->second->x, it->second->y, it->second->theta};
+    // Every particle starts at the same pose, so their first nodes are equal: sharing
+    // one lets any worker anchor a lineage there.
+    if (step_ == 0 && root && std::memcmp(&root->pose, &q, sizeof(q)) == 0) {
+      head = root;
+      continue;
+    }
+    head = std::make_shared<const fogslam_rbpf::TrajectoryNode>(head, static_cast<uint64_t>(step_),
+                                                                current_scan_.ipc_timestamp, q);
+    if (step_ == 0 && !root) root = head;
+  }
   for (int i = 0; i < n; ++i) {
     auto it = by_id.find(slots_[i]);
     if (it == by_id.end()) {
@@ -451,6 +522,9 @@ void Coordinator::CompleteStep() {
     }
     SendPlan(step_, children, parent_ids, dests);
     next_id_ += n;
+    std::map<uint64_t, std::shared_ptr<const fogslam_rbpf::TrajectoryNode>> heads;
+    for (int k = 0; k < n; ++k) heads[children[k]] = heads_[parent_ids[k]];
+    heads_.swap(heads);
     slots_ = children;
     holder_.clear();
     for (int k = 0; k < n; ++k) holder_[children[k]] = dests[k];
@@ -475,12 +549,14 @@ void Coordinator::WriteOutputs() {
   fogslam_rbpf::WriteParticleOutputs(*best, config_.out_dir);
   const double wall_s = Now() - start_s_;
   const int64_t processed = end_step_ + 1;
-  int64_t migrations = 0, migrated = 0, full = 0;
+  int64_t migrations = 0, migrated = 0, full = 0, rebuilt = 0, fallbacks = 0;
   for (const auto& [id, w] : workers_) {
     const bool self = id == config_.edge_id;
     migrations += self ? local_->migrations_sent() : w.migrations_sent;
     migrated += self ? local_->migrated_bytes() : w.migrated_bytes;
     full += self ? local_->full_map_bytes() : w.full_map_bytes;
+    rebuilt += self ? local_->rebuilt() : w.rebuilt;
+    fallbacks += self ? local_->fallbacks() : w.fallbacks;
   }
   fogslam_io::JsonObject stats;
   stats.Add("wall_s", wall_s)
@@ -508,6 +584,8 @@ void Coordinator::WriteOutputs() {
       .Add("migrated_bytes", migrated)
       .Add("full_map_bytes_equivalent", full)
       .Add("full_map_to_migrated_ratio", migrated > 0 ? static_cast<double>(full) / migrated : 0.0)
+      .Add("migrations_rebuilt", rebuilt)
+      .Add("migrations_fallback", fallbacks)
       .Add("deadline_s", config_.deadline_s)
       .Add("deadline_misses", deadline_misses_)
       .Add("tiers_lost", tiers_lost_)

@@ -17,6 +17,7 @@
 #include "fogslam/step_result_t.hpp"
 #include "fogslam_offload/policy.h"
 #include "fogslam_rbpf/options.h"
+#include "fogslam_rbpf/particle.h"
 #include "fogslam_tiers/liveness.h"
 #include "fogslam_tiers/secure_lcm.h"
 #include "fogslam_tiers/tier_config.h"
@@ -31,8 +32,8 @@ namespace fogslam_tiers {
 // the best particle to the edge's own worker and writes the run's outputs.
 class Coordinator {
  public:
-  Coordinator(const TierConfig& config, const fogslam_rbpf::FilterOptions& options,
-              SecureLcm* lcm, Worker* local);
+  Coordinator(const TierConfig& config, const fogslam_rbpf::FilterOptions& options, SecureLcm* lcm,
+              Worker* local);
 
   // Called from the tier's loop after every Handle(): joins, liveness, progress.
   void Poll();
@@ -55,6 +56,7 @@ class Coordinator {
     double per_particle_s = 0.0;  // EWMA of compute_s / particles (0: unknown)
     int64_t bytes_sent = 0;       // as last reported
     int64_t migrations_sent = 0, migrated_bytes = 0, full_map_bytes = 0;
+    int64_t rebuilt = 0, fallbacks = 0;
   };
 
   void OnScan(const fogslam::scan_t& m);
@@ -94,9 +96,12 @@ class Coordinator {
   bool gathering_ = false;
   double forward_s_ = 0.0;
   std::map<std::string, fogslam::step_result_t> results_;  // for step_
-  std::vector<uint64_t> slots_;               // particle id per slot
-  std::map<uint64_t, std::string> holder_;    // particle id -> worker
-  std::map<std::string, int64_t> split_;      // current particles per worker
+  std::vector<uint64_t> slots_;                            // particle id per slot
+  std::map<uint64_t, std::string> holder_;                 // particle id -> worker
+  std::map<std::string, int64_t> split_;                   // current particles per worker
+  // Every particle's lineage, built from the step results (poses) and the scans: the
+  // edge can rebuild any particle, and knows which ancestry nodes each worker holds.
+  std::map<uint64_t, std::shared_ptr<const fogslam_rbpf::TrajectoryNode>> heads_;
   uint64_t next_id_ = 0;
   int64_t plan_step_ = -1;
   // The last plan, to release receivers waiting for a lost holder's particles.

@@ -471,6 +471,7 @@ int Tier::Loop() {
       std::fprintf(stderr, "%s: LCM error\n", config_.worker_id.c_str());
       return 1;
     }
+    worker.Poll();  // installs particles whose rebuilt maps are ready
     const double now = Now();
     if (config_.exit_after_s > 0.0 && now - t0 > config_.exit_after_s) raise(SIGKILL);
     worker_particles_.store(worker.num_particles());

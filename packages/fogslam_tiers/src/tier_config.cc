@@ -210,6 +210,13 @@ TierConfig LoadTierConfig(const std::string& path) {
         c.realtime = false;
       else
         errors.push_back(where + k + ": must be true or false, got '" + v + "'");
+    } else if (k == "migrate_by_replay") {
+      if (v == "true" || v == "1")
+        c.migrate_by_replay = true;
+      else if (v == "false" || v == "0")
+        c.migrate_by_replay = false;
+      else
+        errors.push_back(where + k + ": must be true or false, got '" + v + "'");
     } else if (k == "measure_full_map") {
       if (v == "true" || v == "1")
         c.measure_full_map = true;
@@ -292,7 +299,8 @@ std::string TierConfigToText(const TierConfig& c) {
     << "\ncloud_cost_weight = " << c.cloud_cost_weight << "\nbroker_rho = " << c.broker_rho
     << "\nbroker_deadline_s = " << c.broker_deadline_s << "\nscan_bytes = " << c.scan_bytes
     << "\nupdate_bytes = " << c.update_bytes
-    << "\nmigration_bytes_prior = " << c.migration_bytes_prior << "\n";
+    << "\nmigration_bytes_prior = " << c.migration_bytes_prior
+    << "\nmigrate_by_replay = " << (c.migrate_by_replay ? "true" : "false") << "\n";
   return o.str();
 }
 

@@ -1,13 +1,14 @@
 #include "worker.h"
 
-#include <zlib.h>
-
-#include <chrono>
-#include <stdexcept>
-
 #include <mrpt/io/CMemoryStream.h>
 #include <mrpt/maps/COccupancyGridMap2D.h>
 #include <mrpt/serialization/CArchive.h>
+#include <zlib.h>
+
+#include <chrono>
+#include <cstring>
+#include <future>
+#include <stdexcept>
 
 #include "fogslam/step_result_t.hpp"
 #include "fogslam_rbpf/coordination.h"
@@ -17,34 +18,51 @@ namespace fogslam_tiers {
 namespace {
 
 double Now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 // Tiles per reply message: keeps each LCM message well under a megabyte, so one lost
 // fragment costs one batch, not the whole transfer.
 constexpr size_t kTilesPerMessage = 96;
 
+fogslam_io::LaserScan LaserScanOf(const fogslam::scan_t& m) {
+  fogslam_io::LaserScan scan;
+  scan.ipc_timestamp = m.ipc_timestamp;
+  scan.odom = {m.odom_x, m.odom_y, m.odom_theta};
+  scan.laser_offset = {m.laser_x, m.laser_y, m.laser_theta};
+  scan.angle_min_rad = m.angle_min;
+  scan.angle_increment_rad = m.angle_increment;
+  scan.max_range_m = m.max_range;
+  scan.ranges_m = m.ranges;
+  scan.valid.assign(m.valid.begin(), m.valid.end());
+  return scan;
+}
+
+bool SamePose(const fogslam_io::Pose2D& a, const fogslam_io::Pose2D& b) {
+  return std::memcmp(&a.x, &b.x, sizeof(double)) == 0 &&
+         std::memcmp(&a.y, &b.y, sizeof(double)) == 0 &&
+         std::memcmp(&a.theta, &b.theta, sizeof(double)) == 0;
+}
+
 }  // namespace
 
-Worker::Worker(const TierConfig& config, const fogslam_rbpf::FilterOptions& options,
-               SecureLcm* lcm)
+Worker::Worker(const TierConfig& config, const fogslam_rbpf::FilterOptions& options, SecureLcm* lcm)
     : config_(config), options_(options), lcm_(lcm), pool_(config.threads) {
   const std::string& me = config_.worker_id;
   lcm_->Subscribe<fogslam::particle_assignment_t>(
       For(kAssignPrefix, me), [this](const auto& m) { OnAssignment(m); }, true);
-  lcm_->Subscribe<fogslam::scan_t>(For(kWorkPrefix, me), [this](const auto& m) { OnScan(m); },
-                                   true);
-  lcm_->Subscribe<fogslam::resampling_plan_t>(For(kPlanPrefix, me),
-                                              [this](const auto& m) { OnPlan(m); }, true);
+  lcm_->Subscribe<fogslam::scan_t>(
+      For(kWorkPrefix, me), [this](const auto& m) { OnScan(m); }, true);
+  lcm_->Subscribe<fogslam::resampling_plan_t>(
+      For(kPlanPrefix, me), [this](const auto& m) { OnPlan(m); }, true);
   lcm_->Subscribe<fogslam::particle_migration_t>(
       For(kMigrationPrefix, me), [this](const auto& m) { OnMigration(m); }, true);
-  lcm_->Subscribe<fogslam::tile_request_t>(For(kTileRequestPrefix, me),
-                                           [this](const auto& m) { OnTileRequest(m); }, true);
-  lcm_->Subscribe<fogslam::particle_migration_t>(For(kTilesPrefix, me),
-                                                 [this](const auto& m) { OnTiles(m); }, true);
-  lcm_->Subscribe<fogslam::control_t>(For(kControlPrefix, me),
-                                      [this](const auto& m) { OnControl(m); }, true);
+  lcm_->Subscribe<fogslam::tile_request_t>(
+      For(kTileRequestPrefix, me), [this](const auto& m) { OnTileRequest(m); }, true);
+  lcm_->Subscribe<fogslam::particle_migration_t>(
+      For(kTilesPrefix, me), [this](const auto& m) { OnTiles(m); }, true);
+  lcm_->Subscribe<fogslam::control_t>(
+      For(kControlPrefix, me), [this](const auto& m) { OnControl(m); }, true);
 }
 
 const fogslam_rbpf::Particle* Worker::Find(uint64_t id) const {
@@ -73,11 +91,13 @@ void Worker::OnAssignment(const fogslam::particle_assignment_t& m) {
   }
   next_step_ = m.step;
   plan_step_ = -1;
+  prev_heads_.clear();
   RebuildStore();
   Progress();
 }
 
 void Worker::OnScan(const fogslam::scan_t& m) {
+  scans_.emplace(m.step, m);
   if (m.step < next_step_ && next_step_ >= 0) return;  // already stepped (a late resend)
   queued_[m.step] = m;
   Progress();
@@ -100,6 +120,15 @@ void Worker::OnPlan(const fogslam::resampling_plan_t& m) {
   outbox_prev_ = std::move(outbox_);
   outbox_.clear();
   expected_.clear();
+  // The particles held now are the anchors of this plan's replays.
+  prev_heads_.clear();
+  for (const auto& [id, p] : held_) prev_heads_[id] = p.head;
+  sent_prev_ = std::move(sent_);
+  sent_.clear();
+  rebuilt_maps_.clear();
+  const bool anchored = config_.migrate_by_replay &&
+                        m.anchor_ids.size() == static_cast<size_t>(m.num_children) &&
+                        m.anchor_steps.size() == static_cast<size_t>(m.num_children);
   std::map<uint64_t, fogslam_rbpf::Particle> next;
   const std::string& me = config_.worker_id;
   for (int k = 0; k < m.num_children; ++k) {
@@ -137,11 +166,24 @@ void Worker::OnPlan(const fogslam::resampling_plan_t& m) {
     mig.tile_size = fogslam_rbpf::kTileSize;
     mig.num_tile_refs = 0;  // the hashes travel inside `state` (SerializeParticle)
     mig.num_tiles = 0;      // the receiver asks for the tiles it lacks
-    mig.state = Pack(fogslam_rbpf::SerializeParticle(child));
+    // By replay where the lineage allows (the receiver rebuilds the map from its scans
+    // and the trajectory nodes it lacks), else the whole state with the tile hashes.
+    std::string raw;
+    try {
+      if (!config_.migrate_by_replay) throw std::invalid_argument("replay off");
+      raw = fogslam_rbpf::SerializeReplay(child, anchored ? m.anchor_ids[k] : -1,
+                                          anchored ? m.anchor_steps[k] : -1, Odometry());
+    } catch (const std::invalid_argument&) {
+      raw = fogslam_rbpf::SerializeParticle(child);
+    }
+    mig.state = Pack(raw);
     mig.state_bytes = static_cast<int32_t>(mig.state.size());
-    migrated_bytes_ += lcm_->PublishReliable(For(kMigrationPrefix, dest), &mig, dest, LogGiveUp(config_.worker_id, For(kMigrationPrefix, dest)));
+    migrated_bytes_ +=
+        lcm_->PublishReliable(For(kMigrationPrefix, dest), &mig, dest,
+                              LogGiveUp(config_.worker_id, For(kMigrationPrefix, dest)));
     ++migrations_sent_;
     fogslam_rbpf::AddTiles(child.map, &outbox_);
+    sent_.emplace(child_id, child);
     if (config_.measure_full_map) {
       const auto key = std::make_pair(m.step, parent_id);
       auto c = full_map_cache_.find(key);
@@ -153,14 +195,126 @@ void Worker::OnPlan(const fogslam::resampling_plan_t& m) {
   next_step_ = m.step + 1;
   // Migrations of an older plan that never completed are void now.
   for (auto it = incoming_.begin(); it != incoming_.end();) {
-    if (it->second.step < m.step) it = incoming_.erase(it);
-    else ++it;
+    if (it->second.step < m.step)
+      it = incoming_.erase(it);
+    else
+      ++it;
   }
   // Tiles that came before this plan (its migrations can overtake it) are kept.
   RebuildStore();
   full_map_cache_.clear();
   for (const auto& [id, in] : incoming_) RequestMissing(in);
   Progress();
+}
+
+const fogslam_rbpf::PreparedScan* Worker::Prepared(int64_t step) {
+  auto it = prepared_.find(step);
+  if (it != prepared_.end()) return it->second.get();
+  auto s = scans_.find(step);
+  if (s == scans_.end()) return nullptr;
+  auto p = std::make_shared<fogslam_rbpf::PreparedScan>(
+      fogslam_rbpf::PrepareScan(LaserScanOf(s->second), options_));
+  return prepared_.emplace(step, std::move(p)).first->second.get();
+}
+
+fogslam_rbpf::OdometryLookup Worker::Odometry() const {
+  return [this](uint64_t step, fogslam_io::Pose2D* u) {
+    auto it = scans_.find(static_cast<int64_t>(step));
+    if (it == scans_.end()) return false;
+    *u = {it->second.u_x, it->second.u_y, it->second.u_theta};
+    return true;
+  };
+}
+
+Worker::RebuildResult Worker::Rebuild(const std::string& bytes, fogslam_rbpf::Particle* out) {
+  using fogslam_rbpf::TrajectoryNode;
+  const fogslam_rbpf::ReplayRecord rec = fogslam_rbpf::ParseReplay(bytes);
+  std::shared_ptr<const TrajectoryNode> head;
+  if (rec.anchor_id == -2) {
+    auto it = provided_.find(rec.id);
+    if (it == provided_.end()) return RebuildResult::kFailed;
+    head = it->second;
+  } else if (rec.anchor_id >= 0) {
+    // A particle held before the plan, or a child of this plan installed here already.
+    const uint64_t a = static_cast<uint64_t>(rec.anchor_id);
+    auto it = prev_heads_.find(a);
+    if (it != prev_heads_.end()) {
+      head = it->second;
+    } else if (held_.count(a)) {
+      head = held_.at(a).head;
+    } else {
+      return expected_.count(a) ? RebuildResult::kWait : RebuildResult::kFailed;
+    }
+    while (head && static_cast<int64_t>(head->step) > rec.anchor_step) head = head->parent;
+  }
+  if (rec.anchor_step >= 0 && (!head || static_cast<int64_t>(head->step) != rec.anchor_step))
+    return RebuildResult::kFailed;
+  if (rec.anchor_step < 0) head.reset();
+  std::vector<fogslam_io::Pose2D> poses;
+  if (!fogslam_rbpf::DecodeReplayPoses(rec, head ? head->pose : fogslam_io::Pose2D{}, Odometry(),
+                                       &poses))
+    return RebuildResult::kFailed;
+  int64_t step = rec.anchor_step;
+  for (const auto& q : poses) {
+    auto scan = scans_.find(++step);
+    if (scan == scans_.end()) return RebuildResult::kFailed;
+    head = std::make_shared<const TrajectoryNode>(std::move(head), static_cast<uint64_t>(step),
+                                                  scan->second.ipc_timestamp, q);
+  }
+  if (!head || static_cast<int64_t>(head->step) != rec.head_step || !SamePose(head->pose, rec.pose))
+    return RebuildResult::kFailed;
+  auto cached = rebuilt_maps_.find(rec.map_digest);
+  fogslam_rbpf::TiledGrid map(rec.resolution);
+  if (cached != rebuilt_maps_.end()) {
+    map = cached->second;
+  } else {
+    // The inserts run on their own thread (a long lineage takes a while; the LCM
+    // handlers must stay short): Poll() picks the map up.
+    auto job = jobs_.find(rec.id);
+    if (job == jobs_.end()) {
+      const auto lineage = fogslam_rbpf::LineageOf(head.get());
+      std::vector<const fogslam_rbpf::PreparedScan*> scans;
+      for (size_t k = 0; k < lineage.size(); ++k) {
+        const fogslam_rbpf::PreparedScan* scan = Prepared(static_cast<int64_t>(lineage[k]->step));
+        if (lineage[k]->step != k || scan == nullptr) return RebuildResult::kFailed;
+        scans.push_back(scan);
+      }
+      const double resolution = rec.resolution;
+      jobs_.emplace(rec.id, std::async(std::launch::async, [head, scans, resolution] {
+                      fogslam_rbpf::TiledGrid m(resolution);
+                      const auto nodes = fogslam_rbpf::LineageOf(head.get());
+                      for (size_t k = 0; k < nodes.size(); ++k)
+                        fogslam_rbpf::InsertScan(*scans[k], nodes[k]->pose, &m);
+                      return m;
+                    }));
+      return RebuildResult::kWait;
+    }
+    if (job->second.wait_for(std::chrono::seconds(0)) != std::future_status::ready)
+      return RebuildResult::kWait;
+    map = job->second.get();
+    jobs_.erase(job);
+    if (fogslam_rbpf::MapDigest(map) != rec.map_digest) return RebuildResult::kFailed;
+    rebuilt_maps_.emplace(rec.map_digest, map);
+  }
+  out->id = rec.id;
+  out->pose = rec.pose;
+  out->log_weight = rec.log_weight;
+  out->map = std::move(map);
+  out->head = std::move(head);
+  return RebuildResult::kDone;
+}
+
+void Worker::Poll() {
+  for (auto it = jobs_.begin(); it != jobs_.end();) {
+    if (it->second.wait_for(std::chrono::seconds(0)) != std::future_status::ready) {
+      ++it;
+    } else if (!incoming_.count(it->first)) {
+      it = jobs_.erase(it);  // its migration was abandoned or superseded
+    } else {
+      Progress();
+      return;
+    }
+  }
 }
 
 void Worker::RequestMissing(const Incoming& in) {
@@ -170,7 +324,9 @@ void Worker::RequestMissing(const Incoming& in) {
     if (requested_.insert(h).second) req.hashes.push_back(static_cast<int64_t>(h));
   }
   req.num_hashes = static_cast<int32_t>(req.hashes.size());
-  if (req.num_hashes > 0) lcm_->PublishReliable(For(kTileRequestPrefix, in.holder), &req, in.holder, LogGiveUp(config_.worker_id, For(kTileRequestPrefix, in.holder)));
+  if (req.num_hashes > 0)
+    lcm_->PublishReliable(For(kTileRequestPrefix, in.holder), &req, in.holder,
+                          LogGiveUp(config_.worker_id, For(kTileRequestPrefix, in.holder)));
 }
 
 int64_t Worker::FullMapBytes(const fogslam_rbpf::Particle& p) {
@@ -192,20 +348,43 @@ void Worker::OnMigration(const fogslam::particle_migration_t& m) {
   const uint64_t id = static_cast<uint64_t>(m.particle_id);
   try {
     in.state = Unpack(m.state);
-    fogslam_rbpf::MissingTiles(in.state, store_);
+    if (fogslam_rbpf::IsReplayRecord(in.state)) {
+      if (fogslam_rbpf::ParseReplay(in.state).id != id)
+        throw std::runtime_error("replay record for another particle");
+    } else {
+      fogslam_rbpf::MissingTiles(in.state, store_);
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: dropped a malformed migration from %s: %s\n",
                  config_.worker_id.c_str(), m.sender.c_str(), e.what());
     return;
   }
   if (m.step < plan_step_) return;  // of a plan already superseded
-  RequestMissing(in);
+  if (!fogslam_rbpf::IsReplayRecord(in.state)) RequestMissing(in);
   incoming_[id] = std::move(in);
   Progress();
 }
 
 void Worker::OnTileRequest(const fogslam::tile_request_t& m) {
   if (m.holder != config_.worker_id) return;
+  // Whole states for particles whose rebuild failed at the receiver.
+  for (int32_t id : m.state_ids) {
+    const fogslam_rbpf::Particle* p = nullptr;
+    for (const auto* sent : {&sent_, &sent_prev_}) {
+      auto it = sent->find(static_cast<uint64_t>(id));
+      if (it != sent->end()) p = &it->second;
+    }
+    if (p == nullptr) continue;  // not ours (any more): the receiver's plan is void
+    fogslam::particle_migration_t r{};
+    r.destination = m.sender;
+    r.particle_id = id;
+    r.tile_size = fogslam_rbpf::kTileSize;
+    r.state = Pack(fogslam_rbpf::SerializeParticle(*p));
+    r.state_bytes = static_cast<int32_t>(r.state.size());
+    migrated_bytes_ +=
+        lcm_->PublishReliable(For(kTilesPrefix, m.sender), &r, m.sender,
+                              LogGiveUp(config_.worker_id, For(kTilesPrefix, m.sender)));
+  }
   fogslam::particle_migration_t reply{};
   reply.destination = m.sender;
   reply.particle_id = -1;
@@ -216,7 +395,9 @@ void Worker::OnTileRequest(const fogslam::tile_request_t& m) {
     reply.num_tiles = static_cast<int32_t>(reply.tiles.size());
     reply.batch = CompressTiles(batch);
     reply.batch_bytes = static_cast<int32_t>(reply.batch.size());
-    migrated_bytes_ += lcm_->PublishReliable(For(kTilesPrefix, m.sender), &reply, m.sender, LogGiveUp(config_.worker_id, For(kTilesPrefix, m.sender)));
+    migrated_bytes_ +=
+        lcm_->PublishReliable(For(kTilesPrefix, m.sender), &reply, m.sender,
+                              LogGiveUp(config_.worker_id, For(kTilesPrefix, m.sender)));
     reply.tiles.clear();
     batch.clear();
   };
@@ -241,13 +422,29 @@ void Worker::OnTileRequest(const fogslam::tile_request_t& m) {
 }
 
 void Worker::OnTiles(const fogslam::particle_migration_t& m) {
+  if (m.particle_id >= 0 && m.state_bytes > 0) {  // a whole state asked for
+    auto it = incoming_.find(static_cast<uint64_t>(m.particle_id));
+    if (it == incoming_.end()) return;
+    try {
+      std::string state = Unpack(m.state);
+      fogslam_rbpf::MissingTiles(state, store_);
+      it->second.state = std::move(state);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%s: dropped a malformed state from %s: %s\n", config_.worker_id.c_str(),
+                   m.sender.c_str(), e.what());
+      return;
+    }
+    RequestMissing(it->second);
+    Progress();
+    return;
+  }
   std::vector<std::shared_ptr<fogslam_rbpf::Tile>> batch;
   if (m.batch_bytes > 0) {
     try {
       batch = DecompressTiles(m.batch, m.tiles.size());
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "%s: dropped a bad tile batch from %s: %s\n",
-                   config_.worker_id.c_str(), m.sender.c_str(), e.what());
+      std::fprintf(stderr, "%s: dropped a bad tile batch from %s: %s\n", config_.worker_id.c_str(),
+                   m.sender.c_str(), e.what());
       return;
     }
   }
@@ -262,8 +459,8 @@ void Worker::OnTiles(const fogslam::particle_migration_t& m) {
       continue;
     }
     if (tile->Hash() != static_cast<uint64_t>(t.hash)) {
-      std::fprintf(stderr, "%s: tile from %s does not match its hash\n",
-                   config_.worker_id.c_str(), m.sender.c_str());
+      std::fprintf(stderr, "%s: tile from %s does not match its hash\n", config_.worker_id.c_str(),
+                   m.sender.c_str());
       continue;
     }
     received_tiles_.emplace(tile->Hash(), tile);
@@ -287,12 +484,45 @@ void Worker::OnControl(const fogslam::control_t& m) {
 void Worker::Progress() {
   for (auto it = expected_.begin(); it != expected_.end();) {
     auto in = incoming_.find(*it);
-    if (in == incoming_.end() || !fogslam_rbpf::MissingTiles(in->second.state, store_).empty()) {
+    if (in == incoming_.end()) {
       ++it;
       continue;
     }
-    fogslam_rbpf::Particle p = fogslam_rbpf::DeserializeParticle(in->second.state, store_);
+    fogslam_rbpf::Particle p;
+    if (fogslam_rbpf::IsReplayRecord(in->second.state)) {
+      if (in->second.state_requested) {
+        ++it;
+        continue;
+      }
+      const RebuildResult r = Rebuild(in->second.state, &p);
+      if (r == RebuildResult::kWait) {  // its anchor, a sibling, is not installed yet
+        ++it;
+        continue;
+      }
+      if (r == RebuildResult::kFailed) {
+        // Something the rebuild needs is not here (a scan this tier never saw, say):
+        // ask the holder for the whole state and then the tiles.
+        in->second.state_requested = true;
+        ++fallbacks_;
+        fogslam::tile_request_t req{};
+        req.holder = in->second.holder;
+        req.state_ids.push_back(static_cast<int32_t>(*it));
+        req.num_states = 1;
+        lcm_->PublishReliable(For(kTileRequestPrefix, req.holder), &req, req.holder,
+                              LogGiveUp(config_.worker_id, For(kTileRequestPrefix, req.holder)));
+        ++it;
+        continue;
+      }
+      ++rebuilt_;
+    } else {
+      if (!fogslam_rbpf::MissingTiles(in->second.state, store_).empty()) {
+        ++it;
+        continue;
+      }
+      p = fogslam_rbpf::DeserializeParticle(in->second.state, store_);
+    }
     incoming_.erase(in);
+    provided_.erase(*it);
     held_[*it] = std::move(p);
     it = expected_.erase(it);
   }
@@ -309,6 +539,7 @@ void Worker::Progress() {
   if (incoming_.empty()) {
     received_tiles_.clear();  // all installed: the held particles keep what they use
     requested_.clear();
+    rebuilt_maps_.clear();
   }
   for (auto it = queued_.begin(); it != queued_.end();) {
     if (it->first < next_step_) {
@@ -325,16 +556,8 @@ void Worker::Progress() {
 
 void Worker::StepScan(const fogslam::scan_t& m) {
   const double t0 = Now();
-  fogslam_io::LaserScan scan;
-  scan.ipc_timestamp = m.ipc_timestamp;
-  scan.odom = {m.odom_x, m.odom_y, m.odom_theta};
-  scan.laser_offset = {m.laser_x, m.laser_y, m.laser_theta};
-  scan.angle_min_rad = m.angle_min;
-  scan.angle_increment_rad = m.angle_increment;
-  scan.max_range_m = m.max_range;
-  scan.ranges_m = m.ranges;
-  scan.valid.assign(m.valid.begin(), m.valid.end());
-  const fogslam_rbpf::PreparedScan prepared = fogslam_rbpf::PrepareScan(scan, options_);
+  const fogslam_io::LaserScan scan = LaserScanOf(m);
+  const fogslam_rbpf::PreparedScan& prepared = *Prepared(m.step);
   const fogslam_io::Pose2D u{m.u_x, m.u_y, m.u_theta};
   std::vector<fogslam_rbpf::Particle*> ps;
   for (auto& [id, p] : held_) ps.push_back(&p);
@@ -344,9 +567,9 @@ void Worker::StepScan(const fogslam::scan_t& m) {
       fogslam_rbpf::InitParticle(prepared, scan.odom, scan.ipc_timestamp, ps[i]);
       results[i].matched = true;
     } else {
-      results[i] = fogslam_rbpf::StepParticle(options_, prepared, u,
-                                              static_cast<uint64_t>(config_.seed),
-                                              static_cast<uint64_t>(m.step), ps[i]);
+      results[i] =
+          fogslam_rbpf::StepParticle(options_, prepared, u, static_cast<uint64_t>(config_.seed),
+                                     static_cast<uint64_t>(m.step), ps[i]);
     }
   });
   fogslam::step_result_t out{};
@@ -371,7 +594,10 @@ void Worker::StepScan(const fogslam::scan_t& m) {
   out.migrations_sent = migrations_sent_;
   out.migrated_bytes = migrated_bytes_;
   out.full_map_bytes = full_map_bytes_;
-  lcm_->PublishReliable(kResultChannel, &out, config_.edge_id, LogGiveUp(config_.worker_id, kResultChannel));
+  out.migrations_rebuilt = rebuilt_;
+  out.migrations_fallback = fallbacks_;
+  lcm_->PublishReliable(kResultChannel, &out, config_.edge_id,
+                        LogGiveUp(config_.worker_id, kResultChannel));
 }
 
 }  // namespace fogslam_tiers

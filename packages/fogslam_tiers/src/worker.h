@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <functional>
+#include <future>
 #include <map>
 #include <memory>
 #include <optional>
@@ -25,17 +26,17 @@
 namespace fogslam_tiers {
 
 // Channels. Messages for one worker go to "<PREFIX>_<worker id>" and are sent reliably.
-constexpr const char* kScanChannel = "FOGSLAM_SCAN";          // robot -> edge, scan_t
-constexpr const char* kResultChannel = "FOGSLAM_RESULT";      // worker -> edge, step_result_t
-constexpr const char* kPoseChannel = "FOGSLAM_POSE";          // edge -> robot, location_update_t
-constexpr const char* kEndChannel = "FOGSLAM_END";            // robot -> edge, control_t
-constexpr const char* kWorkPrefix = "FOGSLAM_WORK";           // edge -> worker, scan_t
-constexpr const char* kAssignPrefix = "FOGSLAM_ASSIGN";       // edge -> worker, assignment
-constexpr const char* kPlanPrefix = "FOGSLAM_PLAN";           // edge -> worker, resampling plan
-constexpr const char* kControlPrefix = "FOGSLAM_CONTROL";     // edge -> worker, control_t
-constexpr const char* kMigrationPrefix = "FOGSLAM_MIGRATION"; // holder -> destination
+constexpr const char* kScanChannel = "FOGSLAM_SCAN";           // robot -> edge, scan_t
+constexpr const char* kResultChannel = "FOGSLAM_RESULT";       // worker -> edge, step_result_t
+constexpr const char* kPoseChannel = "FOGSLAM_POSE";           // edge -> robot, location_update_t
+constexpr const char* kEndChannel = "FOGSLAM_END";             // robot -> edge, control_t
+constexpr const char* kWorkPrefix = "FOGSLAM_WORK";            // edge -> worker, scan_t
+constexpr const char* kAssignPrefix = "FOGSLAM_ASSIGN";        // edge -> worker, assignment
+constexpr const char* kPlanPrefix = "FOGSLAM_PLAN";            // edge -> worker, resampling plan
+constexpr const char* kControlPrefix = "FOGSLAM_CONTROL";      // edge -> worker, control_t
+constexpr const char* kMigrationPrefix = "FOGSLAM_MIGRATION";  // holder -> destination
 constexpr const char* kTileRequestPrefix = "FOGSLAM_TILE_REQUEST";  // destination -> holder
-constexpr const char* kTilesPrefix = "FOGSLAM_TILES";         // holder -> destination
+constexpr const char* kTilesPrefix = "FOGSLAM_TILES";               // holder -> destination
 constexpr const char* kHeartbeatChannel = "FOGSLAM_HEARTBEAT";
 constexpr const char* kTierStatsChannel = "FOGSLAM_TIER_STATS";
 constexpr const char* kLinkStatsChannel = "FOGSLAM_LINK_STATS";
@@ -62,6 +63,8 @@ class Worker {
  public:
   Worker(const TierConfig& config, const fogslam_rbpf::FilterOptions& options, SecureLcm* lcm);
 
+  // Call often from the tier's loop: installs particles whose rebuilt maps are ready.
+  void Poll();
   int num_particles() const { return static_cast<int>(held_.size()); }
   int64_t last_step() const { return last_step_; }
   double last_step_s() const { return last_step_s_; }
@@ -75,6 +78,16 @@ class Worker {
   int64_t migrated_bytes() const { return migrated_bytes_; }
   int64_t full_map_bytes() const { return full_map_bytes_; }
   int64_t migrations_sent() const { return migrations_sent_; }
+  // Migrated particles rebuilt from their trajectory and this tier's scans, and those
+  // that needed their whole state and tiles instead.
+  int64_t rebuilt() const { return rebuilt_; }
+  int64_t fallbacks() const { return fallbacks_; }
+  // (edge) The coordinator hands its local worker every scan (so it can rebuild any
+  // particle) and, before a plan goes out, the lineage of each child migrating here.
+  void CacheScan(const fogslam::scan_t& m) { scans_.emplace(m.step, m); }
+  void ProvideLineage(uint64_t child_id, std::shared_ptr<const fogslam_rbpf::TrajectoryNode> head) {
+    provided_[child_id] = std::move(head);
+  }
 
  private:
   void OnAssignment(const fogslam::particle_assignment_t& m);
@@ -98,22 +111,39 @@ class Worker {
   SecureLcm* lcm_;
   fogslam_rbpf::ThreadPool pool_;
   std::map<uint64_t, fogslam_rbpf::Particle> held_;  // by id
-  std::set<uint64_t> expected_;           // ids announced by a plan, not yet installed
+  std::set<uint64_t> expected_;                      // ids announced by a plan, not yet installed
   struct Incoming {
     std::string holder;
-    int64_t step = 0;   // plan step it belongs to
-    std::string state;  // SerializeParticle bytes
+    int64_t step = 0;              // plan step it belongs to
+    std::string state;             // SerializeParticle bytes, or a ReplayRecord's (IsReplayRecord)
+    bool state_requested = false;  // the rebuild failed: the whole state was asked for
   };
+  // Rebuilds a replay-record particle from its anchor and the cached scans; false when
+  // something it needs is missing here or the map's digest differs.
+  enum class RebuildResult { kDone, kWait, kFailed };
+  RebuildResult Rebuild(const std::string& record, fogslam_rbpf::Particle* out);
+  fogslam_rbpf::OdometryLookup Odometry() const;
+  const fogslam_rbpf::PreparedScan* Prepared(int64_t step);
+  std::map<int64_t, fogslam::scan_t> scans_;  // every scan seen, by step
+  std::map<int64_t, std::shared_ptr<fogslam_rbpf::PreparedScan>> prepared_;
+  // Heads of the particles held before the last plan (replay anchors).
+  std::map<uint64_t, std::shared_ptr<const fogslam_rbpf::TrajectoryNode>> prev_heads_;
+  std::map<uint64_t, std::shared_ptr<const fogslam_rbpf::TrajectoryNode>> provided_;
+  // Children sent away (this plan and the one before), for whole-state requests.
+  std::map<uint64_t, fogslam_rbpf::Particle> sent_, sent_prev_;
+  std::map<uint64_t, fogslam_rbpf::TiledGrid> rebuilt_maps_;       // by digest, this plan
+  std::map<uint64_t, std::future<fogslam_rbpf::TiledGrid>> jobs_;  // maps being rebuilt
+  int64_t rebuilt_ = 0, fallbacks_ = 0;
   std::map<uint64_t, Incoming> incoming_;   // migrated particles not yet installed
   fogslam_rbpf::TileStore received_tiles_;  // tiles that arrived for incoming particles
   fogslam_rbpf::TileStore store_;           // every tile held: particles' + received
   std::set<uint64_t> requested_;            // tile hashes asked for since the last plan
   int64_t plan_step_ = -1;                  // step of the last plan carried out
   std::map<int64_t, fogslam::resampling_plan_t> pending_plans_;  // by step, waiting their turn
-  fogslam_rbpf::TileStore outbox_;          // tiles of particles sent away (until next plan)
-  fogslam_rbpf::TileStore outbox_prev_;     // the same for the plan before
+  fogslam_rbpf::TileStore outbox_;             // tiles of particles sent away (until next plan)
+  fogslam_rbpf::TileStore outbox_prev_;        // the same for the plan before
   std::map<int64_t, fogslam::scan_t> queued_;  // scans by step
-  int64_t next_step_ = -1;                  // step to process next (-1: no assignment yet)
+  int64_t next_step_ = -1;                     // step to process next (-1: no assignment yet)
   int64_t last_step_ = -1;
   double last_step_s_ = 0.0;
   bool shutdown_ = false;
