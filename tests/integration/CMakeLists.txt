@@ -34,3 +34,11 @@ add_test(NAME bench_offload_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_offload_test.sh ${CMAKE_SOURCE_DIR}
           ${FOGSLAM_BIN_DIR}/fogslam)
 set_tests_properties(bench_offload_test PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+
+# The tiers under ROS (all_tiers.launch on a bag, nodelets in a manager, bad parameters):
+# its own roscore, in a private network namespace.
+fogslam_add_gtest(ros_tiers_test SOURCES ros_tiers_test.cc LIBS fogslam_ros NETNS TIMEOUT 400)
+target_compile_definitions(ros_tiers_test PRIVATE FOGSLAM_DEVEL_DIR="${CATKIN_DEVEL_PREFIX}"
+  FOGSLAM_SOURCE_DIR_DEF="${CMAKE_SOURCE_DIR}")
+add_dependencies(ros_tiers_test fogslam fogslam_ros_nodelets fogslam_ros_policies
+  robot_tier_node edge_tier_node cloud_tier_node)

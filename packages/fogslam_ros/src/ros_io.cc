@@ -141,8 +141,14 @@ void SlamOutput::UpdatePose(const PoseEstimate& estimate, const fogslam_io::Pose
 }
 
 void SlamOutput::SendTransform(const ros::Time& stamp) {
-  broadcaster_.sendTransform(ToTransform(map_to_odom_, options_.map_frame, options_.odom_frame,
-                                         stamp + ros::Duration(options_.transform_tolerance_s)));
+  const ros::Time at = stamp + ros::Duration(options_.transform_tolerance_s);
+  // tf2 listeners warn about (and ignore) a transform repeated at the same stamp: with
+  // simulated time the clock can stand still between rebroadcasts.
+  if (have_sent_ && at <= last_sent_) return;
+  have_sent_ = true;
+  last_sent_ = at;
+  broadcaster_.sendTransform(
+      ToTransform(map_to_odom_, options_.map_frame, options_.odom_frame, at));
 }
 
 void SlamOutput::OnTransformTimer(const ros::TimerEvent&) {

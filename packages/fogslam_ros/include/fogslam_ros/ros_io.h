@@ -73,9 +73,10 @@ class ScanInput {
 };
 
 // The output side: `map` (nav_msgs/OccupancyGrid, latched) and `map_metadata` at most
-// every map_publish_period_s, `pose` (geometry_msgs/PoseWithCovarianceStamped) and the
-// tf map_frame -> odom_frame, rebroadcast every transform_publish_period_s (when > 0)
-// stamped transform_tolerance_s ahead; and the ~save_map service (std_srvs/Trigger),
+// every map_publish_period_s, `pose` (geometry_msgs/PoseWithCovarianceStamped) and (when
+// publish_tf) the tf map_frame -> odom_frame, rebroadcast every
+// transform_publish_period_s (when > 0) stamped transform_tolerance_s ahead, never twice
+// at the same stamp; and the ~save_map service (std_srvs/Trigger),
 // which writes the newest map as <save_map_stem>.pgm/.yaml (map_server format) and .bt.
 // Update* may be called from any thread.
 class SlamOutput {
@@ -110,6 +111,8 @@ class SlamOutput {
   bool have_transform_ = false;
   fogslam_io::Pose2D map_to_odom_;
   ros::Time transform_stamp_;
+  bool have_sent_ = false;
+  ros::Time last_sent_;  // stamp of the last map -> odom sent
 };
 
 }  // namespace fogslam_ros
