@@ -57,6 +57,11 @@ ParamTable FilterTable(fogslam_rbpf::FilterOptions* o) {
   t.AddInt("beam_skip", &o->beam_skip);
   t.AddInt("likelihood_beam_skip", &o->likelihood_beam_skip);
   t.AddDouble("min_score", &o->min_score);
+  t.AddDouble("wide_match_score_fraction", &o->wide_match_score_fraction);
+  t.AddDouble("wide_match_linear_m", &o->wide_match_linear_m);
+  t.AddDouble("wide_match_angular_rad", &o->wide_match_angular_rad);
+  t.AddInt("wide_match_angular_steps", &o->wide_match_angular_steps);
+  t.AddInt("wide_match_climbs", &o->wide_match_climbs);
   t.AddChoice(
       "proposal", {"paper", "gmapping"},
       [o](const std::string& s) {
@@ -121,6 +126,7 @@ ParamTable TierTable(fogslam_tiers::TierConfig* c) {
   t.AddDouble("edge_cloud_mbps", &c->edge_cloud_mbps);
   t.AddDouble("deadline_s", &c->deadline_s);
   t.AddBool("measure_full_map", &c->measure_full_map);
+  t.AddBool("migrate_by_replay", &c->migrate_by_replay);
   t.AddDouble("prior_robot_particle_s", &c->prior_robot_particle_s);
   t.AddDouble("prior_edge_particle_s", &c->prior_edge_particle_s);
   t.AddDouble("prior_cloud_particle_s", &c->prior_cloud_particle_s);
