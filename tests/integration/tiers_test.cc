@@ -353,6 +353,48 @@ TEST_F(TiersTest, CloudKilledMidRunIsReplacedAndRejoins) {
   EXPECT_LE(run_m, 1.10 * ref_m + 0.005);
 }
 
+TEST_F(TiersTest, EveryParticleLostIsRefilledFromTheEdgesCopy) {
+  // static_cloud with one cloud: every particle is on the cloud. When it is killed the
+  // edge rebuilds the best particle from its own copy of the lineages (poses from the
+  // step results, scans from the robot) and refills every slot with it; the run goes on
+  // without the cloud (the broker falls back to the robot and the edge).
+  const std::string out = Out("all-lost");
+  {
+    std::ofstream links(Out("all-lost.links"));
+    links << "heartbeat_period_s = 0.05\nloss_timeout_s = 0.3\n";
+  }
+  const pid_t pid = StartRun("--log " + Log() + " --particles " + std::to_string(kParticles) +
+                                 " --seed 7 --clouds 1 --policy static_cloud --links " +
+                                 Out("all-lost.links") + " --out " + out,
+                             Out("all-lost.log"));
+  ASSERT_TRUE(WaitFor([&] { return Lines(out + "/steps.jsonl") >= 30; }, 60.0));
+  const std::string cloud_pid = ReadFile(out + "/tiers/cloud.pid");
+  ASSERT_FALSE(cloud_pid.empty());
+  ASSERT_EQ(kill(std::stoi(cloud_pid), SIGKILL), 0);
+  ASSERT_EQ(WaitRun(pid), 0) << ReadFile(Out("all-lost.log")) << ReadFile(out + "/tiers/edge.log");
+  const std::string summary = ReadFile(out + "/summary.json");
+  EXPECT_EQ(JsonNumber(summary, "tiers_lost"), 1) << summary;
+  EXPECT_NE(summary.find("slots refilled on the edge"), std::string::npos) << summary;
+  EXPECT_EQ(summary.find("\"cloud\":"), std::string::npos) << summary;  // not in the final split
+  // Accuracy within 10 % (+ 5 mm) of the fault-free run on the whole simulated log.
+  if (!std::ifstream(Out("slam-full") + "/trajectory.txt").good()) {
+    const auto ref =
+        RunFogslam("slam --log " + Log() + " --particles " + std::to_string(kParticles) +
+                   " --seed 7 --threads 1 --out " + Out("slam-full"));
+    ASSERT_EQ(ref.exit_code, 0) << ref.output;
+  }
+  const auto e_ref = RunFogslam("eval --json --log " + Log() + " --traj " + Out("slam-full") +
+                                "/trajectory.txt --relations " + (*dir_ / "sim/sim.relations"));
+  const auto e_run = RunFogslam("eval --json --log " + Log() + " --traj " + out +
+                                "/trajectory.txt --relations " + (*dir_ / "sim/sim.relations"));
+  ASSERT_EQ(e_ref.exit_code, 0) << e_ref.output;
+  ASSERT_EQ(e_run.exit_code, 0) << e_run.output;
+  const double ref_m = JsonNumber(e_ref.output, "trans_mean_m");
+  const double run_m = JsonNumber(e_run.output, "trans_mean_m");
+  std::printf("translational error: fault-free %.4f m, every particle lost %.4f m\n", ref_m, run_m);
+  EXPECT_LE(run_m, 1.10 * ref_m + 0.005);
+}
+
 TEST(TiersIntel, FirstScansOfIntelAreIdentical) {
   FOGSLAM_REQUIRE_DATASET(intel, "intel.clf.gz");
   TempDir dir;

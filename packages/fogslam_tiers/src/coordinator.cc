@@ -421,13 +421,47 @@ void Coordinator::CompleteStep() {
     }
   }
   if (std::all_of(lw.begin(), lw.end(), [](double v) { return std::isinf(v); })) {
-    std::fprintf(stderr,
-                 "edge: every particle was on lost tiers at step %lld; nothing to resample "
-                 "from\n",
+    // Every particle was on tiers that are gone. The edge has every lineage and every
+    // scan: it rebuilds the best particle of the last completed step and refills every
+    // slot with it, on itself, stepping this scan again.
+    fogslam_rbpf::Particle best;
+    auto head = heads_.find(best_id_);
+    if (step_ == 0 || head == heads_.end() || !local_->RebuildLineage(head->second, &best)) {
+      std::fprintf(stderr,
+                   "edge: every particle was on lost tiers at step %lld and the edge cannot "
+                   "rebuild one; nothing to resample from\n",
+                   static_cast<long long>(step_));
+      exit_code_ = 1;
+      done_ = true;
+      return;
+    }
+    std::vector<uint64_t> ids;
+    std::map<uint64_t, std::shared_ptr<const fogslam_rbpf::TrajectoryNode>> heads;
+    holder_.clear();
+    for (int i = 0; i < n; ++i) {
+      ids.push_back(next_id_ + i);
+      heads[ids.back()] = head->second;
+      holder_[ids.back()] = config_.edge_id;
+    }
+    next_id_ += n;
+    slots_ = ids;
+    heads_.swap(heads);
+    split_.clear();
+    split_[config_.edge_id] = n;
+    redecide_ = true;
+    redecide_reason_ = "tier_lost";
+    events_.push_back("step " + std::to_string(step_) + ": every particle lost; " +
+                      std::to_string(n) + " slots refilled on the edge from its copy of " +
+                      "the best lineage");
+    std::fprintf(stderr, "edge: every particle lost at step %lld; refilled from the edge's copy\n",
                  static_cast<long long>(step_));
-    exit_code_ = 1;
-    done_ = true;
-    return;
+    local_->Restore(ids, best, step_, plan_step_);
+    results_.clear();
+    fogslam::scan_t copy = current_scan_;
+    lcm_->PublishReliable(For(kWorkPrefix, config_.edge_id), &copy, config_.edge_id,
+                          LogGiveUp(config_.worker_id, For(kWorkPrefix, config_.edge_id)));
+    forward_s_ = Now();
+    return;  // still gathering step_, now from the edge
   }
   fogslam_rbpf::ResampleDecision d;
   if (step_ == 0 && !missing) {

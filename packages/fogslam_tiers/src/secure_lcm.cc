@@ -21,7 +21,7 @@ MessageAuthenticator::MessageAuthenticator(std::string key) : key_(std::move(key
 }
 
 std::array<uint8_t, 32> MessageAuthenticator::Compute(const std::string& channel,
-                                                       const uint8_t* bytes, size_t size) const {
+                                                      const uint8_t* bytes, size_t size) const {
   // HMAC(key, len(channel) || channel || bytes): the length prefix keeps the split
   // between channel and payload unambiguous.
   std::vector<uint8_t> data;
@@ -78,8 +78,7 @@ SecureLcm::SecureLcm(const SecureLcmOptions& options)
 }
 
 double SecureLcm::Now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 void SecureLcm::OnRaw(const lcm::ReceiveBuffer* rbuf, const std::string& channel,

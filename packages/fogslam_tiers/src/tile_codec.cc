@@ -73,7 +73,7 @@ std::vector<uint8_t> CompressTiles(const std::vector<const fogslam_rbpf::Tile*>&
 }
 
 std::vector<std::shared_ptr<fogslam_rbpf::Tile>> DecompressTiles(const std::vector<uint8_t>& data,
-                                                                  size_t count) {
+                                                                 size_t count) {
   constexpr size_t kPlanes = sizeof(fogslam_rbpf::Cell);
   if (count == 0 || count > 4096) throw std::runtime_error("tile batch: bad tile count");
   const std::string planes = Inflate(data.data(), data.size(), count * kTileBytes);
@@ -93,8 +93,8 @@ std::vector<uint8_t> Pack(const std::string& raw) {
   std::vector<uint8_t> out(4);
   const uint32_t n = static_cast<uint32_t>(raw.size());
   for (int i = 0; i < 4; ++i) out[i] = static_cast<uint8_t>(n >> (8 * i));
-  const auto z = CompressLevel(reinterpret_cast<const uint8_t*>(raw.data()), raw.size(),
-                               Z_BEST_COMPRESSION);
+  const auto z =
+      CompressLevel(reinterpret_cast<const uint8_t*>(raw.data()), raw.size(), Z_BEST_COMPRESSION);
   out.insert(out.end(), z.begin(), z.end());
   return out;
 }
@@ -103,7 +103,8 @@ std::string Unpack(const std::vector<uint8_t>& packed, size_t max_bytes) {
   if (packed.size() < 4) throw std::runtime_error("packed state: shorter than its size field");
   uint32_t n = 0;
   for (int i = 0; i < 4; ++i) n |= static_cast<uint32_t>(packed[i]) << (8 * i);
-  if (n > max_bytes) throw std::runtime_error("packed state: size " + std::to_string(n) + " too large");
+  if (n > max_bytes)
+    throw std::runtime_error("packed state: size " + std::to_string(n) + " too large");
   return Inflate(packed.data() + 4, packed.size() - 4, n);
 }
 

@@ -5,6 +5,7 @@
 #include <mrpt/serialization/CArchive.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <future>
@@ -302,6 +303,41 @@ Worker::RebuildResult Worker::Rebuild(const std::string& bytes, fogslam_rbpf::Pa
   out->map = std::move(map);
   out->head = std::move(head);
   return RebuildResult::kDone;
+}
+
+bool Worker::RebuildLineage(const std::shared_ptr<const fogslam_rbpf::TrajectoryNode>& head,
+                            fogslam_rbpf::Particle* out) {
+  if (!head) return false;
+  fogslam_rbpf::TiledGrid map(options_.resolution_m);
+  const auto lineage = fogslam_rbpf::LineageOf(head.get());
+  for (size_t k = 0; k < lineage.size(); ++k) {
+    const fogslam_rbpf::PreparedScan* scan = Prepared(static_cast<int64_t>(lineage[k]->step));
+    if (lineage[k]->step != k || scan == nullptr) return false;
+    fogslam_rbpf::InsertScan(*scan, lineage[k]->pose, &map);
+  }
+  out->pose = head->pose;
+  out->log_weight = 0.0;
+  out->map = std::move(map);
+  out->head = head;
+  return true;
+}
+
+void Worker::Restore(const std::vector<uint64_t>& ids, const fogslam_rbpf::Particle& p,
+                     int64_t next_step, int64_t plan_step) {
+  plan_step_ = std::max(plan_step_, plan_step);
+  while (!pending_plans_.empty() && pending_plans_.begin()->first <= plan_step_)
+    pending_plans_.erase(pending_plans_.begin());
+  held_.clear();
+  expected_.clear();
+  incoming_.clear();
+  for (uint64_t id : ids) {
+    fogslam_rbpf::Particle copy = p;
+    copy.id = id;
+    held_.emplace(id, std::move(copy));
+  }
+  next_step_ = next_step;
+  RebuildStore();
+  Progress();
 }
 
 void Worker::Poll() {

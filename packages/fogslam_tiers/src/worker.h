@@ -85,6 +85,14 @@ class Worker {
   // (edge) The coordinator hands its local worker every scan (so it can rebuild any
   // particle) and, before a plan goes out, the lineage of each child migrating here.
   void CacheScan(const fogslam::scan_t& m) { scans_.emplace(m.step, m); }
+  // (edge) Rebuilds the particle at the end of a lineage (pose, trajectory, map) from
+  // the cached scans; false when a scan is missing. And replaces whatever this worker
+  // holds with copies of it under `ids`, stepping again from `next_step`: the edge's
+  // copy of the best particle when every particle was on tiers that are gone.
+  bool RebuildLineage(const std::shared_ptr<const fogslam_rbpf::TrajectoryNode>& head,
+                      fogslam_rbpf::Particle* out);
+  void Restore(const std::vector<uint64_t>& ids, const fogslam_rbpf::Particle& p, int64_t next_step,
+               int64_t plan_step);
   void ProvideLineage(uint64_t child_id, std::shared_ptr<const fogslam_rbpf::TrajectoryNode> head) {
     provided_[child_id] = std::move(head);
   }
