@@ -1,0 +1,231 @@
+// The tier API (fogslam_tiers/tier.h): scan sources, validation, and the three tiers in
+// one process over LCM (ctest runs this in a private network namespace) with pushed
+// scans, an injected policy and the estimate/map callbacks; Start/Stop leave no thread.
+#include <dirent.h>
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "fogslam_io/log_reader.h"
+#include "fogslam_tiers/tier.h"
+#include "test_util.h"
+
+namespace fogslam_tiers {
+namespace {
+
+using fogslam_test::ReadFile;
+using fogslam_test::RunFogslam;
+using fogslam_test::TempDir;
+
+fogslam_io::LaserScan ScanAt(double t) {
+  fogslam_io::LaserScan s;
+  s.ipc_timestamp = t;
+  s.ranges_m = {1.0f, 2.0f};
+  s.valid = {1, 1};
+  return s;
+}
+
+TEST(PushScanSource, QueuesDropsTheOldestAndEnds) {
+  PushScanSource source(2);
+  fogslam_io::LaserScan s;
+  EXPECT_EQ(source.Next(&s), ScanSourceInterface::Status::kPending);
+  source.Push(ScanAt(1.0));
+  source.Push(ScanAt(2.0));
+  source.Push(ScanAt(3.0));  // full: 1.0 goes
+  EXPECT_EQ(source.pushed(), 3);
+  EXPECT_EQ(source.dropped(), 1);
+  ASSERT_EQ(source.Next(&s), ScanSourceInterface::Status::kScan);
+  EXPECT_EQ(s.ipc_timestamp, 2.0);
+  source.Close();
+  source.Push(ScanAt(4.0));  // after Close: ignored
+  ASSERT_EQ(source.Next(&s), ScanSourceInterface::Status::kScan);
+  EXPECT_EQ(s.ipc_timestamp, 3.0);
+  EXPECT_EQ(source.Next(&s), ScanSourceInterface::Status::kEnd);
+}
+
+TierConfig Base(const std::string& role, const std::string& id) {
+  TierConfig c;
+  c.role = role;
+  c.worker_id = id;
+  c.url = "udpm://239.255.76.67:7695?ttl=0";
+  c.key = "tier-api-test-key-0123";
+  return c;
+}
+
+TEST(ValidateTierConfig, ARobotWithAScanSourceNeedsNoLog) {
+  const TierConfig robot = Base("robot", "robot");
+  const auto without = ValidateTierConfig(robot, false);
+  ASSERT_EQ(without.size(), 1u);
+  EXPECT_EQ(without[0].rfind("log:", 0), 0u) << without[0];
+  EXPECT_TRUE(ValidateTierConfig(robot, true).empty());
+  EXPECT_THROW(CreateTier(robot), std::runtime_error);
+  TierOptions o;
+  o.source = std::make_shared<PushScanSource>();
+  EXPECT_NO_THROW(CreateTier(robot, std::move(o)));
+  TierConfig bad = Base("cloud", "cloud-1");
+  bad.key = "short";
+  try {
+    CreateTier(bad);
+    ADD_FAILURE() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("key:"), std::string::npos) << e.what();
+  }
+}
+
+int Threads() {
+  int n = 0;
+  if (DIR* d = opendir("/proc/self/task")) {
+    while (const dirent* e = readdir(d))
+      if (e->d_name[0] != '.') ++n;
+    closedir(d);
+  }
+  return n;
+}
+
+TEST(Tier, StopEndsARunningTierAndJoinsItsThreads) {
+  const int before = Threads();
+  auto cloud = CreateTier(Base("cloud", "cloud-1"));
+  cloud->Start();
+  EXPECT_TRUE(cloud->running());
+  EXPECT_THROW(cloud->Start(), std::logic_error);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_GE(Threads(), before + 2);  // at least the loop and the heartbeats
+  const auto t0 = std::chrono::steady_clock::now();
+  cloud->Stop();
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
+  EXPECT_FALSE(cloud->running());
+  EXPECT_EQ(cloud->Wait(), 0);
+  EXPECT_EQ(Threads(), before);
+  cloud->Stop();  // idempotent
+}
+
+// Counts the broker's calls, deciding as the built-in ilp does.
+class CountingPolicy : public fogslam_offload::PolicyInterface {
+ public:
+  CountingPolicy() : ilp_(fogslam_offload::CreatePolicy("static_edge")) {}
+  std::string Name() const override { return "static_edge"; }
+  fogslam_offload::SolveResult Decide(const fogslam_offload::Model& model,
+                                      const fogslam_offload::Migration* migration) const override {
+    ++calls;
+    return ilp_->Decide(model, migration);
+  }
+  mutable std::atomic<int> calls{0};
+
+ private:
+  std::unique_ptr<fogslam_offload::PolicyInterface> ilp_;
+};
+
+TEST(Tier, ThreeTiersInOneProcessWithPushedScans) {
+  TempDir dir;
+  constexpr int kScans = 150, kParticles = 10;
+  const std::string config =
+      std::string(std::getenv("FOGSLAM_SOURCE_DIR")) + "/packages/fogslam_rbpf/config/sim.ini";
+  auto r = RunFogslam("simulate --out " + dir / "sim");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = RunFogslam("slam --log " + dir / "sim/sim.clf" + " --config " + config + " --particles " +
+                 std::to_string(kParticles) + " --seed 1 --max-scans " + std::to_string(kScans) +
+                 " --out " + dir / "ref");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const int before = Threads();
+
+  TierConfig edge = Base("edge", "edge");
+  edge.filter_config = config;
+  edge.particles = kParticles;
+  edge.out_dir = dir.path();
+  edge.workers = {"robot", "cloud-1"};
+  TierConfig cloud = Base("cloud", "cloud-1");
+  cloud.filter_config = config;
+  TierConfig robot = Base("robot", "robot");
+  robot.filter_config = config;
+
+  auto source = std::make_shared<PushScanSource>();
+  std::mutex mutex;
+  std::vector<TierEstimate> robot_estimates, edge_estimates;
+  int maps = 0, final_maps = 0;
+  unsigned final_width = 0, final_height = 0;
+  auto policy = std::make_shared<CountingPolicy>();
+
+  TierOptions eo;
+  eo.policy = policy;
+  eo.callbacks.on_estimate = [&](const TierEstimate& e) {
+    std::lock_guard<std::mutex> lock(mutex);
+    edge_estimates.push_back(e);
+  };
+  eo.callbacks.on_map = [&](const mrpt::maps::COccupancyGridMap2D& m, const TierEstimate&,
+                            bool final) {
+    std::lock_guard<std::mutex> lock(mutex);
+    ++maps;
+    if (final) {
+      ++final_maps;
+      final_width = m.getSizeX();
+      final_height = m.getSizeY();
+    }
+  };
+  TierOptions ro;
+  ro.source = source;
+  ro.callbacks.on_estimate = [&](const TierEstimate& e) {
+    std::lock_guard<std::mutex> lock(mutex);
+    robot_estimates.push_back(e);
+  };
+  auto edge_tier = CreateTier(edge, std::move(eo));
+  auto cloud_tier = CreateTier(cloud);
+  auto robot_tier = CreateTier(robot, std::move(ro));
+  edge_tier->Start();
+  cloud_tier->Start();
+  robot_tier->Start();
+  // The robot's software pushes the log's scans while the tiers run, then says it is done.
+  auto reader = fogslam_io::OpenLog(dir / "sim/sim.clf");
+  fogslam_io::LaserScan s;
+  for (int k = 0; k < kScans && reader->Next(&s); ++k) source->Push(s);
+  source->Close();
+  EXPECT_EQ(edge_tier->Wait(), 0);
+  EXPECT_EQ(robot_tier->Wait(), 0);
+  EXPECT_EQ(cloud_tier->Wait(), 0);
+  edge_tier.reset();
+  robot_tier.reset();
+  cloud_tier.reset();
+  EXPECT_EQ(Threads(), before);
+
+  for (const std::string f : {"trajectory.txt", "map.pgm", "map.bt"})
+    EXPECT_EQ(ReadFile(dir / f), ReadFile(dir / ("ref/" + f))) << f;
+  EXPECT_GT(policy->calls.load(), 0);
+  // One estimate per processed scan on both sides, the last being the trajectory's end.
+  std::istringstream traj(ReadFile(dir / "ref/trajectory.txt"));
+  std::vector<std::vector<double>> rows;
+  for (std::string line; std::getline(traj, line);) {
+    std::istringstream l(line);
+    std::vector<double> row(4);
+    if (l >> row[0] >> row[1] >> row[2] >> row[3]) rows.push_back(row);
+  }
+  ASSERT_FALSE(rows.empty());
+  EXPECT_EQ(edge_estimates.size(), rows.size());
+  EXPECT_EQ(robot_estimates.size(), rows.size());
+  ASSERT_FALSE(robot_estimates.empty());
+  const TierEstimate& last = robot_estimates.back();
+  EXPECT_NEAR(last.pose.x, rows.back()[1], 2e-6);
+  EXPECT_NEAR(last.pose.y, rows.back()[2], 2e-6);
+  EXPECT_EQ(last.step, static_cast<int64_t>(rows.size()) - 1);
+  // map_to_odom (+) odom == pose.
+  const double c = std::cos(last.map_to_odom.theta), sn = std::sin(last.map_to_odom.theta);
+  EXPECT_NEAR(last.map_to_odom.x + c * last.odom.x - sn * last.odom.y, last.pose.x, 1e-9);
+  EXPECT_NEAR(last.map_to_odom.y + sn * last.odom.x + c * last.odom.y, last.pose.y, 1e-9);
+  // map_period_s 0: no periodic maps, only the final one, of the written map's size.
+  EXPECT_EQ(maps, 1);
+  EXPECT_EQ(final_maps, 1);
+  std::istringstream pgm(ReadFile(dir / "map.pgm"));
+  std::string magic, comment;
+  unsigned w = 0, h = 0;
+  std::getline(pgm, magic);
+  std::getline(pgm, comment);
+  pgm >> w >> h;
+  EXPECT_EQ(final_width, w);
+  EXPECT_EQ(final_height, h);
+}
+
+}  // namespace
+}  // namespace fogslam_tiers
