@@ -28,6 +28,11 @@ add_test(NAME tiers_watch_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/in-netns ${CMAKE_CURRENT_SOURCE_DIR}/tiers_watch_test.sh
           ${FOGSLAM_BIN_DIR}/fogslam)
 set_tests_properties(tiers_watch_test PROPERTIES TIMEOUT 120)
+# Loss from a real link: a tc tbf queue too short for the run's bursts on the testbed's
+# edge-cloud veth (root); acknowledged resends keep the outputs identical.
+add_test(NAME tiers_tbf_test
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tiers_tbf_test.sh ${CMAKE_SOURCE_DIR} ${FOGSLAM_BIN_DIR}/fogslam)
+set_tests_properties(tiers_tbf_test PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 
 # tools/bench-offload on the testbed (root): sim, 2 particle counts, 20 scans, every strategy.
 add_test(NAME bench_offload_test
