@@ -391,6 +391,10 @@ void Tier::Start() {
     std::exception_ptr error;
     try {
       code = Loop();
+    } catch (const std::exception& e) {
+      // Said here: unwinding tears down LCM, which can abort on its own.
+      std::fprintf(stderr, "%s: %s\n", config_.worker_id.c_str(), e.what());
+      error = std::current_exception();
     } catch (...) {
       error = std::current_exception();
     }

@@ -354,6 +354,7 @@ void Worker::Poll() {
 }
 
 void Worker::RequestMissing(const Incoming& in) {
+  if (fogslam_rbpf::IsReplayRecord(in.state)) return;  // rebuilt, not assembled from tiles
   fogslam::tile_request_t req{};
   req.holder = in.holder;
   for (uint64_t h : fogslam_rbpf::MissingTiles(in.state, store_)) {
