@@ -35,7 +35,8 @@ ip netns exec "$CLOUD_NS" tc qdisc replace dev "${name}ec-c" root tbf rate 4mbit
 "$tb" exec --name "$name" robot -- "$fogslam" run --log "$tmp/sim/sim.clf" --particles 10 \
   --seed 7 --max-scans 1 --policy static_cloud --clouds 2 --out "$tmp/gen" >/dev/null
 mkdir -p "$tmp/run"
-common="s|^loss_timeout_s = .*|loss_timeout_s = 3|; s|^retransmit_after_s = .*|retransmit_after_s = 0.05|"
+# Migration by tile (its batches are the bursts that overflow the queue).
+common="s|^loss_timeout_s = .*|loss_timeout_s = 3|; s|^retransmit_after_s = .*|retransmit_after_s = 0.05|; s|^migrate_by_replay = .*|migrate_by_replay = false|"
 sed "$common; s|^url = .*|url = $ROBOT_EDGE_LCM_URL|; s|^max_scans = .*|max_scans = 300|" \
   "$tmp/gen/tiers/robot.conf" >"$tmp/run/robot.conf"
 sed "$common; s|^url = .*|url = $ROBOT_EDGE_LCM_URL|; s|^cloud_url = .*|cloud_url = $EDGE_CLOUD_LCM_URL|; s|^out_dir = .*|out_dir = $tmp/run|" \

@@ -115,10 +115,14 @@ TEST_F(TiersTest, EveryPolicyGivesTheSingleProcessResult) {
 }
 
 TEST_F(TiersTest, TwoCloudWorkers) {
-  // static_cloud splits the particles between the two clouds; after each resampling the
-  // families of one cloud's best particles are rebalanced onto the other: migrations,
-  // with only the tiles the receiver lacks.
-  const auto r = Run("two-clouds", "static_cloud", "--clouds 2");
+  // Migration by tile (migrate_by_replay = 0). static_cloud splits the particles between the two
+  // clouds; after each resampling the families of one cloud's best particles are rebalanced onto
+  // the other: migrations, with only the tiles the receiver lacks.
+  {
+    std::ofstream links(Out("tiles.links"));
+    links << "migrate_by_replay = 0\n";
+  }
+  const auto r = Run("two-clouds", "static_cloud", "--clouds 2 --links " + Out("tiles.links"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   ExpectSameOutputs(Slam(), Out("two-clouds"));
   const std::string summary = ReadFile(Out("two-clouds") + "/summary.json");

@@ -43,7 +43,7 @@ struct TierConfig {
   double edge_cloud_mbps = 15.0;     // edge_cloud_mbps
   double deadline_s = 1.0;           // deadline_s: Tres, a step slower than this is a miss
   bool measure_full_map = true;      // measure_full_map: compute full_map_bytes_equivalent
-  bool migrate_by_replay = false;    // migrate_by_replay: a migrating particle travels as
+  bool migrate_by_replay = true;     // migrate_by_replay: a migrating particle travels as
                                      //   the trajectory nodes the receiver lacks; the receiver
                                      //   rebuilds its map from its scans (else: tiles)
   // (edge) The broker's model (DESIGN.md 5). The per-particle step times are priors:
