@@ -210,6 +210,19 @@ TEST(Tier, ThreeTiersInOneProcessWithPushedScans) {
   EXPECT_NEAR(last.pose.x, rows.back()[1], 2e-6);
   EXPECT_NEAR(last.pose.y, rows.back()[2], 2e-6);
   EXPECT_EQ(last.step, static_cast<int64_t>(rows.size()) - 1);
+  // The pose's covariance is the particle set's: symmetric, non-negative variances, not
+  // all zero once the particles have spread, and small on this well-mapped world.
+  int spread = 0;
+  for (const TierEstimate& e : robot_estimates) {
+    for (int r = 0; r < 3; ++r) {
+      EXPECT_GE(e.covariance[r * 3 + r], 0.0) << "step " << e.step;
+      for (int k = 0; k < 3; ++k)
+        EXPECT_DOUBLE_EQ(e.covariance[r * 3 + k], e.covariance[k * 3 + r]) << "step " << e.step;
+    }
+    EXPECT_LT(e.covariance[0] + e.covariance[4], 0.25) << "step " << e.step;
+    if (e.covariance[0] > 0.0 && e.covariance[8] > 0.0) ++spread;
+  }
+  EXPECT_GT(spread, 0);
   // map_to_odom (+) odom == pose.
   const double c = std::cos(last.map_to_odom.theta), sn = std::sin(last.map_to_odom.theta);
   EXPECT_NEAR(last.map_to_odom.x + c * last.odom.x - sn * last.odom.y, last.pose.x, 1e-9);

@@ -483,6 +483,33 @@ void Coordinator::CompleteStep() {
   up.y = bp->y;
   up.theta = bp->theta;
   up.neff = d.neff;
+  // Covariance of the particle set (normalised weights) about its weighted mean; the
+  // heading's spread is taken on the circle.
+  {
+    const double lw_max = *std::max_element(lw.begin(), lw.end());
+    std::vector<double> w(n, 0.0);
+    double total = 0.0;
+    for (int i = 0; i < n; ++i)
+      if (std::isfinite(lw[i])) total += (w[i] = std::exp(lw[i] - lw_max));
+    double mx = 0.0, my = 0.0, ms = 0.0, mc = 0.0;
+    for (int i = 0; i < n; ++i) {
+      if (w[i] == 0.0) continue;
+      const auto* p = by_id.at(slots_[i]);
+      w[i] /= total;
+      mx += w[i] * p->x;
+      my += w[i] * p->y;
+      ms += w[i] * std::sin(p->theta);
+      mc += w[i] * std::cos(p->theta);
+    }
+    const double mt = std::atan2(ms, mc);
+    for (int i = 0; i < n; ++i) {
+      if (w[i] == 0.0) continue;
+      const auto* p = by_id.at(slots_[i]);
+      const double dv[3] = {p->x - mx, p->y - my, std::remainder(p->theta - mt, 2.0 * M_PI)};
+      for (int r = 0; r < 3; ++r)
+        for (int k = 0; k < 3; ++k) up.covariance[r * 3 + k] += w[i] * dv[r] * dv[k];
+    }
+  }
   // map -> odom = best pose composed with the inverse odometry pose.
   {
     const double c = std::cos(bp->theta - current_scan_.odom_theta);
