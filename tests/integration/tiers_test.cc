@@ -357,6 +357,71 @@ TEST_F(TiersTest, CloudKilledMidRunIsReplacedAndRejoins) {
   EXPECT_LE(run_m, 1.10 * ref_m + 0.005);
 }
 
+TEST_F(TiersTest, CloudSilencedPastTheLossTimeoutResyncsWhenHeardAgain) {
+  // A cut link that comes back: cloud-1 is stopped (SIGSTOP: it neither hears nor is
+  // heard, and keeps its state) for longer than the loss timeout while the run resamples
+  // without it, then resumes with its old particles and plan position. The edge has
+  // declared it lost; once heard again it must drop its old state, take the plans made
+  // after its return and hold particles again, and the run must complete.
+  const std::string out = Out("silenced");
+  {
+    std::ofstream links(Out("silenced.links"));
+    links << "heartbeat_period_s = 0.05\nloss_timeout_s = 0.3\n";
+  }
+  const pid_t pid = StartRun("--log " + Log() + " --particles " + std::to_string(kParticles) +
+                                 " --seed 7 --clouds 2 --policy static_cloud --links " +
+                                 Out("silenced.links") + " --out " + out,
+                             Out("silenced.log"));
+  ASSERT_TRUE(WaitFor([&] { return Lines(out + "/steps.jsonl") >= 20; }, 60.0));
+  const std::string cloud_pid = ReadFile(out + "/tiers/cloud-1.pid");
+  ASSERT_FALSE(cloud_pid.empty());
+  const pid_t cloud = std::stoi(cloud_pid);
+  ASSERT_EQ(kill(cloud, SIGSTOP), 0);
+  // Never leave it stopped, whatever fails below.
+  std::unique_ptr<void, std::function<void(void*)>> resume(
+      reinterpret_cast<void*>(1), [cloud](void*) { kill(cloud, SIGCONT); });
+  ASSERT_TRUE(WaitFor(
+      [&] { return ReadFile(out + "/tiers/edge.log").find("cloud-1 lost") != std::string::npos; },
+      20.0));
+  // Several steps (each one a resampling: particles are missing) go by without it.
+  const int lost_at = Lines(out + "/steps.jsonl");
+  ASSERT_TRUE(WaitFor([&] { return Lines(out + "/steps.jsonl") >= lost_at + 5; }, 60.0));
+  resume.reset();
+  ASSERT_EQ(WaitRun(pid), 0) << ReadFile(Out("silenced.log")) << ReadFile(out + "/tiers/edge.log");
+  const std::string summary = ReadFile(out + "/summary.json");
+  EXPECT_EQ(JsonNumber(summary, "tiers_lost"), 1) << summary;
+  EXPECT_NE(summary.find("cloud-1 joined"), std::string::npos) << summary;
+  // After it was heard again, the same (never restarted) cloud stepped particles.
+  std::ifstream steps(out + "/steps.jsonl");
+  bool lost_seen = false, cloud_back = false;
+  for (std::string l; std::getline(steps, l);) {
+    if (l.find("\"lost_particles\":0") == std::string::npos) lost_seen = true;
+    if (lost_seen && l.find("\"compute_s\":{\"cloud-1\"") != std::string::npos) cloud_back = true;
+  }
+  EXPECT_TRUE(lost_seen);
+  EXPECT_TRUE(cloud_back) << "the returned cloud never stepped particles again";
+  // It was told it had been declared lost, and dropped the state it kept.
+  const std::string cloud_log = ReadFile(out + "/tiers/cloud-1.log");
+  EXPECT_NE(cloud_log.find("the edge had declared this tier lost"), std::string::npos) << cloud_log;
+  // Accuracy within 10 % (+ 5 mm) of the fault-free run on the whole simulated log.
+  if (!std::ifstream(Out("slam-full") + "/trajectory.txt").good()) {
+    const auto ref =
+        RunFogslam("slam --log " + Log() + " --particles " + std::to_string(kParticles) +
+                   " --seed 7 --threads 1 --out " + Out("slam-full"));
+    ASSERT_EQ(ref.exit_code, 0) << ref.output;
+  }
+  const auto e_ref = RunFogslam("eval --json --log " + Log() + " --traj " + Out("slam-full") +
+                                "/trajectory.txt --relations " + (*dir_ / "sim/sim.relations"));
+  const auto e_run = RunFogslam("eval --json --log " + Log() + " --traj " + out +
+                                "/trajectory.txt --relations " + (*dir_ / "sim/sim.relations"));
+  ASSERT_EQ(e_ref.exit_code, 0) << e_ref.output;
+  ASSERT_EQ(e_run.exit_code, 0) << e_run.output;
+  const double ref_m = JsonNumber(e_ref.output, "trans_mean_m");
+  const double run_m = JsonNumber(e_run.output, "trans_mean_m");
+  std::printf("translational error: fault-free %.4f m, cloud silenced %.4f m\n", ref_m, run_m);
+  EXPECT_LE(run_m, 1.10 * ref_m + 0.005);
+}
+
 TEST_F(TiersTest, EveryParticleLostIsRefilledFromTheEdgesCopy) {
   // static_cloud with one cloud: every particle is on the cloud. When it is killed the
   // edge rebuilds the best particle from its own copy of the lineages (poses from the

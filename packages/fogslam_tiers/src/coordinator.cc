@@ -74,6 +74,15 @@ void Coordinator::OnHeartbeat(const fogslam::heartbeat_t& m) {
       events_.push_back("step " + std::to_string(step_) + ": " + m.sender + " joined");
       redecide_ = true;
       redecide_reason_ = "tier_returned";
+      // To the edge a tier that was lost holds nothing. One that was only cut off (not
+      // restarted) still has its old particles and plan position, and would wait for the
+      // plans it missed: it drops its state and takes the plans after this one.
+      fogslam::control_t c{};
+      c.command = "rejoin";
+      c.step = plan_step_;
+      c.num_ids = 0;
+      lcm_->PublishReliable(For(kControlPrefix, m.sender), &c, m.sender,
+                            LogGiveUp(config_.worker_id, For(kControlPrefix, m.sender)));
     }
   }
 }
@@ -97,7 +106,11 @@ void Coordinator::OnResult(const fogslam::step_result_t& m) {
     const double s = m.compute_s / m.num_results;
     w.per_particle_s = w.per_particle_s > 0.0 ? 0.8 * w.per_particle_s + 0.2 * s : s;
   }
-  if (gathering_ && m.step == step_) results_[m.sender] = m;
+  // Only from a tier that holds particles now: a lost one's particles are gone, even
+  // when its results for this step come in after it was heard again.
+  auto s = split_.find(m.sender);
+  if (gathering_ && m.step == step_ && w.alive && s != split_.end() && s->second > 0)
+    results_[m.sender] = m;
 }
 
 void Coordinator::OnEnd(const fogslam::control_t& m) { end_step_ = m.step; }
@@ -687,6 +700,7 @@ void Coordinator::Poll() {
       return;
     }
     split_.erase(w);
+    results_.erase(w);  // its particles count as lost in this step too
     redecide_ = true;
     redecide_reason_ = "tier_lost";
     // Receivers of particles the lost worker was still to send stop waiting for them.

@@ -515,6 +515,34 @@ void Worker::OnControl(const fogslam::control_t& m) {
       incoming_.erase(static_cast<uint64_t>(id));
     }
     Progress();
+  } else if (m.command == "rejoin") {
+    // The edge declared this tier lost and hears it again (a cut link that came back):
+    // to the edge it holds nothing, and the plans it missed will never come. It starts
+    // afresh from the edge's plan `m.step`, unless it carried out a later plan already
+    // (that plan overtook this message).
+    if (m.step < plan_step_) return;
+    std::fprintf(stderr,
+                 "%s: the edge had declared this tier lost; dropping %zu particles (plan %lld), "
+                 "resuming after plan %lld\n",
+                 config_.worker_id.c_str(), held_.size(), static_cast<long long>(plan_step_),
+                 static_cast<long long>(m.step));
+    held_.clear();
+    expected_.clear();
+    // Migrations and scans of plans after m.step (they can overtake this message) stay.
+    for (auto it = incoming_.begin(); it != incoming_.end();)
+      it = it->second.step <= m.step ? incoming_.erase(it) : std::next(it);
+    for (auto it = queued_.begin(); it != queued_.end();)
+      it = it->second.plan_step <= m.step ? queued_.erase(it) : std::next(it);
+    prev_heads_.clear();
+    sent_.clear();
+    sent_prev_.clear();
+    outbox_.clear();
+    outbox_prev_.clear();
+    rebuilt_maps_.clear();
+    plan_step_ = m.step;
+    next_step_ = -1;  // nothing to step until a plan gives this tier particles
+    RebuildStore();
+    Progress();  // drops pending plans up to m.step, carries out a later one
   }
 }
 
