@@ -90,6 +90,40 @@ class TiersTest : public ::testing::Test {
   }
 
   static TempDir* dir_;
+
+  // The translational error of the run in `out` is within 10 % (+ 5 mm) of the
+  // fault-free run's on the whole simulated log (seed 7, one thread, made once).
+  static void ExpectErrorNearFaultFree(const std::string& out, const char* what) {
+    if (!std::ifstream(Out("slam-full") + "/trajectory.txt").good()) {
+      const auto ref =
+          RunFogslam("slam --log " + Log() + " --particles " + std::to_string(kParticles) +
+                     " --seed 7 --threads 1 --out " + Out("slam-full"));
+      ASSERT_EQ(ref.exit_code, 0) << ref.output;
+    }
+    const auto e_ref = RunFogslam("eval --json --log " + Log() + " --traj " + Out("slam-full") +
+                                  "/trajectory.txt --relations " + (*dir_ / "sim/sim.relations"));
+    const auto e_run = RunFogslam("eval --json --log " + Log() + " --traj " + out +
+                                  "/trajectory.txt --relations " + (*dir_ / "sim/sim.relations"));
+    ASSERT_EQ(e_ref.exit_code, 0) << e_ref.output;
+    ASSERT_EQ(e_run.exit_code, 0) << e_run.output;
+    const double ref_m = JsonNumber(e_ref.output, "trans_mean_m");
+    const double run_m = JsonNumber(e_run.output, "trans_mean_m");
+    std::printf("translational error: fault-free %.4f m, %s %.4f m\n", ref_m, what, run_m);
+    EXPECT_LE(run_m, 1.10 * ref_m + 0.005);
+  }
+
+  // In steps.jsonl of the run in `out`: some step lost particles, and cloud-1 stepped
+  // particles after that.
+  static void ExpectCloudSteppedAfterLoss(const std::string& out, const char* failure) {
+    std::ifstream steps(out + "/steps.jsonl");
+    bool lost_seen = false, cloud_back = false;
+    for (std::string l; std::getline(steps, l);) {
+      if (l.find("\"lost_particles\":0") == std::string::npos) lost_seen = true;
+      if (lost_seen && l.find("\"compute_s\":{\"cloud-1\"") != std::string::npos) cloud_back = true;
+    }
+    EXPECT_TRUE(lost_seen);
+    EXPECT_TRUE(cloud_back) << failure;
+  }
 };
 TempDir* TiersTest::dir_ = nullptr;
 
@@ -333,28 +367,8 @@ TEST_F(TiersTest, CloudKilledMidRunIsReplacedAndRejoins) {
   EXPECT_EQ(JsonNumber(summary, "tiers_lost"), 1) << summary;
   EXPECT_NE(summary.find("cloud-1 joined"), std::string::npos) << summary;
   // After rejoining, the cloud held particles again.
-  std::ifstream steps(out + "/steps.jsonl");
-  bool lost_seen = false, cloud_back = false;
-  for (std::string l; std::getline(steps, l);) {
-    if (l.find("\"lost_particles\":0") == std::string::npos) lost_seen = true;
-    if (lost_seen && l.find("\"compute_s\":{\"cloud-1\"") != std::string::npos) cloud_back = true;
-  }
-  EXPECT_TRUE(lost_seen);
-  EXPECT_TRUE(cloud_back) << "the restarted cloud never stepped particles";
-  // Accuracy within 10 % of the fault-free run on the simulated world (whole log).
-  const auto ref = RunFogslam("slam --log " + Log() + " --particles " + std::to_string(kParticles) +
-                              " --seed 7 --threads 1 --out " + Out("slam-full"));
-  ASSERT_EQ(ref.exit_code, 0) << ref.output;
-  const auto e_ref = RunFogslam("eval --json --log " + Log() + " --traj " + Out("slam-full") +
-                                "/trajectory.txt --relations " + (*dir_ / "sim/sim.relations"));
-  const auto e_run = RunFogslam("eval --json --log " + Log() + " --traj " + out +
-                                "/trajectory.txt --relations " + (*dir_ / "sim/sim.relations"));
-  ASSERT_EQ(e_ref.exit_code, 0) << e_ref.output;
-  ASSERT_EQ(e_run.exit_code, 0) << e_run.output;
-  const double ref_m = JsonNumber(e_ref.output, "trans_mean_m");
-  const double run_m = JsonNumber(e_run.output, "trans_mean_m");
-  std::printf("translational error: fault-free %.4f m, cloud killed %.4f m\n", ref_m, run_m);
-  EXPECT_LE(run_m, 1.10 * ref_m + 0.005);
+  ExpectCloudSteppedAfterLoss(out, "the restarted cloud never stepped particles");
+  ExpectErrorNearFaultFree(out, "cloud killed");
 }
 
 TEST_F(TiersTest, CloudSilencedPastTheLossTimeoutResyncsWhenHeardAgain) {
@@ -392,34 +406,11 @@ TEST_F(TiersTest, CloudSilencedPastTheLossTimeoutResyncsWhenHeardAgain) {
   EXPECT_EQ(JsonNumber(summary, "tiers_lost"), 1) << summary;
   EXPECT_NE(summary.find("cloud-1 joined"), std::string::npos) << summary;
   // After it was heard again, the same (never restarted) cloud stepped particles.
-  std::ifstream steps(out + "/steps.jsonl");
-  bool lost_seen = false, cloud_back = false;
-  for (std::string l; std::getline(steps, l);) {
-    if (l.find("\"lost_particles\":0") == std::string::npos) lost_seen = true;
-    if (lost_seen && l.find("\"compute_s\":{\"cloud-1\"") != std::string::npos) cloud_back = true;
-  }
-  EXPECT_TRUE(lost_seen);
-  EXPECT_TRUE(cloud_back) << "the returned cloud never stepped particles again";
+  ExpectCloudSteppedAfterLoss(out, "the returned cloud never stepped particles again");
   // It was told it had been declared lost, and dropped the state it kept.
   const std::string cloud_log = ReadFile(out + "/tiers/cloud-1.log");
   EXPECT_NE(cloud_log.find("the edge had declared this tier lost"), std::string::npos) << cloud_log;
-  // Accuracy within 10 % (+ 5 mm) of the fault-free run on the whole simulated log.
-  if (!std::ifstream(Out("slam-full") + "/trajectory.txt").good()) {
-    const auto ref =
-        RunFogslam("slam --log " + Log() + " --particles " + std::to_string(kParticles) +
-                   " --seed 7 --threads 1 --out " + Out("slam-full"));
-    ASSERT_EQ(ref.exit_code, 0) << ref.output;
-  }
-  const auto e_ref = RunFogslam("eval --json --log " + Log() + " --traj " + Out("slam-full") +
-                                "/trajectory.txt --relations " + (*dir_ / "sim/sim.relations"));
-  const auto e_run = RunFogslam("eval --json --log " + Log() + " --traj " + out +
-                                "/trajectory.txt --relations " + (*dir_ / "sim/sim.relations"));
-  ASSERT_EQ(e_ref.exit_code, 0) << e_ref.output;
-  ASSERT_EQ(e_run.exit_code, 0) << e_run.output;
-  const double ref_m = JsonNumber(e_ref.output, "trans_mean_m");
-  const double run_m = JsonNumber(e_run.output, "trans_mean_m");
-  std::printf("translational error: fault-free %.4f m, cloud silenced %.4f m\n", ref_m, run_m);
-  EXPECT_LE(run_m, 1.10 * ref_m + 0.005);
+  ExpectErrorNearFaultFree(out, "cloud silenced");
 }
 
 TEST_F(TiersTest, EveryParticleLostIsRefilledFromTheEdgesCopy) {
@@ -445,23 +436,7 @@ TEST_F(TiersTest, EveryParticleLostIsRefilledFromTheEdgesCopy) {
   EXPECT_EQ(JsonNumber(summary, "tiers_lost"), 1) << summary;
   EXPECT_NE(summary.find("slots refilled on the edge"), std::string::npos) << summary;
   EXPECT_EQ(summary.find("\"cloud\":"), std::string::npos) << summary;  // not in the final split
-  // Accuracy within 10 % (+ 5 mm) of the fault-free run on the whole simulated log.
-  if (!std::ifstream(Out("slam-full") + "/trajectory.txt").good()) {
-    const auto ref =
-        RunFogslam("slam --log " + Log() + " --particles " + std::to_string(kParticles) +
-                   " --seed 7 --threads 1 --out " + Out("slam-full"));
-    ASSERT_EQ(ref.exit_code, 0) << ref.output;
-  }
-  const auto e_ref = RunFogslam("eval --json --log " + Log() + " --traj " + Out("slam-full") +
-                                "/trajectory.txt --relations " + (*dir_ / "sim/sim.relations"));
-  const auto e_run = RunFogslam("eval --json --log " + Log() + " --traj " + out +
-                                "/trajectory.txt --relations " + (*dir_ / "sim/sim.relations"));
-  ASSERT_EQ(e_ref.exit_code, 0) << e_ref.output;
-  ASSERT_EQ(e_run.exit_code, 0) << e_run.output;
-  const double ref_m = JsonNumber(e_ref.output, "trans_mean_m");
-  const double run_m = JsonNumber(e_run.output, "trans_mean_m");
-  std::printf("translational error: fault-free %.4f m, every particle lost %.4f m\n", ref_m, run_m);
-  EXPECT_LE(run_m, 1.10 * ref_m + 0.005);
+  ExpectErrorNearFaultFree(out, "every particle lost");
 }
 
 TEST(TiersIntel, FirstScansOfIntelAreIdentical) {
