@@ -5,3 +5,5 @@ fogslam_add_gtest(offload_policy_test SOURCES policy_test.cc LIBS fogslam_offloa
 fogslam_add_gtest(offload_profiler_test SOURCES profiler_test.cc LIBS fogslam_offload)
 fogslam_add_gtest(offload_cli_test SOURCES offload_cli_test.cc LIBS fogslam_offload)
 add_dependencies(offload_cli_test fogslam)
+fogslam_add_gtest(offload_fixed_terms_test SOURCES fixed_terms_test.cc LIBS fogslam_offload)
+fogslam_add_gtest(offload_measured_tier_test SOURCES measured_tier_test.cc LIBS fogslam_offload)

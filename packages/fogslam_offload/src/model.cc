@@ -1,5 +1,6 @@
 #include "fogslam_offload/model.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -65,6 +66,8 @@ const char* const kPaperInputKeys[20] = {
     "X",  "X_min", "rho",   "Pr",   "Pe", "Pc", "Ore",   "Oec",  "Ler",  "Lce",
     "Er", "Eo",    "omega", "Ethr", "Ce", "Cc", "alpha", "beta", "Tres", "cloud_available"};
 
+const char* const kPaperOptionalKeys[6] = {"Fr", "Fe", "Fc", "Hr", "He", "Hc"};
+
 PaperInputs ParsePaperInputs(const std::string& json_text) {
   const JsonValue doc = ParseJson(json_text);
   if (!doc.IsObject()) {
@@ -75,6 +78,7 @@ PaperInputs ParsePaperInputs(const std::string& json_text) {
   for (const auto& [key, value] : obj) {
     bool known = false;
     for (const char* k : kPaperInputKeys) known = known || key == k;
+    for (const char* k : kPaperOptionalKeys) known = known || key == k;
     if (!known) throw std::invalid_argument("unknown key \"" + key + "\"");
   }
   for (const char* k : kPaperInputKeys) {
@@ -114,6 +118,12 @@ PaperInputs ParsePaperInputs(const std::string& json_text) {
         JsonValue::TypeName(cloud.type()));
   }
   in.cloud_available = cloud.bool_value();
+  if (obj.count("Fr")) in.robot_step_s = ReadNumber(obj, "Fr");
+  if (obj.count("Fe")) in.edge_step_s = ReadNumber(obj, "Fe");
+  if (obj.count("Fc")) in.cloud_step_s = ReadNumber(obj, "Fc");
+  if (obj.count("Hr")) in.robot_serial_s = ReadNumber(obj, "Hr");
+  if (obj.count("He")) in.edge_serial_s = ReadNumber(obj, "He");
+  if (obj.count("Hc")) in.cloud_serial_s = ReadNumber(obj, "Hc");
   return in;
 }
 
@@ -135,7 +145,14 @@ std::string PaperInputsToJson(const PaperInputs& in) {
     << ", \"alpha\": " << JsonNumber(in.edge_cost_weight)
     << ", \"beta\": " << JsonNumber(in.cloud_cost_weight)
     << ", \"Tres\": " << JsonNumber(in.deadline_s)
-    << ", \"cloud_available\": " << (in.cloud_available ? "true" : "false") << "}";
+    << ", \"cloud_available\": " << (in.cloud_available ? "true" : "false");
+  if (in.robot_step_s != 0.0) s << ", \"Fr\": " << JsonNumber(in.robot_step_s);
+  if (in.edge_step_s != 0.0) s << ", \"Fe\": " << JsonNumber(in.edge_step_s);
+  if (in.cloud_step_s != 0.0) s << ", \"Fc\": " << JsonNumber(in.cloud_step_s);
+  if (in.robot_serial_s != 0.0) s << ", \"Hr\": " << JsonNumber(in.robot_serial_s);
+  if (in.edge_serial_s != 0.0) s << ", \"He\": " << JsonNumber(in.edge_serial_s);
+  if (in.cloud_serial_s != 0.0) s << ", \"Hc\": " << JsonNumber(in.cloud_serial_s);
+  s << "}";
   return s.str();
 }
 
@@ -169,6 +186,12 @@ std::string OffloadInputs::Validate() const {
   if (!(err = CheckNonNegative("robot.comm_energy_j", robot.comm_energy_j)).empty()) return err;
   if (!(err = CheckNonNegative("robot.energy_factor", robot.energy_factor)).empty()) return err;
   if (!(err = CheckNonNegative("robot.energy_budget_j", robot.energy_budget_j)).empty()) return err;
+  if (!(err = CheckNonNegative("robot.step_send_s", robot.step_send_s)).empty()) return err;
+  if (!(err = CheckNonNegative("robot.step_return_s", robot.step_return_s)).empty()) return err;
+  if (!(err = CheckNonNegative("robot.step_overhead_s", robot.step_overhead_s)).empty()) return err;
+  if (!(err = CheckNonNegative("robot.step_serial_s", robot.step_serial_s)).empty()) return err;
+  if (!std::isfinite(robot.step_send_s + robot.step_return_s + robot.step_overhead_s))
+    return "robot.step_send_s + step_return_s + step_overhead_s overflows";
   for (size_t i = 0; i < workers.size(); ++i) {
     const WorkerInputs& w = workers[i];
     const std::string p = "workers[" + std::to_string(i) + "] (" + w.name + ").";
@@ -176,6 +199,12 @@ std::string OffloadInputs::Validate() const {
     if (!(err = CheckNonNegative(p + "process_s", w.process_s)).empty()) return err;
     if (!(err = CheckNonNegative(p + "send_s", w.send_s)).empty()) return err;
     if (!(err = CheckNonNegative(p + "return_s", w.return_s)).empty()) return err;
+    if (!(err = CheckNonNegative(p + "step_send_s", w.step_send_s)).empty()) return err;
+    if (!(err = CheckNonNegative(p + "step_return_s", w.step_return_s)).empty()) return err;
+    if (!(err = CheckNonNegative(p + "step_overhead_s", w.step_overhead_s)).empty()) return err;
+    if (!(err = CheckNonNegative(p + "step_serial_s", w.step_serial_s)).empty()) return err;
+    if (!std::isfinite(w.step_send_s + w.step_return_s + w.step_overhead_s))
+      return p + "step_send_s + step_return_s + step_overhead_s overflows";
     if (!(err = CheckNonNegative(p + "cost", w.cost)).empty()) return err;
     if (!(err = CheckNonNegative(p + "cost_weight", w.cost_weight)).empty()) return err;
     const double t = w.process_s + w.send_s + w.return_s;
@@ -197,6 +226,8 @@ OffloadInputs ToOffloadInputs(const PaperInputs& in) {
   out.robot.comm_energy_j = in.comm_energy_j;
   out.robot.energy_factor = in.energy_factor;
   out.robot.energy_budget_j = in.energy_budget_j;
+  out.robot.step_overhead_s = in.robot_step_s;
+  out.robot.step_serial_s = in.robot_serial_s;
   WorkerInputs edge;
   edge.name = "edge";
   edge.kind = TierKind::kEdge;
@@ -205,6 +236,8 @@ OffloadInputs ToOffloadInputs(const PaperInputs& in) {
   edge.return_s = in.edge_to_robot_s;
   edge.cost = in.edge_cost;
   edge.cost_weight = in.edge_cost_weight;
+  edge.step_overhead_s = in.edge_step_s;
+  edge.step_serial_s = in.edge_serial_s;
   WorkerInputs cloud;
   cloud.name = "cloud";
   cloud.kind = TierKind::kCloud;
@@ -214,6 +247,8 @@ OffloadInputs ToOffloadInputs(const PaperInputs& in) {
   cloud.cost = in.cloud_cost;
   cloud.cost_weight = in.cloud_cost_weight;
   cloud.available = in.cloud_available;
+  cloud.step_overhead_s = in.cloud_step_s;
+  cloud.step_serial_s = in.cloud_serial_s;
   out.workers = {edge, cloud};
   return out;
 }
@@ -230,6 +265,9 @@ Model BuildModel(const OffloadInputs& inputs) {
   robot.name = "robot";
   robot.kind = TierKind::kRobot;
   robot.time_s = inputs.robot.process_s;
+  robot.fixed_s =
+      inputs.robot.step_send_s + inputs.robot.step_return_s + inputs.robot.step_overhead_s;
+  robot.serial_s = inputs.robot.step_serial_s;
   robot.cost = inputs.robot.energy_per_particle_j;
   robot.available = inputs.robot.available;
   const double ethr = inputs.robot.energy_budget_j;
@@ -243,6 +281,9 @@ Model BuildModel(const OffloadInputs& inputs) {
     t.kind = w.kind;
     // Te = Pe + Ore + Ler; Tc = Pc + (Ore + Oec) + (Lce + Ler).
     t.time_s = w.process_s + w.send_s + w.return_s;
+    // F_k: what a step costs the tier once, whatever its count (the extension).
+    t.fixed_s = w.step_send_s + w.step_return_s + w.step_overhead_s;
+    t.serial_s = w.step_serial_s;
     // We = Eo + alpha*Ce; Wc = Eo + beta*Cc.
     t.cost = inputs.robot.comm_energy_j + w.cost_weight * w.cost;
     t.available = w.available;
@@ -265,11 +306,13 @@ std::string Model::Validate() const {
   if (!ok(deadline_s)) return CheckNonNegative("model.deadline_s", deadline_s);
   for (size_t k = 0; k < tiers.size(); ++k) {
     const Tier& t = tiers[k];
-    bool tier_ok = ok(t.time_s) && ok(t.cost);
+    bool tier_ok = ok(t.time_s) && ok(t.fixed_s) && ok(t.serial_s) && ok(t.cost);
     for (const Budget& b : t.budgets) tier_ok = tier_ok && ok(b.per_particle) && ok(b.budget);
     if (tier_ok) continue;
     const std::string p = "model.tiers[" + std::to_string(k) + "] (" + t.name + ").";
     if (!ok(t.time_s)) return CheckNonNegative(p + "time_s", t.time_s);
+    if (!ok(t.fixed_s)) return CheckNonNegative(p + "fixed_s", t.fixed_s);
+    if (!ok(t.serial_s)) return CheckNonNegative(p + "serial_s", t.serial_s);
     if (!ok(t.cost)) return CheckNonNegative(p + "cost", t.cost);
     for (const Budget& b : t.budgets) {
       if (!ok(b.per_particle)) {
@@ -294,10 +337,29 @@ int64_t LargestCount(double per_particle, double limit, int64_t cap) {
   return n;
 }
 
+int64_t LargestAffineCount(double fixed, double per_particle, double limit, int64_t cap) {
+  if (fixed == 0.0) return LargestCount(per_particle, limit, cap);
+  if (cap <= 0 || !(fixed <= limit)) return 0;
+  if (per_particle <= 0) return cap;
+  const double q = (limit - fixed) / per_particle;
+  if (q >= static_cast<double>(cap) + 1.0) return cap;
+  int64_t n = static_cast<int64_t>(q);  // q >= 0 here
+  if (n > cap) n = cap;
+  while (n < cap && fixed + static_cast<double>(n + 1) * per_particle <= limit) ++n;
+  while (n > 0 && fixed + static_cast<double>(n) * per_particle > limit) --n;
+  return n;
+}
+
+bool HasFixedTerms(const Model& model) {
+  for (const Tier& t : model.tiers)
+    if (t.fixed_s != 0.0 || t.serial_s != 0.0) return true;
+  return false;
+}
+
 int64_t TierCapacity(const Model& model, int k) {
   const Tier& t = model.tiers[k];
   if (!t.available) return 0;
-  int64_t cap = LargestCount(t.time_s, model.deadline_s, model.particles);
+  int64_t cap = LargestAffineCount(t.fixed_s, t.time_s, model.deadline_s, model.particles);
   for (const Budget& b : t.budgets) cap = LargestCount(b.per_particle, b.budget, cap);
   return cap;
 }
@@ -310,11 +372,13 @@ double SplitCost(const Model& model, const std::vector<int64_t>& x) {
 }
 
 double SplitMakespan(const Model& model, const std::vector<int64_t>& x) {
-  double t = 0.0;
+  double t = 0.0, serial = 0.0;
   for (size_t k = 0; k < model.tiers.size(); ++k) {
-    t = std::max(t, static_cast<double>(x[k]) * model.tiers[k].time_s);
+    if (x[k] <= 0) continue;
+    t = std::max(t, model.tiers[k].fixed_s + static_cast<double>(x[k]) * model.tiers[k].time_s);
+    serial += model.tiers[k].serial_s;
   }
-  return t;
+  return t + serial;
 }
 
 }  // namespace fogslam_offload

@@ -1,5 +1,6 @@
 #include "fogslam_offload/profiler.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -29,6 +30,9 @@ std::string ProfilerOptions::Validate() const {
   }
   if (!(latency_floor_s >= 0 && std::isfinite(latency_floor_s))) {
     return "latency_floor_s must be finite and >= 0, got " + Num(latency_floor_s);
+  }
+  if (!(min_transfer_change_s >= 0 && std::isfinite(min_transfer_change_s))) {
+    return "min_transfer_change_s must be finite and >= 0, got " + Num(min_transfer_change_s);
   }
   return "";
 }
@@ -103,6 +107,7 @@ std::optional<LinkEstimate> OnlineProfiler::Link(int link) const {
   if (l.samples == 0) return std::nullopt;
   LinkEstimate e;
   e.samples = l.samples;
+  e.mean_bytes = l.mean_b;
   const double var_b = l.mean_bb - l.mean_b * l.mean_b;
   const double cov = l.mean_bt - l.mean_b * l.mean_t;
   // Sizes must spread by more than 1 % of their mean before a slope is trusted.
@@ -124,6 +129,38 @@ std::optional<double> OnlineProfiler::TransferTime(int link, double bytes) const
   const auto e = Link(link);
   if (!e) return std::nullopt;
   return e->latency_s + bytes / e->bandwidth_bytes_per_s;
+}
+
+void OnlineProfiler::DecayCompute(int tier, double prior_per_particle_s, double weight) {
+  CheckTier(tier);
+  if (!(weight > 0 && weight <= 1) || !(prior_per_particle_s >= 0) ||
+      !std::isfinite(prior_per_particle_s)) {
+    throw std::invalid_argument(
+        "DecayCompute: weight must be in (0, 1] and the prior finite "
+        "and >= 0, got " +
+        Num(weight) + ", " + Num(prior_per_particle_s));
+  }
+  TierState& t = tiers_[tier];
+  if (t.samples == 0) return;
+  t.per_particle_s = (1 - weight) * t.per_particle_s + weight * prior_per_particle_s;
+}
+
+void OnlineProfiler::DecayTransfer(int link, double bytes, double prior_seconds, double weight) {
+  CheckLink(link);
+  if (!(weight > 0 && weight <= 1) || !(bytes > 0) || !std::isfinite(bytes) ||
+      !(prior_seconds >= 0) || !std::isfinite(prior_seconds)) {
+    throw std::invalid_argument(
+        "DecayTransfer: weight must be in (0, 1], bytes > 0 and the "
+        "prior finite and >= 0, got " +
+        Num(weight) + ", " + Num(bytes) + ", " + Num(prior_seconds));
+  }
+  LinkState& l = links_[link];
+  if (l.samples == 0) return;
+  const double a = weight;
+  l.mean_b = (1 - a) * l.mean_b + a * bytes;
+  l.mean_t = (1 - a) * l.mean_t + a * prior_seconds;
+  l.mean_bb = (1 - a) * l.mean_bb + a * bytes * bytes;
+  l.mean_bt = (1 - a) * l.mean_bt + a * bytes * prior_seconds;
 }
 
 const char* RedecideReasonName(RedecideReason reason) {
@@ -186,8 +223,16 @@ bool RedecideTrigger::Drifted(const OnlineProfiler& p) const {
     if (!now) continue;
     const auto& then = reference_link_[i];
     if (!then) return true;
-    if (Moved(now->bandwidth_bytes_per_s, then->bandwidth_bytes_per_s, f)) return true;
-    if (Moved(now->latency_s, then->latency_s, f, options_.latency_floor_s)) return true;
+    const bool moved = Moved(now->bandwidth_bytes_per_s, then->bandwidth_bytes_per_s, f) ||
+                       Moved(now->latency_s, then->latency_s, f, options_.latency_floor_s);
+    if (!moved) continue;
+    if (options_.min_transfer_change_s > 0) {
+      const double b = now->mean_bytes;
+      const double dt = std::fabs((now->latency_s + b / now->bandwidth_bytes_per_s) -
+                                  (then->latency_s + b / then->bandwidth_bytes_per_s));
+      if (!(dt > options_.min_transfer_change_s)) continue;
+    }
+    return true;
   }
   return false;
 }
@@ -210,6 +255,97 @@ void RedecideTrigger::MarkDecided(const OnlineProfiler& profiler) {
   resampled_ = lost_ = returned_ = false;
   for (int i = 0; i < profiler.num_tiers(); ++i) reference_time_[i] = profiler.ProcessingTime(i);
   for (int i = 0; i < profiler.num_links(); ++i) reference_link_[i] = profiler.Link(i);
+}
+
+MeasuredTier::MeasuredTier(const ProfilerOptions& options, const TierPrior& prior)
+    : options_(options), prior_(prior), profiler_(options, 1, 1), trigger_(options, 1, 1) {
+  auto bad = [](double v) { return !std::isfinite(v) || v < 0; };
+  if (bad(prior.process_s) || bad(prior.step_overhead_s) || bad(prior.serial_s) ||
+      !(prior.bandwidth_bytes_per_s > 0) || !std::isfinite(prior.bandwidth_bytes_per_s)) {
+    throw std::invalid_argument(
+        "MeasuredTier: the prior's times must be finite and >= 0 and its bandwidth finite and "
+        "> 0, got process_s " +
+        Num(prior.process_s) + ", step_overhead_s " + Num(prior.step_overhead_s) + ", serial_s " +
+        Num(prior.serial_s) + ", bandwidth_bytes_per_s " + Num(prior.bandwidth_bytes_per_s));
+  }
+}
+
+void MeasuredTier::AddStep(int64_t particles, double compute_s, double link_s, double scan_bytes,
+                           double result_bytes) {
+  if (particles <= 0 || !(scan_bytes > 0) || !(result_bytes > 0) || !std::isfinite(scan_bytes) ||
+      !std::isfinite(result_bytes) || !(link_s >= 0) || !std::isfinite(link_s)) {
+    throw std::invalid_argument(
+        "MeasuredTier::AddStep: particles, scan_bytes and result_bytes "
+        "must be > 0 and link_s finite and >= 0, got " +
+        std::to_string(particles) + ", " + Num(scan_bytes) + ", " + Num(result_bytes) + ", " +
+        Num(link_s));
+  }
+  profiler_.AddComputeSample(0, compute_s, particles);
+  // The result message: a fixed part and one record per particle (the record's size
+  // stays as last estimated; the fixed part is what remains).
+  scan_bytes_ = scan_bytes;
+  result_header_bytes_ =
+      std::max(0.0, result_bytes - static_cast<double>(particles) * result_per_particle_bytes_);
+  // The link's fit: while the sizes vary little OnlineProfiler gives latency 0 and puts
+  // the whole time on the bytes; the tier's overhead is then taken from the prior, i.e.
+  // the sample enters as (bytes, link_s - overhead prior) and the overhead is added back.
+  profiler_.AddTransferSample(0, scan_bytes + result_bytes,
+                              std::max(0.0, link_s - prior_.step_overhead_s));
+  ++samples_;
+}
+
+void MeasuredTier::Idle(double weight) {
+  const double bytes = scan_bytes_ + result_header_bytes_ + result_per_particle_bytes_;
+  profiler_.DecayCompute(0, prior_.process_s, weight);
+  profiler_.DecayTransfer(0, bytes, bytes / prior_.bandwidth_bytes_per_s, weight);
+}
+
+double MeasuredTier::ProcessS() const {
+  return profiler_.ProcessingTime(0).value_or(prior_.process_s);
+}
+
+double MeasuredTier::bandwidth_bytes_per_s() const {
+  const auto e = profiler_.Link(0);
+  if (!e || !(e->bandwidth_bytes_per_s > 0) || !std::isfinite(e->bandwidth_bytes_per_s))
+    return prior_.bandwidth_bytes_per_s;
+  return e->bandwidth_bytes_per_s;
+}
+
+double MeasuredTier::ReturnPerParticleS() const {
+  return result_per_particle_bytes_ / bandwidth_bytes_per_s();
+}
+double MeasuredTier::StepSendS() const { return scan_bytes_ / bandwidth_bytes_per_s(); }
+double MeasuredTier::StepReturnS() const { return result_header_bytes_ / bandwidth_bytes_per_s(); }
+double MeasuredTier::StepOverheadS() const {
+  const auto e = profiler_.Link(0);
+  return prior_.step_overhead_s + (e ? e->latency_s : 0.0);
+}
+
+double MeasuredTier::PredictStepS(int64_t particles) const {
+  const double n = static_cast<double>(particles);
+  return StepSendS() + StepReturnS() + StepOverheadS() + n * (ProcessS() + ReturnPerParticleS());
+}
+
+bool MeasuredTier::Drifted() const { return trigger_.Check(profiler_) == RedecideReason::kDrift; }
+
+void MeasuredTier::MarkDecided() { trigger_.MarkDecided(profiler_); }
+
+void FillFromMeasured(const MeasuredTier& tier, RobotInputs* robot) {
+  robot->process_s = tier.ProcessS() + tier.ReturnPerParticleS();
+  robot->step_send_s = tier.StepSendS();
+  robot->step_return_s = tier.StepReturnS();
+  robot->step_overhead_s = tier.StepOverheadS();
+  robot->step_serial_s = tier.SerialS();
+}
+
+void FillFromMeasured(const MeasuredTier& tier, WorkerInputs* worker) {
+  worker->process_s = tier.ProcessS();
+  worker->send_s = 0.0;  // the scan is sent once per step: step_send_s
+  worker->return_s = tier.ReturnPerParticleS();
+  worker->step_send_s = tier.StepSendS();
+  worker->step_return_s = tier.StepReturnS();
+  worker->step_overhead_s = tier.StepOverheadS();
+  worker->step_serial_s = tier.SerialS();
 }
 
 void ApplyEstimates(const OnlineProfiler& profiler, const PaperIds& ids, double observation_bytes,

@@ -10,6 +10,12 @@
 // is the node bound. The greedy split at (b1, b2) is feasible, so it also gives an
 // incumbent, and when its own makespan and migration are <= (a1, a2) it is optimal for
 // the whole box. Otherwise the box is halved on the lattice and both halves are searched.
+//
+// With per-step fixed terms F_k (charged when x_k > 0; docs/offload.md "Per-step terms")
+// the same search runs once per subset S of the tiers, charging F_k for every k in S
+// whether or not it gets a particle: the lattice points become F_k + n*T_k and the argument
+// above holds unchanged. Each subset's value over-states splits with a smaller support
+// and is exact at S = support, so the best over all subsets is the optimum.
 #include "fogslam_offload/solver.h"
 
 #include <algorithm>
@@ -44,57 +50,80 @@ struct Workspace {
   int64_t n = 0;
   bool migrating = false;
   std::vector<int> order;  // tiers by (cost, index)
-  std::vector<double> time, cost, move_s, inv_time, inv_move;
+  // fixed: F_k of the tiers in the subset being solved, 0 for the others (their cap is 0).
+  std::vector<double> time, fixed, cost, move_s, inv_time, inv_move, zero;
   std::vector<int64_t> cap, current, max_move;
   std::vector<int64_t> x, lo, hi, best;
   std::vector<Box> stack;
 
   void Resize(int tiers) {
     k = tiers;
-    for (auto* v : {&time, &cost, &move_s, &inv_time, &inv_move}) v->assign(tiers, 0.0);
+    for (auto* v : {&time, &fixed, &cost, &move_s, &inv_time, &inv_move, &zero})
+      v->assign(tiers, 0.0);
     for (auto* v : {&cap, &current, &max_move, &x, &lo, &hi, &best}) v->assign(tiers, 0);
     order.resize(tiers);
   }
 
-  // Largest n <= cap with double(n) * coef <= t, for coef > 0 and t >= 0; `inv` is
-  // 1 / coef. Same result as LargestCount (the estimate is settled on the product), but
-  // a multiplication instead of a division.
-  static int64_t Count(double coef, double inv, double t, int64_t cap) {
-    const double q = t * inv;
+  // Largest n <= cap with fixed + double(n) * coef <= t, for coef > 0 and t >= fixed;
+  // `inv` is 1 / coef. Same result as LargestAffineCount (the estimate is settled on the
+  // time itself), but a multiplication instead of a division. With fixed = 0 (the paper's
+  // model) the time is exactly double(n) * coef.
+  static int64_t Count(double fixed, double coef, double inv, double t, int64_t cap) {
+    const double q = (t - fixed) * inv;
     if (q >= static_cast<double>(cap) + 1.0) return cap;
     int64_t n = static_cast<int64_t>(q);
     if (n > cap) n = cap;
-    while (n < cap && static_cast<double>(n + 1) * coef <= t) ++n;
-    while (n > 0 && static_cast<double>(n) * coef > t) --n;
+    while (n < cap && fixed + static_cast<double>(n + 1) * coef <= t) ++n;
+    while (n > 0 && fixed + static_cast<double>(n) * coef > t) --n;
     return n;
   }
 
-  // The largest lattice point n*coef[i] <= t (n <= limit[i]; 0 is always one) into *floor
-  // and the smallest one > t (+inf if none) into *next. Both in one pass: no lattice point
-  // lies in (*floor, t], so the counts at t are the counts at *floor.
+  // The largest lattice point fixed[i] + n*coef[i] <= t (n in [0, limit[i]]; 0 is always
+  // one) into *floor and the smallest one > t (+inf if none) into *next. Both in one
+  // pass: no lattice point lies in (*floor, t], so the counts at t are the counts at
+  // *floor. A tier with limit 0 and no fixed time has only the point 0.
   static void FloorNext(const std::vector<double>& coef, const std::vector<double>& inv,
-                        const std::vector<int64_t>& limit, double t, double* floor, double* next) {
+                        const std::vector<double>& fixed, const std::vector<int64_t>& limit,
+                        double t, double* floor, double* next) {
     double f = 0.0, nx = kInf;
     for (size_t i = 0; i < coef.size(); ++i) {
-      if (coef[i] <= 0 || limit[i] <= 0) continue;
-      const int64_t c = Count(coef[i], inv[i], t, limit[i]);
-      f = std::max(f, static_cast<double>(c) * coef[i]);
-      if (c < limit[i]) nx = std::min(nx, static_cast<double>(c + 1) * coef[i]);
+      const double base = fixed[i];
+      if (coef[i] <= 0 || limit[i] <= 0) {
+        if (base <= 0) continue;
+        if (base <= t) {
+          f = std::max(f, base);
+        } else {
+          nx = std::min(nx, base);
+        }
+        continue;
+      }
+      if (t < base) {
+        nx = std::min(nx, base);
+        continue;
+      }
+      const int64_t c = Count(base, coef[i], inv[i], t, limit[i]);
+      f = std::max(f, base + static_cast<double>(c) * coef[i]);
+      if (c < limit[i]) nx = std::min(nx, base + static_cast<double>(c + 1) * coef[i]);
     }
     *floor = f;
     *next = nx;
   }
 
   // The cheapest split with makespan <= t and migration <= m, into x. False if none.
+  // The makespan of a subset's split charges F_k of every tier in the subset, so no split
+  // has one below the largest of them.
   bool Greedy(double t, double m) {
     int64_t sum_lo = 0, sum_hi = 0;
     for (int i = 0; i < k; ++i) {
       int64_t l = 0;
       int64_t h = cap[i];
-      if (time[i] > 0 && t < kInf) h = Count(time[i], inv_time[i], t, h);
+      if (t < kInf) {
+        if (t < fixed[i]) return false;
+        if (time[i] > 0) h = Count(fixed[i], time[i], inv_time[i], t, h);
+      }
       if (migrating) {
         const int64_t mv = (move_s[i] > 0 && m < kInf)
-                               ? Count(move_s[i], inv_move[i], m, max_move[i])
+                               ? Count(0.0, move_s[i], inv_move[i], m, max_move[i])
                                : kUnbounded;
         l = std::max<int64_t>(0, current[i] - mv);
         h = std::min(h, current[i] + mv);
@@ -122,9 +151,11 @@ struct Workspace {
     for (int i = 0; i < k; ++i) c += cost[i] * static_cast<double>(s[i]);
     return c;
   }
+  // The subset's makespan: every tier in it is charged F_k, even one left empty (a
+  // smaller subset holds that split at its true makespan).
   double Makespan(const std::vector<int64_t>& s) const {
     double t = 0.0;
-    for (int i = 0; i < k; ++i) t = std::max(t, static_cast<double>(s[i]) * time[i]);
+    for (int i = 0; i < k; ++i) t = std::max(t, fixed[i] + static_cast<double>(s[i]) * time[i]);
     return t;
   }
   double MigrationTime(const std::vector<int64_t>& s) const {
@@ -191,71 +222,26 @@ std::string Migration::Validate(const Model& model) const {
   return "";
 }
 
-SolveResult Solve(const Model& model, const SolveOptions& options, const Migration* migration) {
-  const auto start = std::chrono::steady_clock::now();
-  std::string err = options.Validate();
-  if (!err.empty()) throw std::invalid_argument(err);
-  if (!(err = model.Validate()).empty()) throw std::invalid_argument(err);
-  if (migration != nullptr && !(err = migration->Validate(model)).empty()) {
-    throw std::invalid_argument(err);
-  }
-  const int k = static_cast<int>(model.tiers.size());
-  Workspace& ws = ThreadWorkspace();
-  ws.Resize(k);
-  ws.n = model.particles;
-  ws.migrating = migration != nullptr;
-  int64_t total_cap = 0;
-  for (int i = 0; i < k; ++i) {
-    ws.time[i] = model.tiers[i].time_s;
-    ws.inv_time[i] = ws.time[i] > 0 ? 1.0 / ws.time[i] : 0.0;
-    ws.cost[i] = model.tiers[i].cost;
-    ws.cap[i] = TierCapacity(model, i);
-    total_cap += ws.cap[i];
-    ws.order[i] = i;
-  }
-  // Insertion sort by (cost, index): stable, so equal costs keep the lower index first.
-  for (int i = 1; i < k; ++i) {
-    const int v = ws.order[i];
-    int j = i - 1;
-    while (j >= 0 && ws.cost[ws.order[j]] > ws.cost[v]) {
-      ws.order[j + 1] = ws.order[j];
-      --j;
-    }
-    ws.order[j + 1] = v;
-  }
+namespace {
 
-  SolveResult result;
-  // Feasibility is monotone in N (every constraint caps a tier from above), and N fits
-  // iff N <= sum of the capacities; so the largest feasible N is min(X, sum).
-  if (total_cap < ws.n) {
-    if (model.min_particles && total_cap >= *model.min_particles) {
-      ws.n = total_cap;
-      result.degraded = true;
-    } else {
-      result.status = SolveStatus::kInfeasible;
-      result.solve_us =
-          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start)
-              .count();
-      return result;
-    }
-  }
-  if (ws.migrating) {
-    for (int i = 0; i < k; ++i) {
-      ws.current[i] = model.tiers[i].available ? migration->current[i] : 0;
-      ws.move_s[i] = migration->migrate_s[i];
-      ws.inv_move[i] = ws.move_s[i] > 0 ? 1.0 / ws.move_s[i] : 0.0;
-      ws.max_move[i] = std::max(ws.current[i], ws.cap[i] - ws.current[i]);
-    }
-  }
+// The best split of one subset's problem (see SolveSubset).
+struct SubsetBest {
+  bool found = false;
+  bool limited = false;
+  std::vector<int64_t> x;
+  double cost = 0, time = 0, move = 0, obj = 0;
+  int64_t nodes = 0;
+};
 
-  const double rho = model.rho;
-  const double rel = options.relative_tolerance;
+// Branch-and-bound over the makespan and migration limits for the workspace as set up:
+// ws.cap, ws.fixed (the subset's tiers; the others have cap 0 and fixed 0), ws.n.
+// The makespan of a split is max_k fixed_k + x_k time_k over every tier of the subset.
+SubsetBest SolveSubset(Workspace& ws, double rho, double rel, int64_t node_limit) {
+  SubsetBest out;
   // Root: the cheapest split with no time limit. Nothing with a makespan beyond
   // t_sat + m_sat can beat it (its cost cannot be lower, its time is higher).
-  if (!ws.Greedy(kInf, kInf)) {
-    // Unreachable for a valid N: the caps alone admit a split.
-    throw std::logic_error("offload solver: no split within the capacities");
-  }
+  if (!ws.Greedy(kInf, kInf)) return out;
+  out.found = true;
   ws.best = ws.x;
   double best_cost = ws.Cost(ws.x);
   double best_time = ws.Makespan(ws.x);
@@ -265,13 +251,13 @@ SolveResult Solve(const Model& model, const SolveOptions& options, const Migrati
   const double horizon = best_time + best_move;
   ws.stack.clear();
   double top1, top2, unused;
-  Workspace::FloorNext(ws.time, ws.inv_time, ws.cap, horizon, &top1, &unused);
-  Workspace::FloorNext(ws.move_s, ws.inv_move, ws.max_move, horizon, &top2, &unused);
+  Workspace::FloorNext(ws.time, ws.inv_time, ws.fixed, ws.cap, horizon, &top1, &unused);
+  Workspace::FloorNext(ws.move_s, ws.inv_move, ws.zero, ws.max_move, horizon, &top2, &unused);
   Box root{0.0, top1, 0.0, ws.migrating ? top2 : 0.0};
   ws.stack.push_back(root);
   bool limited = false;
   while (!ws.stack.empty()) {
-    if (nodes >= options.node_limit) {
+    if (nodes >= node_limit) {
       limited = true;
       break;
     }
@@ -313,16 +299,18 @@ SolveResult Solve(const Model& model, const SolveOptions& options, const Migrati
     if (split_time) {
       const double mid = box.a1 + (box.b1 - box.a1) / 2;
       double f, next;
-      Workspace::FloorNext(ws.time, ws.inv_time, ws.cap, mid, &f, &next);
+      Workspace::FloorNext(ws.time, ws.inv_time, ws.fixed, ws.cap, mid, &f, &next);
       // Adjacent lattice points can round mid onto the top; both halves must shrink.
-      if (f >= box.b1) Workspace::FloorNext(ws.time, ws.inv_time, ws.cap, box.a1, &f, &next);
+      if (f >= box.b1)
+        Workspace::FloorNext(ws.time, ws.inv_time, ws.fixed, ws.cap, box.a1, &f, &next);
       upper.a1 = next;
       lower.b1 = f;
     } else {
       const double mid = box.a2 + (box.b2 - box.a2) / 2;
       double f, next;
-      Workspace::FloorNext(ws.move_s, ws.inv_move, ws.max_move, mid, &f, &next);
-      if (f >= box.b2) Workspace::FloorNext(ws.move_s, ws.inv_move, ws.max_move, box.a2, &f, &next);
+      Workspace::FloorNext(ws.move_s, ws.inv_move, ws.zero, ws.max_move, mid, &f, &next);
+      if (f >= box.b2)
+        Workspace::FloorNext(ws.move_s, ws.inv_move, ws.zero, ws.max_move, box.a2, &f, &next);
       upper.a2 = next;
       lower.b2 = f;
     }
@@ -337,13 +325,138 @@ SolveResult Solve(const Model& model, const SolveOptions& options, const Migrati
     }
     ws.stack.push_back(lower);
   }
+  out.limited = limited;
+  out.x = ws.best;
+  out.cost = best_cost;
+  out.time = best_time;
+  out.move = best_move;
+  out.obj = best_obj;
+  out.nodes = nodes;
+  return out;
+}
+
+}  // namespace
+
+SolveResult Solve(const Model& model, const SolveOptions& options, const Migration* migration) {
+  const auto start = std::chrono::steady_clock::now();
+  std::string err = options.Validate();
+  if (!err.empty()) throw std::invalid_argument(err);
+  if (!(err = model.Validate()).empty()) throw std::invalid_argument(err);
+  if (migration != nullptr && !(err = migration->Validate(model)).empty()) {
+    throw std::invalid_argument(err);
+  }
+  const int k = static_cast<int>(model.tiers.size());
+  Workspace& ws = ThreadWorkspace();
+  ws.Resize(k);
+  ws.n = model.particles;
+  ws.migrating = migration != nullptr;
+  std::vector<int64_t> full_cap(k);
+  int64_t total_cap = 0;
+  for (int i = 0; i < k; ++i) {
+    ws.time[i] = model.tiers[i].time_s;
+    ws.inv_time[i] = ws.time[i] > 0 ? 1.0 / ws.time[i] : 0.0;
+    ws.cost[i] = model.tiers[i].cost;
+    full_cap[i] = TierCapacity(model, i);
+    total_cap += full_cap[i];
+    ws.order[i] = i;
+  }
+  // Insertion sort by (cost, index): stable, so equal costs keep the lower index first.
+  for (int i = 1; i < k; ++i) {
+    const int v = ws.order[i];
+    int j = i - 1;
+    while (j >= 0 && ws.cost[ws.order[j]] > ws.cost[v]) {
+      ws.order[j + 1] = ws.order[j];
+      --j;
+    }
+    ws.order[j + 1] = v;
+  }
+
+  SolveResult result;
+  // Feasibility is monotone in N (every constraint caps a tier from above), and N fits
+  // iff N <= sum of the capacities; so the largest feasible N is min(X, sum).
+  if (total_cap < ws.n) {
+    if (model.min_particles && total_cap >= *model.min_particles) {
+      ws.n = total_cap;
+      result.degraded = true;
+    } else {
+      result.status = SolveStatus::kInfeasible;
+      result.solve_us =
+          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start)
+              .count();
+      return result;
+    }
+  }
+  if (ws.migrating) {
+    for (int i = 0; i < k; ++i) {
+      ws.current[i] = model.tiers[i].available ? migration->current[i] : 0;
+      ws.move_s[i] = migration->migrate_s[i];
+      ws.inv_move[i] = ws.move_s[i] > 0 ? 1.0 / ws.move_s[i] : 0.0;
+    }
+  }
+
+  const double rho = model.rho;
+  const double rel = options.relative_tolerance;
+  // Without fixed terms (the paper's model) one search over every tier. With them
+  // (docs/offload.md, "Per-step terms") one search per subset S of the tiers that can
+  // hold a particle, each charging F_k for every k in S: that over-states a split whose
+  // support is smaller than S and is exact for S = its support, so the best over all
+  // subsets is the optimum of the model.
+  std::vector<uint32_t> subsets;
+  if (!HasFixedTerms(model) || ws.n == 0) {
+    // 0 stands for "every tier, no fixed terms" (exact for the empty split too).
+    subsets.push_back(0);
+  } else {
+    if (k > 20) throw std::invalid_argument("offload solver: fixed terms with more than 20 tiers");
+    uint32_t usable = 0;
+    for (int i = 0; i < k; ++i)
+      if (full_cap[i] >= 1) usable |= 1u << i;
+    for (uint32_t s = 1; s < (1u << k); ++s) {
+      if ((s & ~usable) != 0) continue;
+      int64_t cap = 0;
+      for (int i = 0; i < k; ++i)
+        if (s & (1u << i)) cap += full_cap[i];
+      if (cap >= ws.n) subsets.push_back(s);
+    }
+  }
+  SubsetBest best;
+  int64_t nodes = 0;
+  bool limited = false;
+  for (const uint32_t s : subsets) {
+    for (int i = 0; i < k; ++i) {
+      const bool in = s == 0 || (s & (1u << i));
+      ws.cap[i] = in ? full_cap[i] : 0;
+      ws.fixed[i] = s != 0 ? (in ? model.tiers[i].fixed_s : 0.0) : 0.0;
+      if (ws.migrating) ws.max_move[i] = std::max(ws.current[i], ws.cap[i] - ws.current[i]);
+    }
+    const int64_t budget = std::max<int64_t>(1, options.node_limit - nodes);
+    SubsetBest r = SolveSubset(ws, rho, rel, budget);
+    nodes += r.nodes;
+    if (!r.found) continue;
+    limited = limited || r.limited;
+    if (s != 0) {
+      // The split's true makespan: a tier of S left empty costs nothing.
+      r.time = SplitMakespan(model, r.x);
+      r.obj = r.cost + rho * r.time + rho * r.move;
+    }
+    const double tol = rel * std::fabs(best.obj);
+    if (!best.found || r.obj < best.obj - tol || (r.obj <= best.obj + tol && r.time < best.time))
+      best = r;
+    if (nodes >= options.node_limit) {
+      limited = true;
+      break;
+    }
+  }
+  if (!best.found) {
+    // Unreachable for a valid N: the caps alone admit a split.
+    throw std::logic_error("offload solver: no split within the capacities");
+  }
   result.status = limited ? SolveStatus::kLimit : SolveStatus::kOptimal;
   result.particles = ws.n;
-  result.x = ws.best;
-  result.cost = best_cost;
-  result.makespan_s = best_time;
-  result.migration_s = best_move;
-  result.objective = best_obj;
+  result.x = best.x;
+  result.cost = best.cost;
+  result.makespan_s = best.time;
+  result.migration_s = best.move;
+  result.objective = best.obj;
   result.nodes = nodes;
   result.solve_us =
       std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();

@@ -16,6 +16,9 @@ struct ProfilerOptions {
   // Latencies are compared against max(latency at the decision, this), so that a link
   // measured at ~0 latency does not trigger on microseconds of jitter.
   double latency_floor_s = 0.001;
+  // A link drifts only when, besides the relative change, the time of its mean message
+  // size moved by more than this (0: any change; for noisy per-step samples).
+  double min_transfer_change_s = 0.0;
 
   std::string Validate() const;  // "" when valid
 };
@@ -24,6 +27,7 @@ struct LinkEstimate {
   double bandwidth_bytes_per_s = 0.0;
   double latency_s = 0.0;
   int64_t samples = 0;
+  double mean_bytes = 0.0;  // the moving mean of the sizes seen
 };
 
 // Moving estimates of each tier's per-particle processing time and each link's bandwidth
@@ -52,6 +56,12 @@ class OnlineProfiler {
   std::optional<LinkEstimate> Link(int link) const;
   // latency + bytes / bandwidth; nullopt before the first sample.
   std::optional<double> TransferTime(int link, double bytes) const;
+
+  // Pulls the estimates towards a prior with `weight` in (0, 1] (as a sample of the prior
+  // would): for a tier that holds no particles, whose estimates would otherwise freeze.
+  // No effect before the first sample (the prior is used then anyway).
+  void DecayCompute(int tier, double prior_per_particle_s, double weight);
+  void DecayTransfer(int link, double bytes, double prior_seconds, double weight);
 
  private:
   struct TierState {
@@ -105,6 +115,68 @@ class RedecideTrigger {
   std::vector<std::optional<double>> reference_time_;
   std::vector<std::optional<LinkEstimate>> reference_link_;
 };
+
+// The priors of one tier for MeasuredTier: what the broker assumes before the tier has
+// reported and what its estimates decay towards while it holds no particles.
+struct TierPrior {
+  double process_s = 0.0;              // per particle and step
+  double bandwidth_bytes_per_s = 0.0;  // of the tier's link (all hops), > 0
+  double step_overhead_s = 0.0;        // the tier's fixed time per step besides the transfers
+  double serial_s = 0.0;               // the coordinator's serial time for the tier per step
+};
+
+// One tier's inputs to the per-step model (docs/offload.md "Per-step terms"), measured
+// online. Per step that the tier holds particles the coordinator reports its compute time
+// and its link time: result arrival - scan forwarded - compute, i.e. the scan's transfer,
+// the result's transfer and the tier's own overhead, against the bytes of that step's
+// scan and result. The link time is fitted as latency + bytes / bandwidth (OnlineProfiler);
+// while the sizes do not vary the prior's overhead is taken as the latency and the rest as
+// transfer. Drift of any estimate by more than drift_fraction since the last decision is
+// reported (RedecideTrigger); while the tier is idle its estimates decay to the prior.
+class MeasuredTier {
+ public:
+  // Throws std::invalid_argument on invalid options or priors.
+  MeasuredTier(const ProfilerOptions& options, const TierPrior& prior);
+
+  // scan_bytes: the scan sent to the tier; result_bytes: its result message holding
+  // `particles` particle results. Throws std::invalid_argument on bad values.
+  void AddStep(int64_t particles, double compute_s, double link_s, double scan_bytes,
+               double result_bytes);
+  // One step with no particles on the tier: decays towards the prior with `weight`.
+  void Idle(double weight);
+
+  // Per particle: process time and the result bytes' transfer.
+  double ProcessS() const;
+  double ReturnPerParticleS() const;
+  // Per step when used: the scan's transfer, the result message's fixed part, the rest.
+  double StepSendS() const;
+  double StepReturnS() const;
+  double StepOverheadS() const;
+  double SerialS() const { return prior_.serial_s; }
+  // What ProcessS..StepOverheadS predict for a step of `particles` particles.
+  double PredictStepS(int64_t particles) const;
+  int64_t samples() const { return samples_; }
+  double bandwidth_bytes_per_s() const;
+
+  bool Drifted() const;
+  void MarkDecided();
+
+ private:
+  ProfilerOptions options_;
+  TierPrior prior_;
+  OnlineProfiler profiler_;
+  RedecideTrigger trigger_;
+  int64_t samples_ = 0;
+  // Sizes last seen: the scan, a result message's fixed part, one particle's result.
+  double scan_bytes_ = 1000.0, result_header_bytes_ = 100.0, result_per_particle_bytes_ = 41.0;
+};
+
+// The per-step model's inputs of one tier from its measurements: process time (the robot:
+// plus its results' transfer per particle, which RobotInputs has no field for), per-particle
+// return, the three per-step fixed terms and the serial term. Energy and cost fields are
+// left as they are.
+void FillFromMeasured(const MeasuredTier& tier, RobotInputs* robot);
+void FillFromMeasured(const MeasuredTier& tier, WorkerInputs* worker);
 
 // Which profiler tier and link ids stand for the paper's tiers and transfers.
 struct PaperIds {

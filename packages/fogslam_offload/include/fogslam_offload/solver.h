@@ -49,8 +49,9 @@ struct SolveResult {
   double solve_us = 0.0;     // wall time of Solve
 };
 
-// Solves the model exactly. When X particles cannot be placed and the model has
-// min_particles, places the largest feasible N in [X_min, X] instead (degraded = true).
+// Solves the model exactly (with fixed per-step terms: one search per subset of the tiers
+// that can hold a particle, at most 2^K - 1 of them). When X particles cannot be placed and the
+// model has min_particles, places the largest feasible N in [X_min, X] instead (degraded = true).
 // Deterministic: the same model gives the same split. Among splits whose objectives tie
 // (within the tolerance) the one with the smaller makespan is preferred, and at equal
 // makespan tiers are filled cheapest first, the lower index first at equal cost.
