@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 namespace fogslam_rbpf {
@@ -181,10 +182,40 @@ double ScanLogLikelihood(const TiledGrid& map, const PreparedScan& scan, const P
   return Dispatch<false, true>(map, scan, pose, o).log_likelihood;
 }
 
+namespace {
+
+// Scores hill climbing already computed, by bit-identical pose: a move that steps back
+// to an earlier pose (about one in eleven) reads its score instead of recomputing it
+// (ScoreScan is a function of the pose, so the value is the same).
+class ScoreCache {
+ public:
+  ScoreCache() { entries_.reserve(64); }
+  double Score(const TiledGrid& map, const PreparedScan& scan, const Pose2D& p,
+               const FilterOptions& o) {
+    for (const Entry& e : entries_) {
+      if (std::memcmp(&e.pose, &p, sizeof(Pose2D)) == 0) return e.score;
+    }
+    const double sc = ScoreScan(map, scan, p, o);
+    if (entries_.size() < kMaxEntries) entries_.push_back({p, sc});
+    return sc;
+  }
+
+ private:
+  static constexpr size_t kMaxEntries = 256;
+  struct Entry {
+    Pose2D pose;
+    double score;
+  };
+  std::vector<Entry> entries_;
+};
+
+}  // namespace
+
 Pose2D MatchScan(const TiledGrid& map, const PreparedScan& scan, const Pose2D& start,
                  const FilterOptions& o, ScanFit* fit_out) {
+  ScoreCache cache;
   Pose2D current = start;
-  double current_score = ScoreScan(map, scan, current, o);
+  double current_score = cache.Score(map, scan, current, o);
   double ldelta = o.match_linear_step_m, adelta = o.match_angular_step_rad;
   int refinement = 0;
   double best_score = -1.0;
@@ -233,7 +264,7 @@ Pose2D MatchScan(const TiledGrid& map, const PreparedScan& scan, const Pose2D& s
           break;
         }
       }
-      const double sc = ScoreScan(map, scan, p, o);
+      const double sc = cache.Score(map, scan, p, o);
       if (sc > best_local_score) {
         best_local_score = sc;
         best_local = p;
