@@ -16,6 +16,7 @@
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <tf2_msgs/TFMessage.h>
+#include <topic_tools/shape_shifter.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -203,6 +204,130 @@ TEST(ScanInput, OdometryFromTopic) {
   EXPECT_TRUE(SpinUntil([&] { return got.size() + input.scans_dropped() >= 25; }));
   EXPECT_EQ(input.scans_dropped(), 0);
   ExpectSame(rec.expected, got);
+}
+
+// A scan stream whose stamps go back (as CARMEN logs converted to bags do): the late scan
+// arrives after odometry stamped later than it and before its own sample. It must wait for
+// that sample, not take the interpolation between its neighbours.
+void StampsGoBack(const std::string& ns, bool odom_topic) {
+  NodeOptions o;
+  if (odom_topic) o.odom_source = "topic";
+  std::vector<fogslam_io::LaserScan> got;
+  ScanInput input(ros::NodeHandle(ns), o,
+                  [&](const fogslam_io::LaserScan& s) { got.push_back(s); });
+  ros::NodeHandle nh(ns);
+  ros::NodeHandle root;
+  ros::Publisher scan = nh.advertise<sensor_msgs::LaserScan>("scan", 100);
+  ros::Publisher odom = nh.advertise<nav_msgs::Odometry>("odom", 100);
+  ros::Publisher tf = root.advertise<tf2_msgs::TFMessage>("/tf", 100);
+  ASSERT_TRUE(WaitForSubscribers(scan));
+  if (odom_topic) {
+    ASSERT_TRUE(WaitForSubscribers(odom));
+  } else {
+    ASSERT_TRUE(WaitForSubscribers(tf));
+  }
+  auto publish_odom = [&](double t, const fogslam_io::Pose2D& p) {
+    if (odom_topic) {
+      nav_msgs::Odometry m;
+      m.header.stamp = ros::Time(t);
+      m.header.frame_id = o.odom_frame;
+      m.child_frame_id = o.base_frame;
+      m.pose.pose.position.x = p.x;
+      m.pose.pose.position.y = p.y;
+      m.pose.pose.orientation.z = std::sin(p.theta / 2);
+      m.pose.pose.orientation.w = std::cos(p.theta / 2);
+      odom.publish(m);
+    } else {
+      tf2_msgs::TFMessage m;
+      m.transforms.push_back(ToTransform(p, o.odom_frame, o.base_frame, ros::Time(t)));
+      tf.publish(m);
+    }
+  };
+  auto publish_scan = [&](double t) {
+    sensor_msgs::LaserScan m;
+    m.header.stamp = ros::Time(t);
+    m.header.frame_id = o.base_frame;
+    m.angle_min = -1.0f;
+    m.angle_increment = 0.5f;
+    m.angle_max = 1.0f;
+    m.range_max = 10.0f;
+    m.ranges = {2.0f, 2.5f, 3.0f, 2.5f, 2.0f};
+    scan.publish(m);
+  };
+  const double t0 = 1000.0;
+  publish_odom(t0, {0.0, 0.0, 0.0});
+  publish_odom(t0 + 1.0, {1.0, 0.0, 0.2});
+  publish_scan(t0);
+  publish_scan(t0 + 1.0);
+  ASSERT_TRUE(SpinUntil([&] { return got.size() >= 2; }));
+  // Stamped between the two: interpolation would give (0.5, 0, 0.1); its own sample is
+  // off that line, and comes 0.05 s after the scan (tf_wait_s is 0.2 s).
+  publish_scan(t0 + 0.5);
+  SpinUntil([&] { return got.size() >= 3; }, 0.05);
+  publish_odom(t0 + 0.5, {0.7, 0.3, 0.15});
+  ASSERT_TRUE(SpinUntil([&] { return got.size() >= 3; }));
+  EXPECT_EQ(input.scans_dropped(), 0);
+  EXPECT_EQ(input.scans_interpolated_back(), 0);
+  EXPECT_EQ(got[2].ipc_timestamp, t0 + 0.5);
+  EXPECT_NEAR(got[2].odom.x, 0.7, 1e-9);
+  EXPECT_NEAR(got[2].odom.y, 0.3, 1e-9);
+  EXPECT_NEAR(got[2].odom.theta, 0.15, 1e-9);
+  // One whose own sample never comes: interpolated after tf_wait_s, and counted.
+  publish_odom(t0 + 2.0, {2.0, 0.0, 0.2});
+  publish_scan(t0 + 2.0);
+  ASSERT_TRUE(SpinUntil([&] { return got.size() >= 4; }));
+  publish_scan(t0 + 1.5);
+  ASSERT_TRUE(SpinUntil([&] { return got.size() >= 5; }));
+  EXPECT_EQ(input.scans_interpolated_back(), 1);
+  EXPECT_NEAR(got[4].odom.x, 1.5, 1e-9);
+}
+
+TEST(ScanInput, StampsGoingBackWaitForTheirOwnTf) { StampsGoBack("back_tf", false); }
+TEST(ScanInput, StampsGoingBackWaitForTheirOwnOdometry) { StampsGoBack("back_topic", true); }
+
+// Scans lost before the node (a gap in header.seq) are counted, not silently absent.
+TEST(ScanInput, CountsScansThatNeverArrived) {
+  NodeOptions o;
+  std::vector<fogslam_io::LaserScan> got;
+  ScanInput input(ros::NodeHandle("seq_gap"), o,
+                  [&](const fogslam_io::LaserScan& s) { got.push_back(s); });
+  ros::NodeHandle nh("seq_gap");
+  ros::NodeHandle root;
+  // Published as rosbag play does (a ShapeShifter), so the recorded seq goes out as is; a
+  // typed publisher would number the messages itself.
+  topic_tools::ShapeShifter shape;
+  shape.morph(ros::message_traits::md5sum<sensor_msgs::LaserScan>(),
+              ros::message_traits::datatype<sensor_msgs::LaserScan>(),
+              ros::message_traits::definition<sensor_msgs::LaserScan>(), "");
+  ros::Publisher scan = shape.advertise(nh, "scan", 100);
+  ros::Publisher tf = root.advertise<tf2_msgs::TFMessage>("/tf", 100);
+  ASSERT_TRUE(WaitForSubscribers(scan));
+  ASSERT_TRUE(WaitForSubscribers(tf));
+  const uint32_t seqs[] = {7, 8, 12, 13};  // 9, 10 and 11 lost on the way
+  for (int k = 0; k < 4; ++k) {
+    tf2_msgs::TFMessage t;
+    t.transforms.push_back(
+        ToTransform({0.1 * k, 0.0, 0.0}, o.odom_frame, o.base_frame, ros::Time(50.0 + k)));
+    tf.publish(t);
+    sensor_msgs::LaserScan m;
+    m.header.seq = seqs[k];
+    m.header.stamp = ros::Time(50.0 + k);
+    m.header.frame_id = o.base_frame;
+    m.angle_min = -0.5f;
+    m.angle_increment = 0.5f;
+    m.angle_max = 0.5f;
+    m.range_max = 10.0f;
+    m.ranges = {2.0f, 2.5f, 3.0f};
+    std::vector<uint8_t> bytes(ros::serialization::serializationLength(m));
+    ros::serialization::OStream out(bytes.data(), static_cast<uint32_t>(bytes.size()));
+    ros::serialization::serialize(out, m);
+    ros::serialization::IStream in(bytes.data(), static_cast<uint32_t>(bytes.size()));
+    shape.read(in);
+    scan.publish(shape);
+    ASSERT_TRUE(SpinUntil([&] { return got.size() >= static_cast<size_t>(k + 1); }));
+  }
+  EXPECT_EQ(input.scans_missed(), 3);
+  EXPECT_EQ(input.scans_dropped(), 0);
 }
 
 mrpt::maps::COccupancyGridMap2D Grid() {

@@ -12,6 +12,9 @@ namespace fogslam_ros {
 namespace {
 
 constexpr uint32_t kQueue = 50;
+// The scan subscription's queue: ROS drops the oldest message silently when it is full,
+// so it holds several seconds of a fast-played bag while the spinner is starved.
+constexpr uint32_t kScanSubscriberQueue = 2000;
 
 std::string StripSlash(const std::string& frame) {
   return (!frame.empty() && frame[0] == '/') ? frame.substr(1) : frame;
@@ -21,9 +24,11 @@ std::string StripSlash(const std::string& frame) {
 
 ScanInput::ScanInput(ros::NodeHandle nh, const NodeOptions& options, Callback callback)
     : options_(options), callback_(std::move(callback)), listener_(buffer_) {
-  scan_sub_ = nh.subscribe("scan", kQueue, &ScanInput::OnScan, this);
+  scan_sub_ = nh.subscribe("scan", kScanSubscriberQueue, &ScanInput::OnScan, this);
   if (options_.odom_source == "topic") {
     odom_sub_ = nh.subscribe("odom", kQueue * 4, &ScanInput::OnOdometry, this);
+  } else {
+    tf_sub_ = nh.subscribe("/tf", kQueue * 4, &ScanInput::OnTf, this);
   }
   retry_timer_ =
       nh.createTimer(ros::Duration(0.02), [this](const ros::TimerEvent&) { ReleasePending(); });
@@ -45,8 +50,52 @@ void ScanInput::Deliver(const sensor_msgs::LaserScan& msg, const fogslam_io::Pos
 }
 
 void ScanInput::OnScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
-  pending_.push_back(Pending{msg, ros::WallTime::now()});
+  const uint32_t seq = msg->header.seq;
+  if (any_scan_ && seq > last_seq_ + 1u) {
+    missed_ += seq - last_seq_ - 1u;
+    ROS_WARN_THROTTLE(5.0,
+                      "fogslam: LaserScan header.seq jumped from %u to %u: %lld scans in all "
+                      "never reached this node (dropped by the publisher, the network or a full "
+                      "subscriber queue)",
+                      last_seq_, seq, static_cast<long long>(missed_));
+  }
+  last_seq_ = seq;
+  const bool went_back = any_scan_ && msg->header.stamp < newest_scan_stamp_;
+  if (!any_scan_ || msg->header.stamp > newest_scan_stamp_) newest_scan_stamp_ = msg->header.stamp;
+  any_scan_ = true;
+  pending_.push_back(Pending{msg, ros::WallTime::now(), went_back});
   ReleasePending();
+}
+
+void ScanInput::OnTf(const tf2_msgs::TFMessage::ConstPtr& msg) {
+  bool any = false;
+  for (const geometry_msgs::TransformStamped& t : msg->transforms) {
+    if (StripSlash(t.header.frame_id) != options_.odom_frame ||
+        StripSlash(t.child_frame_id) != options_.base_frame) {
+      continue;
+    }
+    const uint64_t ns = t.header.stamp.toNSec();
+    tf_samples_[ns] = ToPose2D(t.transform);
+    constexpr uint64_t kKeepNs = 60ull * 1000000000ull;
+    while (!tf_samples_.empty() && ns > kKeepNs && tf_samples_.begin()->first < ns - kKeepNs) {
+      tf_samples_.erase(tf_samples_.begin());
+    }
+    any = true;
+  }
+  if (any && !pending_.empty()) ReleasePending();
+}
+
+std::optional<fogslam_io::Pose2D> ScanInput::ExactOdomAt(const ros::Time& stamp) {
+  if (options_.odom_source == "tf") {
+    const auto it = tf_samples_.find(stamp.toNSec());
+    if (it == tf_samples_.end()) return std::nullopt;
+    return it->second;
+  }
+  const double t = stamp.toSec();
+  auto b = std::lower_bound(samples_.begin(), samples_.end(), t,
+                            [](const Sample& x, double v) { return x.t < v; });
+  if (b == samples_.end() || b->t != t) return std::nullopt;
+  return b->pose;
 }
 
 void ScanInput::OnOdometry(const nav_msgs::Odometry::ConstPtr& msg) {
@@ -93,11 +142,30 @@ void ScanInput::ReleasePending() {
       offset = ToPose2D(
           buffer_.lookupTransform(options_.base_frame, frame, msg->header.stamp).transform);
     }
-    const std::optional<fogslam_io::Pose2D> odom =
-        offset ? OdomAt(msg->header.stamp) : std::nullopt;
+    const bool expired =
+        (ros::WallTime::now() - pending_.front().arrived).toSec() > options_.tf_wait_s;
+    std::optional<fogslam_io::Pose2D> odom;
+    if (offset && pending_.front().went_back) {
+      odom = ExactOdomAt(msg->header.stamp);
+      if (!odom && (expired || pending_.size() >= kQueue)) {
+        odom = OdomAt(msg->header.stamp);
+        if (odom) {
+          ++interpolated_back_;
+          ROS_WARN_THROTTLE(5.0,
+                            "fogslam: scan at %.6f is stamped before an earlier scan and its own "
+                            "%s sample did not come within %.3f s: odometry interpolated "
+                            "(%lld such scans)",
+                            msg->header.stamp.toSec(),
+                            (options_.odom_frame + " -> " + options_.base_frame).c_str(),
+                            options_.tf_wait_s, static_cast<long long>(interpolated_back_));
+        }
+      } else if (!odom) {
+        return;
+      }
+    } else if (offset) {
+      odom = OdomAt(msg->header.stamp);
+    }
     if (!odom) {
-      const bool expired =
-          (ros::WallTime::now() - pending_.front().arrived).toSec() > options_.tf_wait_s;
       if (!expired && pending_.size() < kQueue) return;
       ++dropped_;
       ROS_WARN_THROTTLE(5.0, "fogslam: scan at %.6f dropped: no %s at its stamp within %.3f s",

@@ -148,8 +148,12 @@ void TierNode::OnIdleTimer(const ros::WallTimerEvent&) {
     if (received != status_received_ || dropped != status_dropped_) {
       status_received_ = received;
       status_dropped_ = dropped;
-      ROS_INFO("%s: %lld scans received from scan (%lld dropped: no odometry or bad)",
-               name_.c_str(), static_cast<long long>(received), static_cast<long long>(dropped));
+      ROS_INFO(
+          "%s: %lld scans received from scan (%lld dropped: no odometry or bad; %lld never "
+          "arrived, by header.seq; %lld stamped back with odometry interpolated)",
+          name_.c_str(), static_cast<long long>(received), static_cast<long long>(dropped),
+          static_cast<long long>(input_->scans_missed()),
+          static_cast<long long>(input_->scans_interpolated_back()));
     }
   }
   if (options_.end_after_idle_s <= 0.0) return;

@@ -6,12 +6,14 @@
 #include <ros/ros.h>
 #include <sensor_msgs/LaserScan.h>
 #include <std_srvs/Trigger.h>
+#include <tf2_msgs/TFMessage.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
 
 #include <deque>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -32,6 +34,12 @@ namespace fogslam_ros {
 // against each other, so scans wait, in arrival order, until what they need has come
 // (retried on every message and every 20 ms); a scan still waiting after
 // options.tf_wait_s (wall time), or pushed out of a full queue, is dropped and counted.
+// A scan stamped earlier than one already received (CARMEN logs converted to bags do
+// this: their scans are in logging order and some ipc stamps go back) is bracketed by
+// odometry that arrived before it, so interpolating at once would depend on whether its
+// own sample had arrived yet; such a scan waits (up to tf_wait_s) for an odometry sample
+// at exactly its stamp and only then falls back to interpolation, counted and warned.
+// Scans lost before reaching the node show as gaps in header.seq and are counted.
 // Scans are delivered in arrival order; the callback runs in the spinner's thread.
 class ScanInput {
  public:
@@ -42,13 +50,23 @@ class ScanInput {
 
   int64_t scans_delivered() const { return delivered_; }
   int64_t scans_dropped() const { return dropped_; }
+  // Scans stamped earlier than an earlier scan whose own odometry sample did not come
+  // within tf_wait_s, so their odometry was interpolated.
+  int64_t scans_interpolated_back() const { return interpolated_back_; }
+  // Scans that never reached this node: gaps in LaserScan header.seq (a publisher that
+  // leaves seq at 0 counts none), i.e. dropped by the publisher, the network or a full
+  // subscriber queue, which ROS does silently.
+  int64_t scans_missed() const { return missed_; }
 
  private:
   void OnScan(const sensor_msgs::LaserScan::ConstPtr& msg);
   void OnOdometry(const nav_msgs::Odometry::ConstPtr& msg);
+  void OnTf(const tf2_msgs::TFMessage::ConstPtr& msg);
   void ReleasePending();
   // The base pose in the odom frame at `t`, when already known.
   std::optional<fogslam_io::Pose2D> OdomAt(const ros::Time& t);
+  // The odometry sample stamped exactly `t`, when one has come.
+  std::optional<fogslam_io::Pose2D> ExactOdomAt(const ros::Time& t);
   void Deliver(const sensor_msgs::LaserScan& msg, const fogslam_io::Pose2D& odom,
                const fogslam_io::Pose2D& laser_offset);
 
@@ -56,20 +74,29 @@ class ScanInput {
   Callback callback_;
   tf2_ros::Buffer buffer_;
   tf2_ros::TransformListener listener_;
-  ros::Subscriber scan_sub_, odom_sub_;
+  ros::Subscriber scan_sub_, odom_sub_, tf_sub_;
   ros::Timer retry_timer_;
   struct Sample {
     double t = 0.0;
     fogslam_io::Pose2D pose;
   };
   std::deque<Sample> samples_;  // odom_source "topic", sorted by t
+  // odom_source "tf": direct odom_frame -> base_frame samples from /tf by stamp (ns),
+  // the last minute of them, for scans whose stamp went back.
+  std::map<uint64_t, fogslam_io::Pose2D> tf_samples_;
   struct Pending {
     sensor_msgs::LaserScan::ConstPtr msg;
     ros::WallTime arrived;
+    bool went_back = false;  // stamped earlier than a scan received before it
   };
   std::deque<Pending> pending_;
+  ros::Time newest_scan_stamp_;
+  bool any_scan_ = false;
   int64_t delivered_ = 0;
   int64_t dropped_ = 0;
+  int64_t interpolated_back_ = 0;
+  uint32_t last_seq_ = 0;
+  int64_t missed_ = 0;
 };
 
 // The output side: `map` (nav_msgs/OccupancyGrid, latched) and `map_metadata` at most
