@@ -358,24 +358,23 @@ void InsertScan(const PreparedScan& scan, const Pose2D& pose, TiledGrid* map) {
     const int sx = x < ex ? 1 : -1, sy = y < ey ? 1 : -1;
     int err = dx + dy;
     int cur_tx = std::numeric_limits<int>::min(), cur_ty = 0;
-    Tile* tile = nullptr;
+    Cell* cells = nullptr;  // the current tile's, its hash invalidated once per tile
     while (x != ex || y != ey) {
       const int tx = x >> kTileShift, ty = y >> kTileShift;
       if (tx != cur_tx || ty != cur_ty) {
-        tile = map->MutableTile(tx, ty);
+        cells = map->MutableTile(tx, ty)->mutable_cells();
         cur_tx = tx;
         cur_ty = ty;
       }
-      tile->mutable_at(x & kTileMask, y & kTileMask).Visit();
+      cells[(y & kTileMask) * kTileSize + (x & kTileMask)].Visit();
+      // The same steps as "if (e2 >= dy) {err += dy; x += sx;} if (e2 <= dx) {err += dx;
+      // y += sy;}", written so the compiler selects instead of branching (the two tests
+      // alternate irregularly along a slanted beam and mispredict).
       const int e2 = 2 * err;
-      if (e2 >= dy) {
-        err += dy;
-        x += sx;
-      }
-      if (e2 <= dx) {
-        err += dx;
-        y += sy;
-      }
+      const bool step_x = e2 >= dy, step_y = e2 <= dx;
+      err += (step_x ? dy : 0) + (step_y ? dx : 0);
+      x += step_x ? sx : 0;
+      y += step_y ? sy : 0;
     }
     Cell& cell = map->MutableAt(ex, ey);
     if (scan.beams[i].hit) {
