@@ -109,8 +109,10 @@ void Coordinator::OnResult(const fogslam::step_result_t& m) {
   // Only from a tier that holds particles now: a lost one's particles are gone, even
   // when its results for this step come in after it was heard again.
   auto s = split_.find(m.sender);
-  if (gathering_ && m.step == step_ && w.alive && s != split_.end() && s->second > 0)
+  if (gathering_ && m.step == step_ && w.alive && s != split_.end() && s->second > 0) {
+    if (!results_.count(m.sender)) arrival_s_[m.sender] = Now();
     results_[m.sender] = m;
+  }
 }
 
 void Coordinator::OnEnd(const fogslam::control_t& m) { end_step_ = m.step; }
@@ -123,6 +125,10 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
   in.particles = config_.particles;
   in.rho = config_.broker_rho;
   in.deadline_s = config_.broker_deadline_s;
+  // per_step: the scan and the results' fixed part are charged once per tier used, each
+  // particle its process time and its result's bytes, from measurements (docs/offload.md
+  // "Per-step terms"); paper: DESIGN.md 5 as written.
+  const bool per_step = config_.broker_model == "per_step";
   const double re = config_.robot_edge_mbps * 1e6 / 8.0, ec = config_.edge_cloud_mbps * 1e6 / 8.0;
   std::vector<std::string> names;  // model tier k -> worker id
   bool have_robot = false;
@@ -131,8 +137,11 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
     if (w.role != "robot" || have_robot) continue;
     have_robot = true;
     names.push_back(id);
-    const double pr = w.per_particle_s > 0.0 ? w.per_particle_s : config_.prior_robot_particle_s;
+    const double pr = per_step                 ? Measured(id).ProcessS()
+                      : w.per_particle_s > 0.0 ? w.per_particle_s
+                                               : config_.prior_robot_particle_s;
     in.robot.process_s = pr;
+    if (per_step) fogslam_offload::FillFromMeasured(Measured(id), &in.robot);
     in.robot.energy_per_particle_j = config_.robot_particle_power_w * pr;
     in.robot.comm_energy_j = config_.robot_comm_energy_j;
     in.robot.energy_factor = config_.robot_energy_factor;
@@ -154,6 +163,7 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
                        : (cloud ? config_.prior_cloud_particle_s : config_.prior_edge_particle_s);
     wi.send_s = config_.scan_bytes / re + (cloud ? config_.scan_bytes / ec : 0.0);
     wi.return_s = config_.update_bytes / re + (cloud ? config_.update_bytes / ec : 0.0);
+    if (per_step) fogslam_offload::FillFromMeasured(Measured(id), &wi);
     wi.cost = cloud ? config_.cloud_cost : config_.edge_cost;
     wi.cost_weight = cloud ? config_.cloud_cost_weight : config_.edge_cost_weight;
     in.workers.push_back(wi);
@@ -176,11 +186,27 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
       auto it = natural->find(names[k]);
       mig.current.push_back(it == natural->end() ? 0 : it->second);
       const std::string role = names[k].empty() ? "robot" : workers_.at(names[k]).role;
-      mig.migrate_s.push_back(role == "edge" ? 0.0 : role == "cloud" ? per / ec : per / re);
+      double bw = role == "cloud" ? ec : re;
+      if (per_step && !names[k].empty()) bw = Measured(names[k]).bandwidth_bytes_per_s();
+      mig.migrate_s.push_back(role == "edge" ? 0.0 : per / bw);
     }
   }
   std::string used = config_.policy;
   fogslam_offload::SolveResult r = policy_->Decide(model, after_resampling ? &mig : nullptr);
+  // No split meets the deadline: the best one without it, reported as infeasible.
+  bool infeasible = false;
+  if (r.status == fogslam_offload::SolveStatus::kInfeasible) {
+    fogslam_offload::Model relaxed = model;
+    relaxed.deadline_s = 1e6;
+    fogslam_offload::SolveResult rr = policy_->Decide(relaxed, after_resampling ? &mig : nullptr);
+    if (!rr.x.empty() && rr.particles == config_.particles) {
+      r = rr;
+      infeasible = true;
+      ++infeasible_decisions_;
+    }
+  }
+  for (const auto& [id, w] : workers_)
+    if (w.measured) w.measured->MarkDecided();
   if (r.x.empty() || r.particles != config_.particles) {
     used = config_.policy + "->ilp";  // e.g. static_cloud with the cloud lost
     r = fallback_->Decide(model, after_resampling ? &mig : nullptr);
@@ -196,7 +222,8 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
   fogslam::broker_decision_t d{};
   d.step = step_;
   d.policy = used;
-  d.status = r.status == fogslam_offload::SolveStatus::kOptimal      ? "optimal"
+  d.status = infeasible                                              ? "infeasible"
+             : r.status == fogslam_offload::SolveStatus::kOptimal    ? "optimal"
              : r.status == fogslam_offload::SolveStatus::kInfeasible ? "infeasible"
                                                                      : "limit";
   d.reason = reason;
@@ -213,9 +240,75 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
   std::string text;
   for (const auto& [id, n] : split)
     text += (text.empty() ? "" : " ") + id + "=" + std::to_string(n);
+  char model_ms[96];
+  std::snprintf(model_ms, sizeof(model_ms), "; model %.1f ms%s", 1000.0 * r.makespan_s,
+                infeasible ? ", infeasible under the deadline" : "");
   events_.push_back("step " + std::to_string(step_) + ": decision (" + reason + ", " + used +
-                    "): " + text);
+                    "): " + text + model_ms);
   return split;
+}
+
+fogslam_offload::MeasuredTier& Coordinator::Measured(const std::string& id) {
+  WorkerState& w = workers_[id];
+  if (!w.measured) {
+    const double re = config_.robot_edge_mbps * 1e6 / 8.0, ec = config_.edge_cloud_mbps * 1e6 / 8.0;
+    fogslam_offload::ProfilerOptions o;
+    o.drift_fraction = config_.broker_drift_fraction;
+    o.min_transfer_change_s = 0.001;  // per-step link samples wobble by ~0.1-1 ms
+    fogslam_offload::TierPrior p;
+    const bool self = id == config_.edge_id;
+    if (w.role == "robot") {
+      p.process_s = config_.prior_robot_particle_s;
+      p.bandwidth_bytes_per_s = re;
+      p.step_overhead_s = config_.prior_robot_step_s;
+    } else if (w.role == "cloud") {
+      p.process_s = config_.prior_cloud_particle_s;
+      p.bandwidth_bytes_per_s = ec;
+      p.step_overhead_s = config_.prior_cloud_step_s;
+    } else {
+      p.process_s = config_.prior_edge_particle_s;
+      // The edge's own worker is on its bus inside the host; another edge over re.
+      p.bandwidth_bytes_per_s = self ? 1e9 / 8.0 : re;
+      p.step_overhead_s = config_.prior_edge_step_s;
+    }
+    p.serial_s = config_.broker_serial_s;
+    w.measured = std::make_shared<fogslam_offload::MeasuredTier>(o, p);
+  }
+  return *w.measured;
+}
+
+std::string Coordinator::MeasureStep() {
+  link_s_.clear();
+  if (config_.broker_model != "per_step") return "";
+  // The first step after a plan waits for its migrations: not the link's time.
+  const bool after_plan = plan_step_ >= 0 && step_ == plan_step_ + 1;
+  const double scan_bytes = static_cast<double>(current_scan_.getEncodedSize());
+  for (const auto& [id, r] : results_) {
+    auto a = arrival_s_.find(id);
+    if (a == arrival_s_.end() || r.num_results <= 0) continue;
+    const double link = std::max(0.0, a->second - forward_s_ - r.compute_s);
+    link_s_[id] = link;
+    if (after_plan) continue;
+    Measured(id).AddStep(r.num_results, r.compute_s, link, scan_bytes,
+                         static_cast<double>(r.getEncodedSize()));
+  }
+  std::string drifted;
+  for (const auto& [id, w] : workers_) {
+    if (!w.alive || w.role.empty()) continue;
+    auto s = split_.find(id);
+    if (s == split_.end() || s->second <= 0) {
+      Measured(id).Idle(config_.broker_idle_decay);
+      continue;
+    }
+    if (w.measured && w.measured->Drifted()) {
+      char buf[160];
+      std::snprintf(buf, sizeof(buf), "%s%s step %.1f ms at %lld", drifted.empty() ? "" : ", ",
+                    id.c_str(), 1000.0 * w.measured->PredictStepS(s->second),
+                    static_cast<long long>(s->second));
+      drifted += buf;
+    }
+  }
+  return drifted;
 }
 
 void Coordinator::Start() {
@@ -257,6 +350,7 @@ void Coordinator::ForwardNext() {
   }
   gathering_ = true;
   results_.clear();
+  arrival_s_.clear();
   forward_s_ = Now();
   current_scan_ = m;
 }
@@ -570,6 +664,14 @@ void Coordinator::CompleteStep() {
       .Add("bytes", bytes)
       .Add("lost_particles", static_cast<int64_t>(std::count(
                                  lw.begin(), lw.end(), -std::numeric_limits<double>::infinity())));
+  // The broker's measurements of this step: each tier's link time (result arrival - scan
+  // forwarded - compute); drift since the last decision re-decides below.
+  const std::string drifted = MeasureStep();
+  {
+    fogslam_io::JsonObject link;
+    for (const auto& [w, t] : link_s_) link.Add(w, t);
+    line.Add("link_s", link);
+  }
 
   if (d.resample) {
     ++resamplings_;
@@ -602,6 +704,32 @@ void Coordinator::CompleteStep() {
     slots_ = children;
     holder_.clear();
     for (int k = 0; k < n; ++k) holder_[children[k]] = dests[k];
+  } else if (!drifted.empty() && !finishing_ && step_ != end_step_) {
+    // An estimate drifted (e.g. a slower link): re-decide, migration-aware from where the
+    // particles are; they move as themselves (same ids, weights kept).
+    ++drift_decisions_;
+    std::map<std::string, int64_t> natural;
+    for (const auto& [id, h] : holder_)
+      if (workers_[h].alive) ++natural[h];
+    std::map<std::string, int64_t> next = Decide("drift: " + drifted, &natural);
+    std::map<std::string, int64_t> now;
+    for (const auto& [w, c] : split_)
+      if (c > 0) now[w] = c;
+    std::map<std::string, int64_t> want;
+    for (const auto& [w, c] : next)
+      if (c > 0) want[w] = c;
+    if (want != now) {
+      std::vector<int> identity(n);
+      for (int k = 0; k < n; ++k) identity[k] = k;
+      const std::vector<std::string> dests = Place(identity, next);
+      SendPlan(step_, slots_, slots_, dests);
+      for (int k = 0; k < n; ++k) holder_[slots_[k]] = dests[k];
+      split_ = next;
+      std::string text;
+      for (const auto& [w, c] : split_)
+        text += (text.empty() ? "" : " ") + w + "=" + std::to_string(c);
+      line.Add("decision", text);
+    }
   }
   best_id_ = slots_[d.best_after];
   steps_ << line.str() << "\n";
@@ -662,6 +790,10 @@ void Coordinator::WriteOutputs() {
       .Add("migrations_fallback", fallbacks)
       .Add("deadline_s", config_.deadline_s)
       .Add("deadline_misses", deadline_misses_)
+      .Add("broker_model", config_.broker_model)
+      .Add("broker_deadline_s", config_.broker_deadline_s)
+      .Add("drift_decisions", drift_decisions_)
+      .Add("infeasible_decisions", infeasible_decisions_)
       .Add("tiers_lost", tiers_lost_)
       .Add("retransmissions", lcm_->retransmissions())
       .Add("rejected_messages", lcm_->rejected().Total())

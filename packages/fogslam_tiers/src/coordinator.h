@@ -16,6 +16,7 @@
 #include "fogslam/scan_t.hpp"
 #include "fogslam/step_result_t.hpp"
 #include "fogslam_offload/policy.h"
+#include "fogslam_offload/profiler.h"
 #include "fogslam_rbpf/options.h"
 #include "fogslam_rbpf/particle.h"
 #include "fogslam_tiers/liveness.h"
@@ -54,7 +55,9 @@ class Coordinator {
     std::string role;
     bool alive = false;
     double per_particle_s = 0.0;  // EWMA of compute_s / particles (0: unknown)
-    int64_t bytes_sent = 0;       // as last reported
+    // The broker's measured inputs for this tier (per-step model, docs/offload.md).
+    std::shared_ptr<fogslam_offload::MeasuredTier> measured;
+    int64_t bytes_sent = 0;  // as last reported
     int64_t migrations_sent = 0, migrated_bytes = 0, full_map_bytes = 0;
     int64_t rebuilt = 0, fallbacks = 0;
   };
@@ -78,6 +81,11 @@ class Coordinator {
   void Finish();
   void WriteOutputs();
   std::vector<std::string> OrderedAlive() const;
+  // The broker's measurements of a worker (made on first use, from the config's priors).
+  fogslam_offload::MeasuredTier& Measured(const std::string& id);
+  // After a step: feeds each tier's compute and link times to its MeasuredTier and decays
+  // the idle ones; returns the tiers whose estimates drifted since the last decision.
+  std::string MeasureStep();
   double Now() const;
 
   TierConfig config_;
@@ -119,6 +127,9 @@ class Coordinator {
   std::vector<std::string> events_;
   std::ofstream steps_;
   std::map<std::string, int64_t> last_link_bytes_;
+  std::map<std::string, double> arrival_s_;  // when each result of step_ came in
+  std::map<std::string, double> link_s_;     // this step's link times (steps.jsonl)
+  int drift_decisions_ = 0, infeasible_decisions_ = 0;
 };
 
 }  // namespace fogslam_tiers

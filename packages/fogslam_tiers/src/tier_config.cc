@@ -111,6 +111,19 @@ std::vector<std::string> TierConfig::Validate() const {
       {"broker_rho", broker_rho}};
   for (const auto& [name, v] : non_negative)
     if (!(v >= 0.0)) e.push_back(std::string(name) + ": must be >= 0, got " + std::to_string(v));
+  const std::pair<const char*, double> step_terms[] = {{"prior_robot_step_s", prior_robot_step_s},
+                                                       {"prior_edge_step_s", prior_edge_step_s},
+                                                       {"prior_cloud_step_s", prior_cloud_step_s},
+                                                       {"broker_serial_s", broker_serial_s}};
+  for (const auto& [name, v] : step_terms)
+    if (!(v >= 0.0 && v < 1e6))
+      e.push_back(std::string(name) + ": must be in [0, 1e6), got " + std::to_string(v));
+  if (broker_model != "per_step" && broker_model != "paper")
+    e.push_back("broker_model: must be per_step or paper, got '" + broker_model + "'");
+  if (!(broker_idle_decay > 0.0 && broker_idle_decay <= 1.0))
+    e.push_back("broker_idle_decay: must be in (0, 1], got " + std::to_string(broker_idle_decay));
+  if (!(broker_drift_fraction > 0.0 && broker_drift_fraction < 1e6))
+    e.push_back("broker_drift_fraction: must be > 0, got " + std::to_string(broker_drift_fraction));
   return e;
 }
 
@@ -258,6 +271,20 @@ TierConfig LoadTierConfig(const std::string& path) {
       dbl(&c.update_bytes);
     else if (k == "migration_bytes_prior")
       dbl(&c.migration_bytes_prior);
+    else if (k == "broker_model")
+      str(&c.broker_model);
+    else if (k == "prior_robot_step_s")
+      dbl(&c.prior_robot_step_s);
+    else if (k == "prior_edge_step_s")
+      dbl(&c.prior_edge_step_s);
+    else if (k == "prior_cloud_step_s")
+      dbl(&c.prior_cloud_step_s);
+    else if (k == "broker_serial_s")
+      dbl(&c.broker_serial_s);
+    else if (k == "broker_idle_decay")
+      dbl(&c.broker_idle_decay);
+    else if (k == "broker_drift_fraction")
+      dbl(&c.broker_drift_fraction);
     else
       errors.push_back(where + "unknown key '" + k + "'");
   }
@@ -300,6 +327,12 @@ std::string TierConfigToText(const TierConfig& c) {
     << "\nbroker_deadline_s = " << c.broker_deadline_s << "\nscan_bytes = " << c.scan_bytes
     << "\nupdate_bytes = " << c.update_bytes
     << "\nmigration_bytes_prior = " << c.migration_bytes_prior
+    << "\nbroker_model = " << c.broker_model << "\nprior_robot_step_s = " << c.prior_robot_step_s
+    << "\nprior_edge_step_s = " << c.prior_edge_step_s
+    << "\nprior_cloud_step_s = " << c.prior_cloud_step_s
+    << "\nbroker_serial_s = " << c.broker_serial_s
+    << "\nbroker_idle_decay = " << c.broker_idle_decay
+    << "\nbroker_drift_fraction = " << c.broker_drift_fraction
     << "\nmigrate_by_replay = " << (c.migrate_by_replay ? "true" : "false") << "\n";
   return o.str();
 }

@@ -66,7 +66,19 @@ struct TierConfig {
   double scan_bytes = 3000.0;              // scan_bytes: one observation on the wire, bytes
   double update_bytes = 300.0;             // update_bytes: one location update, bytes
   double migration_bytes_prior = 20000.0;  // migration_bytes_prior: one migration, bytes
-  double exit_after_s = 0.0;  // exit_after_s: (tests) SIGKILL-like exit after this long
+  // (edge) The per-step extension (docs/offload.md "Per-step terms"). broker_model:
+  // per_step (default): each tier used is charged its scan transfer, result return and
+  // step overhead once per step, measured online, plus broker_serial_s; a particle adds
+  // its process time and its result bytes. paper: DESIGN.md 5 as written (every particle
+  // charged scan_bytes and update_bytes, nothing measured but the process times).
+  std::string broker_model = "per_step";  // broker_model: per_step | paper
+  double prior_robot_step_s = 0.002;      // prior_robot_step_s: a tier's step overhead
+  double prior_edge_step_s = 0.0005;      // prior_edge_step_s:   besides the transfers,
+  double prior_cloud_step_s = 0.0005;     // prior_cloud_step_s:  until measured, s
+  double broker_serial_s = 0.001;         // broker_serial_s: H, serial s per tier used
+  double broker_idle_decay = 0.05;        // broker_idle_decay: per step, towards the prior
+  double broker_drift_fraction = 0.2;     // broker_drift_fraction: re-decide on this drift
+  double exit_after_s = 0.0;              // exit_after_s: (tests) SIGKILL-like exit after this long
 
   // Empty when valid; otherwise one message per bad key, naming it.
   std::vector<std::string> Validate() const;
