@@ -3,10 +3,14 @@
 // scans, an injected policy and the estimate/map callbacks; Start/Stop leave no thread.
 #include <dirent.h>
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -238,6 +242,135 @@ TEST(Tier, ThreeTiersInOneProcessWithPushedScans) {
   pgm >> w >> h;
   EXPECT_EQ(final_width, w);
   EXPECT_EQ(final_height, h);
+}
+
+// Decides as static_cloud does; once armed, the next decision first blocks the edge's
+// loop for stall_s (a long plan).
+class StallingPolicy : public fogslam_offload::PolicyInterface {
+ public:
+  explicit StallingPolicy(double stall_s)
+      : inner_(fogslam_offload::CreatePolicy("static_cloud")), stall_s_(stall_s) {}
+  std::string Name() const override { return "static_cloud"; }
+  fogslam_offload::SolveResult Decide(const fogslam_offload::Model& model,
+                                      const fogslam_offload::Migration* migration) const override {
+    ++calls;
+    if (armed.exchange(false)) {
+      stalling.store(true);
+      std::this_thread::sleep_for(std::chrono::duration<double>(stall_s_));
+      stalling.store(false);
+      stalled.store(true);
+    }
+    return inner_->Decide(model, migration);
+  }
+  mutable std::atomic<int> calls{0};
+  mutable std::atomic<bool> armed{false}, stalling{false}, stalled{false};
+
+ private:
+  std::unique_ptr<fogslam_offload::PolicyInterface> inner_;
+  double stall_s_;
+};
+
+TEST(Tier, ACloudKilledWhileTheEdgeLoopIsBusyIsDeclaredLostAtOnce) {
+  // The edge's loop is stuck in the broker for 5 s; the cloud (a real process) is
+  // killed with SIGKILL meanwhile. The loss must be declared while the loop is still
+  // stuck (liveness runs on a thread of its own), and the run must complete.
+  TempDir dir;
+  constexpr int kScans = 300, kParticles = 10;
+  constexpr double kStallS = 5.0;
+  const std::string config =
+      std::string(std::getenv("FOGSLAM_SOURCE_DIR")) + "/packages/fogslam_rbpf/config/sim.ini";
+  auto r = RunFogslam("simulate --out " + dir / "sim");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  auto with_liveness = [&](TierConfig c) {
+    c.filter_config = config;
+    c.url = "udpm://239.255.76.67:7696?ttl=0";
+    c.heartbeat_period_s = 0.05;
+    c.loss_timeout_s = 0.3;
+    return c;
+  };
+  TierConfig edge = with_liveness(Base("edge", "edge"));
+  edge.particles = kParticles;
+  edge.out_dir = dir.path();
+  edge.workers = {"robot", "cloud-1"};
+  edge.policy = "static_cloud";
+  const TierConfig robot = with_liveness(Base("robot", "robot"));
+  {
+    std::ofstream conf(dir / "cloud.conf");
+    conf << TierConfigToText(with_liveness(Base("cloud", "cloud-1")));
+  }
+  const pid_t cloud = fork();
+  if (cloud == 0) {
+    const std::string bin = std::string(std::getenv("FOGSLAM_BIN_DIR")) + "/fogslam";
+    const std::string conf = dir / "cloud.conf", log = dir / "cloud.log";
+    const std::string cmd =
+        "exec " + bin + " tier --role cloud --config " + conf + " > " + log + " 2>&1";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  ASSERT_GT(cloud, 0);
+  // Never leave the cloud behind, whatever fails below.
+  std::unique_ptr<void, std::function<void(void*)>> reap(reinterpret_cast<void*>(1),
+                                                         [cloud](void*) {
+                                                           kill(cloud, SIGKILL);
+                                                           waitpid(cloud, nullptr, 0);
+                                                         });
+
+  auto policy = std::make_shared<StallingPolicy>(kStallS);
+  std::mutex mutex;
+  std::vector<std::string> lost;
+  bool lost_while_stalled = false;
+  std::chrono::steady_clock::time_point lost_at;
+  std::atomic<int> estimates{0};
+  TierOptions eo;
+  eo.policy = policy;
+  eo.callbacks.on_estimate = [&](const TierEstimate&) { ++estimates; };
+  eo.callbacks.on_tier_lost = [&](const std::string& worker, double) {
+    std::lock_guard<std::mutex> lock(mutex);
+    lost.push_back(worker);
+    lost_at = std::chrono::steady_clock::now();
+    lost_while_stalled = policy->stalling.load();
+  };
+  auto source = std::make_shared<PushScanSource>(kScans);
+  TierOptions ro;
+  ro.source = source;
+  auto edge_tier = CreateTier(edge, std::move(eo));
+  auto robot_tier = CreateTier(robot, std::move(ro));
+  edge_tier->Start();
+  robot_tier->Start();
+  auto reader = fogslam_io::OpenLog(dir / "sim/sim.clf");
+  fogslam_io::LaserScan s;
+  for (int k = 0; k < kScans && reader->Next(&s); ++k) source->Push(s);
+  source->Close();
+  auto wait_for = [](const std::function<bool()>& done, double limit_s) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(limit_s);
+    while (!done()) {
+      if (std::chrono::steady_clock::now() > end) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return true;
+  };
+  // The cloud holds every particle (static_cloud) and has stepped some; the next
+  // decision (a resampling) stalls the edge's loop.
+  ASSERT_TRUE(wait_for([&] { return estimates.load() >= 20; }, 120.0));
+  policy->armed.store(true);
+  ASSERT_TRUE(wait_for([&] { return policy->stalling.load(); }, 120.0))
+      << "no decision after the 20th step";
+  ASSERT_EQ(kill(cloud, SIGKILL), 0);
+  const auto killed_at = std::chrono::steady_clock::now();
+  const int estimates_at_kill = estimates.load();
+  EXPECT_EQ(edge_tier->Wait(), 0);
+  EXPECT_EQ(robot_tier->Wait(), 0);
+  edge_tier.reset();
+  robot_tier.reset();
+  std::lock_guard<std::mutex> lock(mutex);
+  ASSERT_EQ(lost, std::vector<std::string>{"cloud-1"});
+  EXPECT_TRUE(policy->stalled.load());
+  EXPECT_TRUE(lost_while_stalled) << "the loss was declared only after the edge's loop was free";
+  std::printf(
+      "cloud-1 SIGKILLed -> declared lost: %.3f s (loss_timeout_s 0.3, edge loop "
+      "stalled %.1f s)\n",
+      std::chrono::duration<double>(lost_at - killed_at).count(), kStallS);
+  EXPECT_GT(estimates.load(), estimates_at_kill);  // went on without the cloud
 }
 
 }  // namespace

@@ -87,6 +87,7 @@ void ApplyLinks(const std::string& path, fogslam_tiers::TierConfig* base,
     else if (k == "join_wait_s") base->join_wait_s = num();
     else if (k == "deadline_s") base->deadline_s = num();
     else if (k == "migrate_by_replay") base->migrate_by_replay = num() != 0.0;
+    else if (k == "replay_recompute") base->replay_recompute = num() != 0.0;
     else throw std::runtime_error(where + "unknown key '" + k + "'");
   }
 }
@@ -142,7 +143,8 @@ int RunRun(int argc, char** argv, int first) {
                   "(the same as url: one bus), robot_edge_mbps, edge_cloud_mbps, "
                   "drop_probability, cloud_drop_probability, heartbeat_period_s, "
                   "loss_timeout_s, retransmit_after_s, join_wait_s, deadline_s, migrate_by_replay (1: "
-                  "migrations as trajectories rebuilt from scans)");
+                  "migrations as trajectories rebuilt from scans), replay_recompute (1: the receiver "
+                  "recomputes the steps, only ids travel)");
   flags.AddString("config", &config_path, "filter .ini (default: chosen as `fogslam slam` does)");
   flags.AddInt("clouds", &clouds, "cloud workers to start (0: the no-cloud model)");
   flags.AddInt("threads", &threads, "threads per tier stepping particles");

@@ -165,7 +165,7 @@ Particle DeserializeParticle(const std::string& bytes, const TileStore& store) {
 
 namespace {
 
-constexpr uint32_t kReplayMagic = 0x31525346;  // "FSR1"
+constexpr uint32_t kReplayMagic = 0x32525346;  // "FSR2"
 
 uint64_t Mix(uint64_t h, uint64_t v) {
   h ^= v + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2);
@@ -208,8 +208,42 @@ Pose2D Predict(const Pose2D& prev, uint64_t step, bool with_odometry,
 
 }  // namespace
 
+uint64_t TrajectoryDigest(const TrajectoryNode* head, int64_t after_step) {
+  uint64_t h = 0x46535254ULL;  // "FSRT"
+  for (const TrajectoryNode* n = head; n != nullptr && static_cast<int64_t>(n->step) > after_step;
+       n = n->parent.get()) {
+    h = Mix(h, n->step);
+    h = Mix(h, Bits(n->pose.x));
+    h = Mix(h, Bits(n->pose.y));
+    h = Mix(h, Bits(n->pose.theta));
+  }
+  return h;
+}
+
+namespace {
+
+void PutVarint(Writer* w, uint64_t v) {
+  while (v >= 0x80) {
+    w->Put(static_cast<uint8_t>(v | 0x80));
+    v >>= 7;
+  }
+  w->Put(static_cast<uint8_t>(v));
+}
+
+uint64_t GetVarint(Reader* r, const char* what) {
+  uint64_t v = 0;
+  for (int shift = 0; shift < 64; shift += 7) {
+    const uint8_t b = r->Get<uint8_t>(what);
+    v |= static_cast<uint64_t>(b & 0x7f) << shift;
+    if ((b & 0x80) == 0) return v;
+  }
+  throw std::runtime_error(std::string("replay bytes: overlong varint at ") + what);
+}
+
+}  // namespace
+
 std::string SerializeReplay(const Particle& p, int32_t anchor_id, int64_t anchor_step,
-                            const OdometryLookup& odometry) {
+                            const OdometryLookup& odometry, bool recompute) {
   const auto lineage = LineageOf(p.head.get());
   for (size_t k = 0; k < lineage.size(); ++k)
     if (lineage[k]->step != k)
@@ -219,21 +253,28 @@ std::string SerializeReplay(const Particle& p, int32_t anchor_id, int64_t anchor
     throw std::invalid_argument("replay: anchor step " + std::to_string(anchor_step) +
                                 " outside [-1, " + std::to_string(head_step) + "]");
   const size_t first = static_cast<size_t>(anchor_step + 1);
+  // Step 0 is InitParticle's (no draws): any id recomputes it.
+  std::vector<uint64_t> ids;
+  for (size_t k = first; k < lineage.size(); ++k)
+    ids.push_back(!recompute ? TrajectoryNode::kUnknownParticle
+                  : k == 0   ? 0
+                             : lineage[k]->particle_id);
   bool with_odometry = true;
   for (size_t k = std::max<size_t>(first, 1); k < lineage.size() && with_odometry; ++k) {
     Pose2D u;
-    with_odometry = odometry && odometry(lineage[k]->step, &u);
+    with_odometry = ids[k - first] != TrajectoryNode::kUnknownParticle ||
+                    (odometry && odometry(lineage[k]->step, &u));
   }
   std::vector<uint64_t> words;
-  Pose2D prev = first > 0 ? lineage[first - 1]->pose : Pose2D{};
   for (size_t k = first; k < lineage.size(); ++k) {
+    if (ids[k - first] != TrajectoryNode::kUnknownParticle) continue;
     bool ok = true;
+    const Pose2D prev = k > 0 ? lineage[k - 1]->pose : Pose2D{};
     const Pose2D pred = k == 0 ? Pose2D{} : Predict(prev, k, with_odometry, odometry, &ok);
     const Pose2D& q = lineage[k]->pose;
     words.push_back(Bits(q.x) ^ Bits(pred.x));
     words.push_back(Bits(q.y) ^ Bits(pred.y));
     words.push_back(Bits(q.theta) ^ Bits(pred.theta));
-    prev = q;
   }
   Writer w;
   w.Put(kReplayMagic);
@@ -244,10 +285,25 @@ std::string SerializeReplay(const Particle& p, int32_t anchor_id, int64_t anchor
   w.Put(p.log_weight);
   w.Put(p.map.resolution());
   w.Put(MapDigest(p.map));
+  w.Put(TrajectoryDigest(p.head.get(), anchor_step));
   w.Put(head_step);
   w.Put(anchor_id);
   w.Put(anchor_step);
   w.Put(static_cast<uint8_t>(with_odometry ? 1 : 0));
+  // The ids in runs: (length, id + 1), 0 for nodes whose poses travel.
+  std::vector<std::pair<uint64_t, uint64_t>> runs;
+  for (uint64_t id : ids) {
+    const uint64_t code = id == TrajectoryNode::kUnknownParticle ? 0 : id + 1;
+    if (!runs.empty() && runs.back().second == code)
+      ++runs.back().first;
+    else
+      runs.emplace_back(1, code);
+  }
+  PutVarint(&w, runs.size());
+  for (const auto& [n, code] : runs) {
+    PutVarint(&w, n);
+    PutVarint(&w, code);
+  }
   for (int b = 0; b < 8; ++b)
     for (uint64_t v : words) w.Put(static_cast<uint8_t>(v >> (8 * b)));
   return std::move(w.str());
@@ -271,6 +327,7 @@ ReplayRecord ParseReplay(const std::string& bytes) {
   rec.log_weight = r.Get<double>("log_weight");
   rec.resolution = r.Get<double>("resolution");
   rec.map_digest = r.Get<uint64_t>("map digest");
+  rec.trajectory_digest = r.Get<uint64_t>("trajectory digest");
   rec.head_step = r.Get<int64_t>("head step");
   rec.anchor_id = r.Get<int32_t>("anchor id");
   rec.anchor_step = r.Get<int64_t>("anchor step");
@@ -278,7 +335,22 @@ ReplayRecord ParseReplay(const std::string& bytes) {
   if (!(rec.resolution > 0.0) || rec.head_step < 0 || rec.head_step > (1LL << 28) ||
       rec.anchor_step < -1 || rec.anchor_step > rec.head_step)
     throw std::runtime_error("replay bytes: bad resolution or steps");
-  const size_t n = 3 * static_cast<size_t>(rec.head_step - rec.anchor_step);
+  const uint64_t nodes = static_cast<uint64_t>(rec.head_step - rec.anchor_step);
+  const uint64_t num_runs = GetVarint(&r, "number of id runs");
+  if (num_runs > nodes) throw std::runtime_error("replay bytes: more id runs than nodes");
+  size_t sent = 0;
+  for (uint64_t i = 0; i < num_runs; ++i) {
+    const uint64_t n = GetVarint(&r, "id run length");
+    const uint64_t code = GetVarint(&r, "id run id");
+    if (n == 0 || n > nodes - rec.step_ids.size())
+      throw std::runtime_error("replay bytes: id runs do not cover the nodes");
+    rec.step_ids.insert(rec.step_ids.end(), n,
+                        code == 0 ? TrajectoryNode::kUnknownParticle : code - 1);
+    if (code == 0) sent += n;
+  }
+  if (rec.step_ids.size() != nodes)
+    throw std::runtime_error("replay bytes: id runs do not cover the nodes");
+  const size_t n = 3 * sent;
   if (bytes.size() < n * 8) throw std::runtime_error("replay bytes: truncated trajectory");
   rec.words.assign(n, 0);
   for (int b = 0; b < 8; ++b)
@@ -287,25 +359,19 @@ ReplayRecord ParseReplay(const std::string& bytes) {
   return rec;
 }
 
-bool DecodeReplayPoses(const ReplayRecord& rec, const Pose2D& anchor_pose,
-                       const OdometryLookup& odometry, std::vector<Pose2D>* poses) {
-  poses->clear();
-  Pose2D prev = anchor_pose;
-  for (size_t i = 0; 3 * i < rec.words.size(); ++i) {
-    const uint64_t step = static_cast<uint64_t>(rec.anchor_step + 1) + i;
-    bool ok = true;
-    const Pose2D pred =
-        step == 0 ? Pose2D{} : Predict(prev, step, rec.odometry_predicted, odometry, &ok);
-    if (!ok) return false;
-    Pose2D q;
-    const uint64_t x = rec.words[3 * i] ^ Bits(pred.x), y = rec.words[3 * i + 1] ^ Bits(pred.y),
-                   t = rec.words[3 * i + 2] ^ Bits(pred.theta);
-    std::memcpy(&q.x, &x, sizeof(double));
-    std::memcpy(&q.y, &y, sizeof(double));
-    std::memcpy(&q.theta, &t, sizeof(double));
-    poses->push_back(q);
-    prev = q;
-  }
+bool DecodeReplayPose(const ReplayRecord& rec, size_t sent_index, uint64_t step,
+                      const Pose2D& previous, const OdometryLookup& odometry, Pose2D* q) {
+  if (3 * sent_index + 2 >= rec.words.size()) return false;
+  bool ok = true;
+  const Pose2D pred =
+      step == 0 ? Pose2D{} : Predict(previous, step, rec.odometry_predicted, odometry, &ok);
+  if (!ok) return false;
+  const uint64_t x = rec.words[3 * sent_index] ^ Bits(pred.x),
+                 y = rec.words[3 * sent_index + 1] ^ Bits(pred.y),
+                 t = rec.words[3 * sent_index + 2] ^ Bits(pred.theta);
+  std::memcpy(&q->x, &x, sizeof(double));
+  std::memcpy(&q->y, &y, sizeof(double));
+  std::memcpy(&q->theta, &t, sizeof(double));
   return true;
 }
 

@@ -62,16 +62,28 @@ std::vector<std::string> Coordinator::OrderedAlive() const {
   return out;
 }
 
+void Coordinator::WatchLiveness(const SecureLcmOptions& options,
+                                std::function<void(const LivenessWatcher::Event&)> on_lost) {
+  watcher_ = std::make_unique<LivenessWatcher>(options, config_.loss_timeout_s, std::move(on_lost));
+}
+
 void Coordinator::OnHeartbeat(const fogslam::heartbeat_t& m) {
   if (m.role != "robot" && m.role != "edge" && m.role != "cloud") return;
-  const bool back = liveness_.Heard(m.sender, Now());
-  WorkerState& w = workers_[m.sender];
-  w.role = m.role;
-  if (back) {
+  if (watcher_) {  // it says who is alive; Poll() takes its word
+    if (workers_.count(m.sender)) workers_[m.sender].role = m.role;
+    return;
+  }
+  workers_[m.sender].role = m.role;
+  if (liveness_.Heard(m.sender, Now())) Returned(m.sender);
+}
+
+void Coordinator::Returned(const std::string& sender) {
+  WorkerState& w = workers_[sender];
+  {
     const bool returned = !w.alive && started_;
     w.alive = true;
     if (returned) {
-      events_.push_back("step " + std::to_string(step_) + ": " + m.sender + " joined");
+      events_.push_back("step " + std::to_string(step_) + ": " + sender + " joined");
       redecide_ = true;
       redecide_reason_ = "tier_returned";
       // To the edge a tier that was lost holds nothing. One that was only cut off (not
@@ -81,8 +93,8 @@ void Coordinator::OnHeartbeat(const fogslam::heartbeat_t& m) {
       c.command = "rejoin";
       c.step = plan_step_;
       c.num_ids = 0;
-      lcm_->PublishReliable(For(kControlPrefix, m.sender), &c, m.sender,
-                            LogGiveUp(config_.worker_id, For(kControlPrefix, m.sender)));
+      lcm_->PublishReliable(For(kControlPrefix, sender), &c, sender,
+                            LogGiveUp(config_.worker_id, For(kControlPrefix, sender)));
     }
   }
 }
@@ -241,7 +253,7 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
   for (const auto& [id, n] : split)
     text += (text.empty() ? "" : " ") + id + "=" + std::to_string(n);
   char model_ms[96];
-  std::snprintf(model_ms, sizeof(model_ms), "; model %.1f ms%s", 1000.0 * r.makespan_s,
+  std::snprintf(model_ms, sizeof(model_ms), " [model %.1f ms%s]", 1000.0 * r.makespan_s,
                 infeasible ? ", infeasible under the deadline" : "");
   events_.push_back("step " + std::to_string(step_) + ": decision (" + reason + ", " + used +
                     "): " + text + model_ms);
@@ -514,8 +526,10 @@ void Coordinator::CompleteStep() {
       head = root;
       continue;
     }
-    head = std::make_shared<const fogslam_rbpf::TrajectoryNode>(head, static_cast<uint64_t>(step_),
-                                                                current_scan_.ipc_timestamp, q);
+    auto node = std::make_shared<fogslam_rbpf::TrajectoryNode>(head, static_cast<uint64_t>(step_),
+                                                               current_scan_.ipc_timestamp, q);
+    node->particle_id = slots_[i];  // lets a receiver recompute the step (migration by replay)
+    head = std::move(node);
     if (step_ == 0 && !root) root = head;
   }
   for (int i = 0; i < n; ++i) {
@@ -704,9 +718,10 @@ void Coordinator::CompleteStep() {
     slots_ = children;
     holder_.clear();
     for (int k = 0; k < n; ++k) holder_[children[k]] = dests[k];
-  } else if (!drifted.empty() && !finishing_ && step_ != end_step_) {
+  } else if (!drifted.empty() && config_.policy == "ilp" && !finishing_ && step_ != end_step_) {
     // An estimate drifted (e.g. a slower link): re-decide, migration-aware from where the
-    // particles are; they move as themselves (same ids, weights kept).
+    // particles are; they move as themselves (same ids, weights kept). Only the dynamic
+    // policy: a static one's split does not depend on the estimates.
     ++drift_decisions_;
     std::map<std::string, int64_t> natural;
     for (const auto& [id, h] : holder_)
@@ -809,11 +824,29 @@ void Coordinator::WriteOutputs() {
 void Coordinator::Poll() {
   if (done_) return;
   const double now = Now();
-  for (const auto& w : liveness_.NewlyLost(now)) {
+  // Losses and returns, in the order they happened.
+  std::vector<std::pair<std::string, bool>> liveness;  // (worker, lost)
+  if (watcher_) {
+    for (const auto& e : watcher_->TakeEvents()) {
+      if (!e.lost) workers_[e.worker].role = e.role;
+      liveness.emplace_back(e.worker, e.lost);
+    }
+  } else {
+    for (const auto& w : liveness_.NewlyLost(now)) liveness.emplace_back(w, true);
+  }
+  for (const auto& [w, lost] : liveness) {
+    if (!lost) {
+      const std::string& role = workers_[w].role;
+      if (role == "robot" || role == "edge" || role == "cloud") Returned(w);
+      continue;
+    }
     // The edge hears its own heartbeats late only while this thread is busy (writing
     // the outputs, stepping); it is never lost to itself.
     if (w == config_.edge_id) {
-      liveness_.Heard(w, now);
+      if (watcher_)
+        watcher_->Heard(w);
+      else
+        liveness_.Heard(w, now);
       continue;
     }
     // Once the outputs are written, workers leave on the shutdown message.
@@ -889,6 +922,7 @@ void Coordinator::Poll() {
     if (local_->ready() && local_->Find(final_id_) != nullptr) {
       WriteOutputs();
       wrote_ = true;
+      watcher_.reset();  // workers leave now; no more losses to declare
       for (const auto& w : OrderedAlive()) {
         fogslam::control_t c{};
         c.command = "shutdown";

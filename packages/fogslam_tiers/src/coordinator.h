@@ -41,6 +41,11 @@ class Coordinator {
   bool done() const { return done_; }
   // Heartbeats reach the tier's one heartbeat subscription, which passes them on.
   void OnHeartbeat(const fogslam::heartbeat_t& m);
+  // From now on liveness is judged on a thread of its own (LivenessWatcher, its own LCM
+  // with `options`): a worker is declared lost on time even while this thread is busy,
+  // and Poll() reacts to the losses and returns it reports. on_lost runs on that thread.
+  void WatchLiveness(const SecureLcmOptions& options,
+                     std::function<void(const LivenessWatcher::Event&)> on_lost);
   int exit_code() const { return exit_code_; }
   // Replaces the policy made from config.policy (e.g. a pluginlib plugin); call before
   // the first Poll().
@@ -93,7 +98,9 @@ class Coordinator {
   SecureLcm* lcm_;
   Worker* local_;
   std::unique_ptr<fogslam_offload::PolicyInterface> policy_, fallback_;
-  LivenessTracker liveness_;
+  LivenessTracker liveness_;                  // without a watcher
+  std::unique_ptr<LivenessWatcher> watcher_;  // with one
+  void Returned(const std::string& worker);   // heard first, or again after a loss
   std::map<std::string, WorkerState> workers_;
   double start_s_;
   bool started_ = false, finishing_ = false, done_ = false;

@@ -1,7 +1,10 @@
 #include "fogslam_tiers/liveness.h"
 
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
+
+#include "fogslam/heartbeat_t.hpp"
 
 namespace fogslam_tiers {
 
@@ -29,6 +32,11 @@ std::vector<std::string> LivenessTracker::NewlyLost(double now_s) {
   return lost;
 }
 
+double LivenessTracker::SilentFor(const std::string& worker, double now_s) const {
+  const auto it = workers_.find(worker);
+  return it == workers_.end() ? 0.0 : now_s - it->second.last_heard_s;
+}
+
 bool LivenessTracker::IsAlive(const std::string& worker) const {
   const auto it = workers_.find(worker);
   return it != workers_.end() && it->second.alive;
@@ -39,6 +47,60 @@ std::vector<std::string> LivenessTracker::Alive() const {
   for (const auto& [name, s] : workers_)
     if (s.alive) alive.push_back(name);
   return alive;
+}
+
+LivenessWatcher::LivenessWatcher(const SecureLcmOptions& options, double timeout_s,
+                                 std::function<void(const Event&)> on_lost)
+    : lcm_(options), on_lost_(std::move(on_lost)), tracker_(timeout_s) {
+  // kHeartbeatChannel (worker.h).
+  lcm_.Subscribe<fogslam::heartbeat_t>("FOGSLAM_HEARTBEAT", [this](const fogslam::heartbeat_t& m) {
+    const double now = Now();
+    std::lock_guard<std::mutex> lock(mutex_);
+    roles_[m.sender] = m.role;
+    if (tracker_.Heard(m.sender, now)) events_.push_back(Event{m.sender, m.role, false, 0.0, now});
+  });
+  thread_ = std::thread([this] { Loop(); });
+}
+
+LivenessWatcher::~LivenessWatcher() {
+  stop_.store(true);
+  if (thread_.joinable()) thread_.join();
+}
+
+double LivenessWatcher::Now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+std::vector<LivenessWatcher::Event> LivenessWatcher::TakeEvents() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<Event> out;
+  out.swap(events_);
+  return out;
+}
+
+void LivenessWatcher::Heard(const std::string& worker) {
+  const double now = Now();
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (tracker_.Heard(worker, now))
+    events_.push_back(Event{worker, roles_[worker], false, 0.0, now});
+}
+
+void LivenessWatcher::Loop() {
+  while (!stop_.load()) {
+    if (lcm_.Handle(10) < 0) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    const double now = Now();
+    std::vector<Event> lost;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (const auto& w : tracker_.NewlyLost(now)) {
+        Event e{w, roles_[w], true, tracker_.SilentFor(w, now), now};
+        events_.push_back(e);
+        lost.push_back(std::move(e));
+      }
+    }
+    for (const auto& e : lost)
+      if (on_lost_) on_lost_(e);
+  }
 }
 
 }  // namespace fogslam_tiers

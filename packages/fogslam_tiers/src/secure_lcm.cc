@@ -112,12 +112,12 @@ bool SecureLcm::Admit(const std::string& channel, const std::string& sender, int
   return true;
 }
 
-void SecureLcm::Acknowledge(const std::string& sender, int64_t seq) {
+int64_t SecureLcm::Acknowledge(const std::string& sender, int64_t seq) {
   fogslam::ack_t ack{};
   ack.acked_sender = sender;
   ack.acked_seq = seq;
   ack.ok = true;
-  Publish(kAckChannel, &ack);
+  return Publish(kAckChannel, &ack);
 }
 
 void SecureLcm::OnAck(const fogslam::ack_t& ack) {

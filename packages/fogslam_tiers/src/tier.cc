@@ -340,6 +340,16 @@ void Tier::Start() {
     coordinator_ = std::make_unique<Coordinator>(config_, filter, lcm_.get(), worker_.get());
     if (options_.policy) coordinator_->SetPolicy(std::make_unique<SharedPolicy>(options_.policy));
     coordinator_->on_update = [this](const fogslam::location_update_t& m) { OnEstimate(m); };
+    // Losses are declared on a thread of their own, on time however busy this loop is.
+    SecureLcmOptions wo = so;
+    wo.sender = config_.worker_id + "-liveness";
+    wo.drop_seed = std::hash<std::string>()(wo.sender);
+    coordinator_->WatchLiveness(wo, [this](const LivenessWatcher::Event& e) {
+      if (e.worker == config_.edge_id) return;
+      std::fprintf(stderr, "%s: liveness: %s lost (silent %.3f s > loss_timeout_s %.3f s)\n",
+                   config_.worker_id.c_str(), e.worker.c_str(), e.silent_s, config_.loss_timeout_s);
+      if (options_.callbacks.on_tier_lost) options_.callbacks.on_tier_lost(e.worker, e.silent_s);
+    });
   }
   if (config_.role == "robot") {
     const bool from_log = options_.source == nullptr;

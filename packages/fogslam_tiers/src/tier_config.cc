@@ -230,6 +230,13 @@ TierConfig LoadTierConfig(const std::string& path) {
         c.migrate_by_replay = false;
       else
         errors.push_back(where + k + ": must be true or false, got '" + v + "'");
+    } else if (k == "replay_recompute") {
+      if (v == "true" || v == "1")
+        c.replay_recompute = true;
+      else if (v == "false" || v == "0")
+        c.replay_recompute = false;
+      else
+        errors.push_back(where + k + ": must be true or false, got '" + v + "'");
     } else if (k == "measure_full_map") {
       if (v == "true" || v == "1")
         c.measure_full_map = true;
@@ -333,7 +340,8 @@ std::string TierConfigToText(const TierConfig& c) {
     << "\nbroker_serial_s = " << c.broker_serial_s
     << "\nbroker_idle_decay = " << c.broker_idle_decay
     << "\nbroker_drift_fraction = " << c.broker_drift_fraction
-    << "\nmigrate_by_replay = " << (c.migrate_by_replay ? "true" : "false") << "\n";
+    << "\nmigrate_by_replay = " << (c.migrate_by_replay ? "true" : "false")
+    << "\nreplay_recompute = " << (c.replay_recompute ? "true" : "false") << "\n";
   return o.str();
 }
 

@@ -71,6 +71,25 @@ const fogslam_rbpf::Particle* Worker::Find(uint64_t id) const {
   return it == held_.end() ? nullptr : &it->second;
 }
 
+Worker::MigrationBytes Worker::migration_bytes() const {
+  MigrationBytes b;
+  b.migrations = migrated_bytes_;
+  b.requests = request_bytes_;
+  b.replies = reply_bytes_;
+  auto migration_channel = [](const std::string& ch) {
+    for (const char* prefix : {kMigrationPrefix, kTileRequestPrefix, kTilesPrefix})
+      if (ch.rfind(std::string(prefix) + "_", 0) == 0) return true;
+    return false;
+  };
+  int64_t sent = 0;
+  for (const auto& [ch, n] : lcm_->bytes_sent())
+    if (migration_channel(ch)) sent += n;
+  b.resends = sent - b.migrations - b.requests - b.replies;
+  for (const auto& [ch, n] : lcm_->ack_bytes_sent())
+    if (migration_channel(ch)) b.acks += n;
+  return b;
+}
+
 int64_t Worker::tiles_held() const { return static_cast<int64_t>(store_.size()); }
 
 void Worker::RebuildStore() {
@@ -173,7 +192,8 @@ void Worker::OnPlan(const fogslam::resampling_plan_t& m) {
     try {
       if (!config_.migrate_by_replay) throw std::invalid_argument("replay off");
       raw = fogslam_rbpf::SerializeReplay(child, anchored ? m.anchor_ids[k] : -1,
-                                          anchored ? m.anchor_steps[k] : -1, Odometry());
+                                          anchored ? m.anchor_steps[k] : -1, Odometry(),
+                                          config_.replay_recompute);
     } catch (const std::invalid_argument&) {
       raw = fogslam_rbpf::SerializeParticle(child);
     }
@@ -230,79 +250,130 @@ fogslam_rbpf::OdometryLookup Worker::Odometry() const {
 Worker::RebuildResult Worker::Rebuild(const std::string& bytes, fogslam_rbpf::Particle* out) {
   using fogslam_rbpf::TrajectoryNode;
   const fogslam_rbpf::ReplayRecord rec = fogslam_rbpf::ParseReplay(bytes);
-  std::shared_ptr<const TrajectoryNode> head;
-  if (rec.anchor_id == -2) {
-    auto it = provided_.find(rec.id);
-    if (it == provided_.end()) return RebuildResult::kFailed;
-    head = it->second;
-  } else if (rec.anchor_id >= 0) {
-    // A particle held before the plan, or a child of this plan installed here already.
-    const uint64_t a = static_cast<uint64_t>(rec.anchor_id);
-    auto it = prev_heads_.find(a);
-    if (it != prev_heads_.end()) {
+  auto job = jobs_.find(rec.id);
+  if (job == jobs_.end()) {
+    std::shared_ptr<const TrajectoryNode> head;
+    if (rec.anchor_id == -2) {
+      auto it = provided_.find(rec.id);
+      if (it == provided_.end()) return RebuildResult::kFailed;
       head = it->second;
-    } else if (held_.count(a)) {
-      head = held_.at(a).head;
-    } else {
-      return expected_.count(a) ? RebuildResult::kWait : RebuildResult::kFailed;
-    }
-    while (head && static_cast<int64_t>(head->step) > rec.anchor_step) head = head->parent;
-  }
-  if (rec.anchor_step >= 0 && (!head || static_cast<int64_t>(head->step) != rec.anchor_step))
-    return RebuildResult::kFailed;
-  if (rec.anchor_step < 0) head.reset();
-  std::vector<fogslam_io::Pose2D> poses;
-  if (!fogslam_rbpf::DecodeReplayPoses(rec, head ? head->pose : fogslam_io::Pose2D{}, Odometry(),
-                                       &poses))
-    return RebuildResult::kFailed;
-  int64_t step = rec.anchor_step;
-  for (const auto& q : poses) {
-    auto scan = scans_.find(++step);
-    if (scan == scans_.end()) return RebuildResult::kFailed;
-    head = std::make_shared<const TrajectoryNode>(std::move(head), static_cast<uint64_t>(step),
-                                                  scan->second.ipc_timestamp, q);
-  }
-  if (!head || static_cast<int64_t>(head->step) != rec.head_step || !SamePose(head->pose, rec.pose))
-    return RebuildResult::kFailed;
-  auto cached = rebuilt_maps_.find(rec.map_digest);
-  fogslam_rbpf::TiledGrid map(rec.resolution);
-  if (cached != rebuilt_maps_.end()) {
-    map = cached->second;
-  } else {
-    // The inserts run on their own thread (a long lineage takes a while; the LCM
-    // handlers must stay short): Poll() picks the map up.
-    auto job = jobs_.find(rec.id);
-    if (job == jobs_.end()) {
-      const auto lineage = fogslam_rbpf::LineageOf(head.get());
-      std::vector<const fogslam_rbpf::PreparedScan*> scans;
-      for (size_t k = 0; k < lineage.size(); ++k) {
-        const fogslam_rbpf::PreparedScan* scan = Prepared(static_cast<int64_t>(lineage[k]->step));
-        if (lineage[k]->step != k || scan == nullptr) return RebuildResult::kFailed;
-        scans.push_back(scan);
+    } else if (rec.anchor_id >= 0) {
+      // A particle held before the plan, or a child of this plan installed here already.
+      const uint64_t a = static_cast<uint64_t>(rec.anchor_id);
+      auto it = prev_heads_.find(a);
+      if (it != prev_heads_.end()) {
+        head = it->second;
+      } else if (held_.count(a)) {
+        head = held_.at(a).head;
+      } else {
+        return expected_.count(a) ? RebuildResult::kWait : RebuildResult::kFailed;
       }
-      const double resolution = rec.resolution;
-      jobs_.emplace(rec.id, std::async(std::launch::async, [head, scans, resolution] {
-                      fogslam_rbpf::TiledGrid m(resolution);
-                      const auto nodes = fogslam_rbpf::LineageOf(head.get());
-                      for (size_t k = 0; k < nodes.size(); ++k)
-                        fogslam_rbpf::InsertScan(*scans[k], nodes[k]->pose, &m);
-                      return m;
-                    }));
-      return RebuildResult::kWait;
+      while (head && static_cast<int64_t>(head->step) > rec.anchor_step) head = head->parent;
     }
-    if (job->second.wait_for(std::chrono::seconds(0)) != std::future_status::ready)
-      return RebuildResult::kWait;
-    map = job->second.get();
-    jobs_.erase(job);
-    if (fogslam_rbpf::MapDigest(map) != rec.map_digest) return RebuildResult::kFailed;
-    rebuilt_maps_.emplace(rec.map_digest, map);
+    if (rec.anchor_step >= 0 && (!head || static_cast<int64_t>(head->step) != rec.anchor_step))
+      return RebuildResult::kFailed;
+    if (rec.anchor_step < 0) head.reset();
+    // Everything the job reads, gathered here (the LCM handlers own these maps).
+    RebuildJob in;
+    in.anchor = head;
+    const auto lineage = fogslam_rbpf::LineageOf(head.get());
+    for (int64_t step = 0; step <= rec.head_step; ++step) {
+      if (step < static_cast<int64_t>(lineage.size()) &&
+          static_cast<int64_t>(lineage[step]->step) != step)
+        return RebuildResult::kFailed;
+      auto scan = scans_.find(step);
+      if (scan == scans_.end() || Prepared(step) == nullptr) return RebuildResult::kFailed;
+      in.scans.push_back(prepared_.at(step));
+      in.u.push_back({scan->second.u_x, scan->second.u_y, scan->second.u_theta});
+      in.odom.push_back({scan->second.odom_x, scan->second.odom_y, scan->second.odom_theta});
+      in.timestamps.push_back(scan->second.ipc_timestamp);
+    }
+    auto cached = rebuilt_maps_.find(rec.map_digest);
+    if (rec.anchor_step == rec.head_step && head && cached != rebuilt_maps_.end()) {
+      // Nothing travels (a sibling of a particle rebuilt here): its map is that one's.
+      if (!SamePose(head->pose, rec.pose)) return RebuildResult::kFailed;
+      out->id = rec.id;
+      out->pose = rec.pose;
+      out->log_weight = rec.log_weight;
+      out->map = cached->second;
+      out->head = std::move(head);
+      return RebuildResult::kDone;
+    }
+    // The steps run on their own thread (a long lineage takes a while; the LCM handlers
+    // must stay short): Poll() picks the result up.
+    const fogslam_rbpf::FilterOptions options = options_;
+    const uint64_t seed = static_cast<uint64_t>(config_.seed);
+    jobs_.emplace(rec.id, std::async(std::launch::async, [rec, in = std::move(in), options, seed] {
+                    return RunRebuild(rec, in, options, seed);
+                  }));
+    return RebuildResult::kWait;
   }
+  if (job->second.wait_for(std::chrono::seconds(0)) != std::future_status::ready)
+    return RebuildResult::kWait;
+  fogslam_rbpf::Particle p = job->second.get();
+  jobs_.erase(job);
+  if (!p.head || static_cast<int64_t>(p.head->step) != rec.head_step ||
+      !SamePose(p.head->pose, rec.pose) ||
+      fogslam_rbpf::TrajectoryDigest(p.head.get(), rec.anchor_step) != rec.trajectory_digest ||
+      fogslam_rbpf::MapDigest(p.map) != rec.map_digest)
+    return RebuildResult::kFailed;
+  rebuilt_maps_.emplace(rec.map_digest, p.map);
   out->id = rec.id;
   out->pose = rec.pose;
   out->log_weight = rec.log_weight;
-  out->map = std::move(map);
-  out->head = std::move(head);
+  out->map = std::move(p.map);
+  out->head = std::move(p.head);
   return RebuildResult::kDone;
+}
+
+fogslam_rbpf::Particle Worker::RunRebuild(const fogslam_rbpf::ReplayRecord& rec,
+                                          const RebuildJob& in,
+                                          const fogslam_rbpf::FilterOptions& options,
+                                          uint64_t seed) {
+  using fogslam_rbpf::TrajectoryNode;
+  fogslam_rbpf::Particle p;
+  p.map = fogslam_rbpf::TiledGrid(rec.resolution);
+  // The anchor's map: its lineage's scans at its poses.
+  const auto lineage = fogslam_rbpf::LineageOf(in.anchor.get());
+  for (size_t k = 0; k < lineage.size(); ++k)
+    fogslam_rbpf::InsertScan(*in.scans[k], lineage[k]->pose, &p.map);
+  p.head = in.anchor;
+  if (in.anchor) p.pose = in.anchor->pose;
+  const fogslam_rbpf::OdometryLookup odometry = [&in](uint64_t step, fogslam_io::Pose2D* u) {
+    if (step >= in.u.size()) return false;
+    *u = in.u[step];
+    return true;
+  };
+  size_t sent = 0;
+  for (int64_t step = rec.anchor_step + 1; step <= rec.head_step; ++step) {
+    const uint64_t id = rec.step_ids[static_cast<size_t>(step - rec.anchor_step - 1)];
+    const fogslam_rbpf::PreparedScan& scan = *in.scans[static_cast<size_t>(step)];
+    if (id == TrajectoryNode::kUnknownParticle) {
+      fogslam_io::Pose2D q;
+      if (!fogslam_rbpf::DecodeReplayPose(rec, sent++, static_cast<uint64_t>(step), p.pose,
+                                          odometry, &q)) {
+        p.head.reset();  // fails the checks
+        return p;
+      }
+      fogslam_rbpf::InsertScan(scan, q, &p.map);
+      p.pose = q;
+      p.head = std::make_shared<const TrajectoryNode>(
+          std::move(p.head), static_cast<uint64_t>(step), in.timestamps[step], q);
+      continue;
+    }
+    // The step exactly as the tier that made it ran it.
+    p.id = id;
+    if (step == 0)
+      fogslam_rbpf::InitParticle(scan, in.odom[0], in.timestamps[0], &p);
+    else
+      fogslam_rbpf::StepParticle(options, scan, in.u[static_cast<size_t>(step)], seed,
+                                 static_cast<uint64_t>(step), &p);
+    auto node = std::make_shared<TrajectoryNode>(p.head->parent, p.head->step, p.head->timestamp,
+                                                 p.head->pose);
+    node->particle_id = id;
+    p.head = std::move(node);
+  }
+  return p;
 }
 
 bool Worker::RebuildLineage(const std::shared_ptr<const fogslam_rbpf::TrajectoryNode>& head,
@@ -362,8 +433,9 @@ void Worker::RequestMissing(const Incoming& in) {
   }
   req.num_hashes = static_cast<int32_t>(req.hashes.size());
   if (req.num_hashes > 0)
-    lcm_->PublishReliable(For(kTileRequestPrefix, in.holder), &req, in.holder,
-                          LogGiveUp(config_.worker_id, For(kTileRequestPrefix, in.holder)));
+    request_bytes_ +=
+        lcm_->PublishReliable(For(kTileRequestPrefix, in.holder), &req, in.holder,
+                              LogGiveUp(config_.worker_id, For(kTileRequestPrefix, in.holder)));
 }
 
 int64_t Worker::FullMapBytes(const fogslam_rbpf::Particle& p) {
@@ -418,7 +490,7 @@ void Worker::OnTileRequest(const fogslam::tile_request_t& m) {
     r.tile_size = fogslam_rbpf::kTileSize;
     r.state = Pack(fogslam_rbpf::SerializeParticle(*p));
     r.state_bytes = static_cast<int32_t>(r.state.size());
-    migrated_bytes_ +=
+    reply_bytes_ +=
         lcm_->PublishReliable(For(kTilesPrefix, m.sender), &r, m.sender,
                               LogGiveUp(config_.worker_id, For(kTilesPrefix, m.sender)));
   }
@@ -432,7 +504,7 @@ void Worker::OnTileRequest(const fogslam::tile_request_t& m) {
     reply.num_tiles = static_cast<int32_t>(reply.tiles.size());
     reply.batch = CompressTiles(batch);
     reply.batch_bytes = static_cast<int32_t>(reply.batch.size());
-    migrated_bytes_ +=
+    reply_bytes_ +=
         lcm_->PublishReliable(For(kTilesPrefix, m.sender), &reply, m.sender,
                               LogGiveUp(config_.worker_id, For(kTilesPrefix, m.sender)));
     reply.tiles.clear();
@@ -509,6 +581,16 @@ void Worker::OnTiles(const fogslam::particle_migration_t& m) {
 void Worker::OnControl(const fogslam::control_t& m) {
   if (m.command == "shutdown") {
     shutdown_ = true;
+    // The migration bytes by part, in the tier's log (summary.json has the total).
+    const MigrationBytes b = migration_bytes();
+    if (b.Total() > 0)
+      std::fprintf(stderr,
+                   "%s: migration bytes sent: %lld migrations, %lld requests, %lld tiles and "
+                   "states, %lld resends, %lld acks; %lld rebuilt here, %lld fell back\n",
+                   config_.worker_id.c_str(), static_cast<long long>(b.migrations),
+                   static_cast<long long>(b.requests), static_cast<long long>(b.replies),
+                   static_cast<long long>(b.resends), static_cast<long long>(b.acks),
+                   static_cast<long long>(rebuilt_), static_cast<long long>(fallbacks_));
   } else if (m.command == "abandon") {
     for (int32_t id : m.particle_ids) {
       expected_.erase(static_cast<uint64_t>(id));
@@ -573,8 +655,9 @@ void Worker::Progress() {
         req.holder = in->second.holder;
         req.state_ids.push_back(static_cast<int32_t>(*it));
         req.num_states = 1;
-        lcm_->PublishReliable(For(kTileRequestPrefix, req.holder), &req, req.holder,
-                              LogGiveUp(config_.worker_id, For(kTileRequestPrefix, req.holder)));
+        request_bytes_ += lcm_->PublishReliable(
+            For(kTileRequestPrefix, req.holder), &req, req.holder,
+            LogGiveUp(config_.worker_id, For(kTileRequestPrefix, req.holder)));
         ++it;
         continue;
       }
@@ -637,6 +720,14 @@ void Worker::StepScan(const fogslam::scan_t& m) {
                                      static_cast<uint64_t>(m.step), ps[i]);
     }
   });
+  // Each node records the id it was stepped with, so a receiver can recompute it.
+  for (fogslam_rbpf::Particle* p : ps) {
+    if (!p->head || p->head->particle_id == p->id) continue;
+    auto node = std::make_shared<fogslam_rbpf::TrajectoryNode>(p->head->parent, p->head->step,
+                                                               p->head->timestamp, p->head->pose);
+    node->particle_id = p->id;
+    p->head = std::move(node);
+  }
   fogslam::step_result_t out{};
   out.step = m.step;
   for (size_t i = 0; i < ps.size(); ++i) {
@@ -657,7 +748,7 @@ void Worker::StepScan(const fogslam::scan_t& m) {
   for (const auto& [ch, b] : lcm_->bytes_sent()) sent += b;
   out.bytes_sent = sent;
   out.migrations_sent = migrations_sent_;
-  out.migrated_bytes = migrated_bytes_;
+  out.migrated_bytes = migrated_bytes();
   out.full_map_bytes = full_map_bytes_;
   out.migrations_rebuilt = rebuilt_;
   out.migrations_fallback = fallbacks_;

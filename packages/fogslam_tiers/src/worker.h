@@ -75,7 +75,15 @@ class Worker {
   const std::map<uint64_t, fogslam_rbpf::Particle>& held() const { return held_; }
   bool ready() const { return expected_.empty(); }
   bool shutdown() const { return shutdown_; }
-  int64_t migrated_bytes() const { return migrated_bytes_; }
+  // Every byte this tier sent for migrations, by part: the migration messages, the tile
+  // and whole-state requests, the tiles and whole states sent on request (first sends),
+  // every resend of these, and the acks this tier sent for them.
+  struct MigrationBytes {
+    int64_t migrations = 0, requests = 0, replies = 0, resends = 0, acks = 0;
+    int64_t Total() const { return migrations + requests + replies + resends + acks; }
+  };
+  MigrationBytes migration_bytes() const;
+  int64_t migrated_bytes() const { return migration_bytes().Total(); }
   int64_t full_map_bytes() const { return full_map_bytes_; }
   int64_t migrations_sent() const { return migrations_sent_; }
   // Migrated particles rebuilt from their trajectory and this tier's scans, and those
@@ -130,6 +138,21 @@ class Worker {
   // something it needs is missing here or the map's digest differs.
   enum class RebuildResult { kDone, kWait, kFailed };
   RebuildResult Rebuild(const std::string& record, fogslam_rbpf::Particle* out);
+  // What a rebuild reads, per step 0 .. head step: prepared scan, odometry increment,
+  // odometry, time; and the anchor node (null: the whole lineage travels).
+  struct RebuildJob {
+    std::shared_ptr<const fogslam_rbpf::TrajectoryNode> anchor;
+    std::vector<std::shared_ptr<fogslam_rbpf::PreparedScan>> scans;
+    std::vector<fogslam_io::Pose2D> u, odom;
+    std::vector<double> timestamps;
+  };
+  // The particle at the record's head, from the anchor's map: each step recomputed
+  // (StepParticle with the id it had) or placed at its sent pose. Runs off the LCM
+  // thread; the caller checks the result against the record's digests.
+  static fogslam_rbpf::Particle RunRebuild(const fogslam_rbpf::ReplayRecord& rec,
+                                           const RebuildJob& in,
+                                           const fogslam_rbpf::FilterOptions& options,
+                                           uint64_t seed);
   fogslam_rbpf::OdometryLookup Odometry() const;
   const fogslam_rbpf::PreparedScan* Prepared(int64_t step);
   std::map<int64_t, fogslam::scan_t> scans_;  // every scan seen, by step
@@ -139,8 +162,8 @@ class Worker {
   std::map<uint64_t, std::shared_ptr<const fogslam_rbpf::TrajectoryNode>> provided_;
   // Children sent away (this plan and the one before), for whole-state requests.
   std::map<uint64_t, fogslam_rbpf::Particle> sent_, sent_prev_;
-  std::map<uint64_t, fogslam_rbpf::TiledGrid> rebuilt_maps_;       // by digest, this plan
-  std::map<uint64_t, std::future<fogslam_rbpf::TiledGrid>> jobs_;  // maps being rebuilt
+  std::map<uint64_t, fogslam_rbpf::TiledGrid> rebuilt_maps_;      // by digest, this plan
+  std::map<uint64_t, std::future<fogslam_rbpf::Particle>> jobs_;  // particles being rebuilt
   int64_t rebuilt_ = 0, fallbacks_ = 0;
   std::map<uint64_t, Incoming> incoming_;   // migrated particles not yet installed
   fogslam_rbpf::TileStore received_tiles_;  // tiles that arrived for incoming particles
@@ -156,6 +179,7 @@ class Worker {
   double last_step_s_ = 0.0;
   bool shutdown_ = false;
   int64_t migrated_bytes_ = 0, full_map_bytes_ = 0, migrations_sent_ = 0;
+  int64_t request_bytes_ = 0, reply_bytes_ = 0;                     // first sends
   std::map<std::pair<int64_t, uint64_t>, int64_t> full_map_cache_;  // (step, parent) -> bytes
 };
 

@@ -29,6 +29,11 @@ struct TrajectoryNode {
   uint64_t step;       // filter step (processed-scan index) of this pose
   double timestamp;    // ipc_timestamp of the scan
   Pose2D pose;
+  // Id of the particle whose step made this node (its random draws depend on it), so a
+  // tier holding the parent's map can recompute the pose; kUnknownParticle where the
+  // node was not made by a step that recorded it.
+  static constexpr uint64_t kUnknownParticle = ~uint64_t{0};
+  uint64_t particle_id = kUnknownParticle;
 
   // Nodes alive in this process (for the pruning test and memory accounting).
   static long LiveCount();

@@ -148,7 +148,7 @@ class SecureLcm {
         return;
       }
       const bool fresh = Admit(ch, msg.sender, msg.seq);
-      if (s->acknowledge) Acknowledge(msg.sender, msg.seq);
+      if (s->acknowledge) ack_bytes_sent_[ch] += Acknowledge(msg.sender, msg.seq);
       if (!fresh) return;
       bytes_received_[ch] += rbuf->data_size;
       handler(msg);
@@ -170,6 +170,9 @@ class SecureLcm {
   int64_t retransmissions() const { return retransmissions_; }
   const std::map<std::string, int64_t>& bytes_sent() const { return bytes_sent_; }
   const std::map<std::string, int64_t>& bytes_received() const { return bytes_received_; }
+  // Bytes of the acks sent (also in bytes_sent()'s ack channel), by the channel of the
+  // message acknowledged.
+  const std::map<std::string, int64_t>& ack_bytes_sent() const { return ack_bytes_sent_; }
   const std::string& sender() const { return options_.sender; }
   lcm::LCM& raw() { return lcm_; }
 
@@ -202,7 +205,7 @@ class SecureLcm {
   void PublishBytes(const std::string& channel, const std::vector<uint8_t>& bytes);
   // True when (sender, seq) is new on channel; records it.
   bool Admit(const std::string& channel, const std::string& sender, int64_t seq);
-  void Acknowledge(const std::string& sender, int64_t seq);
+  int64_t Acknowledge(const std::string& sender, int64_t seq);  // bytes sent
   void OnAck(const fogslam::ack_t& ack);
   static double Now();
 
@@ -223,6 +226,7 @@ class SecureLcm {
   int64_t retransmissions_ = 0;
   std::map<std::string, int64_t> bytes_sent_;
   std::map<std::string, int64_t> bytes_received_;
+  std::map<std::string, int64_t> ack_bytes_sent_;
   std::mt19937_64 drop_rng_;
   std::uniform_real_distribution<double> drop_dist_{0.0, 1.0};
 };

@@ -78,8 +78,8 @@ struct TierEstimate {
   double neff = 0.0;                   // effective sample size after the step
 };
 
-// Called on the tier's own thread; they must not block for long (the tier stops
-// stepping particles and answering its peers meanwhile) and must not call Stop().
+// Called on the tier's own thread (on_tier_lost excepted); they must not block for long (the tier
+// stops stepping particles and answering its peers meanwhile) and must not call Stop().
 struct TierCallbacks {
   // After every processed scan (robot and edge).
   std::function<void(const TierEstimate&)> on_estimate;
@@ -89,6 +89,10 @@ struct TierCallbacks {
   std::function<void(const mrpt::maps::COccupancyGridMap2D& map, const TierEstimate& estimate,
                      bool final)>
       on_map;
+  // (edge) A worker was declared lost: silent for silent_s (> loss_timeout_s). Called on
+  // the edge's liveness thread as soon as that happens, even while the loop is busy;
+  // the loop reacts (refill, re-solve) when it next runs.
+  std::function<void(const std::string& worker, double silent_s)> on_tier_lost;
   // The tier's loop ended by itself (run over, or an error) with this exit code.
   std::function<void(int exit_code)> on_finished;
 };

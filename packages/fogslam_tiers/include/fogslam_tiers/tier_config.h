@@ -46,6 +46,8 @@ struct TierConfig {
   bool migrate_by_replay = true;     // migrate_by_replay: a migrating particle travels as
                                      //   the trajectory nodes the receiver lacks; the receiver
                                      //   rebuilds its map from its scans (else: tiles)
+  bool replay_recompute = true;      // replay_recompute: the receiver recomputes each step
+                                     //   (only the ids travel) instead of receiving poses
   // (edge) The broker's model (DESIGN.md 5). The per-particle step times are priors:
   // each tier's measured time (an EWMA of its reports) replaces its prior after its
   // first step, and the measured bytes per migration replace migration_bytes_prior.
