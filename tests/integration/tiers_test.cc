@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
@@ -450,6 +451,102 @@ TEST(TiersIntel, FirstScansOfIntelAreIdentical) {
     ASSERT_EQ(run.exit_code, 0) << run.output;
     ExpectSameOutputs(dir / "slam", dir / policy);
   }
+}
+
+TEST(TiersIntel, CloudKilledAndRestartedOnAnIntelPrefix) {
+  // The first 5000 scans of intel (about 350 processed), two clouds under static_cloud:
+  // cloud-1 is SIGKILLed at step 100 and restarted once the edge declares it lost. The
+  // run completes, the cloud rejoins and steps particles again, and the final relation
+  // error is within 10 % of the fault-free run's (fogslam slam, the same arguments).
+  FOGSLAM_REQUIRE_DATASET(intel, "intel.clf.gz");
+  const std::string relations = fogslam_test::DatasetPath("intel.relations");
+  ASSERT_FALSE(relations.empty()) << "intel.relations missing";
+  TempDir dir;
+  const std::string common = "--log " + intel + " --particles 30 --seed 1 --max-scans 5000";
+  const auto slam = RunFogslam("slam " + common + " --out " + (dir / "slam"));
+  ASSERT_EQ(slam.exit_code, 0) << slam.output;
+  const std::string out = dir / "killed";
+  {
+    std::ofstream links(dir / "kill.links");
+    links << "heartbeat_period_s = 0.05\nloss_timeout_s = 0.3\n";
+  }
+  const pid_t pid = StartRun(common + " --clouds 2 --policy static_cloud --links " +
+                                 (dir / "kill.links") + " --out " + out,
+                             dir / "killed.log");
+  ASSERT_TRUE(WaitFor([&] { return Lines(out + "/steps.jsonl") >= 100; }, 120.0));
+  const std::string cloud_pid = ReadFile(out + "/tiers/cloud-1.pid");
+  ASSERT_FALSE(cloud_pid.empty());
+  ASSERT_EQ(kill(std::stoi(cloud_pid), SIGKILL), 0);
+  const auto killed_at = std::chrono::steady_clock::now();
+  ASSERT_TRUE(WaitFor(
+      [&] { return ReadFile(out + "/tiers/edge.log").find("cloud-1 lost") != std::string::npos; },
+      20.0));
+  std::printf("cloud-1 loss detected after %.3f s (loss_timeout_s 0.3)\n",
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - killed_at).count());
+  const pid_t again = fork();
+  if (again == 0) {
+    const std::string cmd = std::string(std::getenv("FOGSLAM_BIN_DIR")) +
+                            "/fogslam tier --role cloud --config " + out +
+                            "/tiers/cloud-1.conf > " + out + "/tiers/cloud-restarted.log 2>&1";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  ASSERT_EQ(WaitRun(pid), 0) << ReadFile(dir / "killed.log") << ReadFile(out + "/tiers/edge.log");
+  int status = 0;
+  if (!WaitFor([&] { return waitpid(again, &status, WNOHANG) == again; }, 10.0)) {
+    kill(again, SIGKILL);
+    waitpid(again, &status, 0);
+    ADD_FAILURE() << "the restarted cloud did not exit after the run";
+  }
+  const std::string summary = ReadFile(out + "/summary.json");
+  EXPECT_EQ(JsonNumber(summary, "tiers_lost"), 1) << summary;
+  EXPECT_NE(summary.find("cloud-1 joined"), std::string::npos) << summary;
+  // After rejoining, cloud-1 held and stepped particles again.
+  std::ifstream steps(out + "/steps.jsonl");
+  bool lost_seen = false, cloud_back = false;
+  for (std::string l; std::getline(steps, l);) {
+    if (l.find("\"lost_particles\":0") == std::string::npos) lost_seen = true;
+    if (lost_seen && l.find("\"compute_s\":{\"cloud-1\"") != std::string::npos) cloud_back = true;
+  }
+  EXPECT_TRUE(lost_seen);
+  EXPECT_TRUE(cloud_back) << "the restarted cloud never stepped particles";
+  // Only the relations within the prefix (after it, eval would extend by odometry).
+  double last_t = 0.0;
+  {
+    std::ifstream traj(dir / "slam/trajectory.txt");
+    for (std::string l; std::getline(traj, l);) {
+      std::istringstream in(l);
+      double t = 0.0;
+      if (in >> t) last_t = t;
+    }
+  }
+  ASSERT_GT(last_t, 0.0);
+  int kept = 0;
+  {
+    std::ifstream all(relations);
+    std::ofstream prefix(dir / "prefix.relations");
+    for (std::string l; std::getline(all, l);) {
+      std::istringstream in(l);
+      double ta = 0.0, tb = 0.0;
+      if (!(in >> ta >> tb) || std::max(ta, tb) > last_t) continue;
+      prefix << l << "\n";
+      ++kept;
+    }
+  }
+  ASSERT_GT(kept, 50);
+  const auto e_ref = RunFogslam("eval --json --log " + intel + " --traj " + (dir / "slam") +
+                                "/trajectory.txt --relations " + (dir / "prefix.relations"));
+  const auto e_run = RunFogslam("eval --json --log " + intel + " --traj " + out +
+                                "/trajectory.txt --relations " + (dir / "prefix.relations"));
+  ASSERT_EQ(e_ref.exit_code, 0) << e_ref.output;
+  ASSERT_EQ(e_run.exit_code, 0) << e_run.output;
+  const double ref_m = JsonNumber(e_ref.output, "trans_mean_m");
+  const double run_m = JsonNumber(e_run.output, "trans_mean_m");
+  std::printf(
+      "intel prefix (%d relations), translational error: fault-free %.4f m, cloud killed "
+      "%.4f m\n",
+      kept, ref_m, run_m);
+  EXPECT_LE(run_m, 1.10 * ref_m);
 }
 
 }  // namespace
