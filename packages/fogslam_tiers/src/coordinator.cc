@@ -283,7 +283,9 @@ fogslam_offload::MeasuredTier& Coordinator::Measured(const std::string& id) {
       p.bandwidth_bytes_per_s = self ? 1e9 / 8.0 : re;
       p.step_overhead_s = config_.prior_edge_step_s;
     }
-    p.serial_s = config_.broker_serial_s;
+    // The edge's own worker computes on the coordinator's CPU quota: while it holds
+    // particles the coordinator forwards and gathers the other tiers' messages later.
+    p.serial_s = self ? config_.broker_edge_serial_s : config_.broker_serial_s;
     w.measured = std::make_shared<fogslam_offload::MeasuredTier>(o, p);
   }
   return *w.measured;

@@ -111,10 +111,12 @@ std::vector<std::string> TierConfig::Validate() const {
       {"broker_rho", broker_rho}};
   for (const auto& [name, v] : non_negative)
     if (!(v >= 0.0)) e.push_back(std::string(name) + ": must be >= 0, got " + std::to_string(v));
-  const std::pair<const char*, double> step_terms[] = {{"prior_robot_step_s", prior_robot_step_s},
-                                                       {"prior_edge_step_s", prior_edge_step_s},
-                                                       {"prior_cloud_step_s", prior_cloud_step_s},
-                                                       {"broker_serial_s", broker_serial_s}};
+  const std::pair<const char*, double> step_terms[] = {
+      {"prior_robot_step_s", prior_robot_step_s},
+      {"prior_edge_step_s", prior_edge_step_s},
+      {"prior_cloud_step_s", prior_cloud_step_s},
+      {"broker_serial_s", broker_serial_s},
+      {"broker_edge_serial_s", broker_edge_serial_s}};
   for (const auto& [name, v] : step_terms)
     if (!(v >= 0.0 && v < 1e6))
       e.push_back(std::string(name) + ": must be in [0, 1e6), got " + std::to_string(v));
@@ -288,6 +290,8 @@ TierConfig LoadTierConfig(const std::string& path) {
       dbl(&c.prior_cloud_step_s);
     else if (k == "broker_serial_s")
       dbl(&c.broker_serial_s);
+    else if (k == "broker_edge_serial_s")
+      dbl(&c.broker_edge_serial_s);
     else if (k == "broker_idle_decay")
       dbl(&c.broker_idle_decay);
     else if (k == "broker_drift_fraction")
@@ -338,6 +342,7 @@ std::string TierConfigToText(const TierConfig& c) {
     << "\nprior_edge_step_s = " << c.prior_edge_step_s
     << "\nprior_cloud_step_s = " << c.prior_cloud_step_s
     << "\nbroker_serial_s = " << c.broker_serial_s
+    << "\nbroker_edge_serial_s = " << c.broker_edge_serial_s
     << "\nbroker_idle_decay = " << c.broker_idle_decay
     << "\nbroker_drift_fraction = " << c.broker_drift_fraction
     << "\nmigrate_by_replay = " << (c.migrate_by_replay ? "true" : "false")
