@@ -6,6 +6,7 @@ and ROBOTLASER1 lines, odometry = the base pose on the line), the trajectory and
 relations itself, with numpy.
 
   eval_relations.py --log L --traj T --relations R [--truth TRUTH] [--json]
+                    [--relations-out CSV]
   eval_relations.py --log L --odom-traj OUT [--gate-trans-m 1.0] [--gate-rot-rad 0.5]
 
 For each relation (ta, tb, d*): d = x_a^-1 (+) x_b; e = d*^-1 (+) d; translational error
@@ -13,7 +14,9 @@ For each relation (ta, tb, d*): d = x_a^-1 (+) x_b; e = d*^-1 (+) d; translation
 trajectory: x_s = x_p (+) (odom_p^-1 (+) odom_s), p = latest processed scan at or before s
 in log order, or the first processed scan for scans before it. Timestamps match within
 1e-4 s. ATE (with --truth): RMSE of the processed positions after the least-squares rigid
-SE(2) alignment to the truth.
+SE(2) alignment to the truth. --relations-out writes the per-relation CSV that
+`fogslam eval --relations-out` writes (same header and columns; a_from/b_from "scan" for
+a processed scan, "odometry" for one completed from odometry), via a temp file + rename.
 The second form writes an odometry-only trajectory: the scans passing a 1 m / 0.5 rad
 gate (first scan included), pose = odometry.
 """
@@ -22,6 +25,7 @@ import bz2
 import gzip
 import json
 import math
+import os
 import sys
 
 import numpy as np
@@ -116,7 +120,23 @@ def match(sorted_ts, order, t, what):
     return order[pick]
 
 
-def evaluate(log, traj_path, rel_path, truth_path=None):
+CSV_HEADER = 't_a,t_b,dx,dy,dtheta,est_dx,est_dy,est_dtheta,trans_err_m,rot_err_deg,a_from,b_from'
+
+
+def write_relations_csv(path, rel, dstar, d, trans, rot, from_a, from_b):
+    lines = [CSV_HEADER]
+    for i in range(len(rel)):
+        lines.append('%.6f,%.6f,%s,%s,%s' % (
+            rel[i, 0], rel[i, 1],
+            ','.join('%.9f' % v for v in (*dstar[i], *d[i], trans[i], rot[i])),
+            'scan' if from_a[i] else 'odometry', 'scan' if from_b[i] else 'odometry'))
+    tmp = path + '.tmp'
+    with open(tmp, 'w') as f:
+        f.write('\n'.join(lines) + '\n')
+    os.replace(tmp, path)
+
+
+def evaluate(log, traj_path, rel_path, truth_path=None, relations_out=None):
     ts, odom = read_log(log)
     order = np.argsort(ts, kind='stable')
     sts = ts[order]
@@ -139,7 +159,7 @@ def evaluate(log, traj_path, rel_path, truth_path=None):
     a = match(sts, order, rel[:, 0], 'relation')
     b = match(sts, order, rel[:, 1], 'relation')
     d = between(poses[a], poses[b])
-    dstar = np.stack([rel[:, 2], rel[:, 3], rel[:, 7]], axis=1)
+    dstar = np.stack([rel[:, 2], rel[:, 3], wrap(rel[:, 7])], axis=1)
     e = between(dstar, d)
     trans = np.hypot(e[:, 0], e[:, 1])
     rot = np.degrees(np.abs(wrap(e[:, 2])))
@@ -158,6 +178,8 @@ def evaluate(log, traj_path, rel_path, truth_path=None):
         R = Vt.T @ D @ U.T
         res = (R @ Pc.T).T - Qc
         out['ate_rmse_m'] = float(math.sqrt((res ** 2).sum(1).mean()))
+    if relations_out:  # last, so a failure above leaves no file
+        write_relations_csv(relations_out, rel, dstar, d, trans, rot, processed[a], processed[b])
     return out
 
 
@@ -181,6 +203,7 @@ def main():
     ap.add_argument('--relations')
     ap.add_argument('--truth')
     ap.add_argument('--json', action='store_true')
+    ap.add_argument('--relations-out', help='write the per-relation CSV here')
     ap.add_argument('--odom-traj', help='write the gated odometry trajectory here and exit')
     ap.add_argument('--gate-trans-m', type=float, default=1.0)
     ap.add_argument('--gate-rot-rad', type=float, default=0.5)
@@ -190,7 +213,7 @@ def main():
         return
     if not a.traj or not a.relations:
         ap.error('--traj and --relations are required')
-    r = evaluate(a.log, a.traj, a.relations, a.truth)
+    r = evaluate(a.log, a.traj, a.relations, a.truth, a.relations_out)
     if a.json:
         print(json.dumps(r, separators=(',', ':')))
     else:

@@ -4,8 +4,10 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <tuple>
 
 #include "fogslam_io/geometry.h"
 #include "fogslam_io/log_reader.h"
@@ -131,6 +133,41 @@ TEST(EvaluatorTest, UnprocessedScansAreCompletedFromOdometry) {
   EXPECT_THROW(CompleteTrajectory(t.scans, {traj[0], traj[0]}, nullptr), std::invalid_argument);
 }
 
+TEST(EvaluatorTest, RelationRowsNameTheirScansAndWhereEachEndCameFrom) {
+  const Toy t = MakeToy();
+  const Pose2D x3{10.0, 0.0, 0.5}, x7{-2.0, 4.0, -1.0};
+  const std::vector<TrajectoryRow> traj = {{t.scans[3].ipc_timestamp, x3},
+                                           {t.scans[7].ipc_timestamp, x7}};
+  std::vector<bool> processed;
+  const auto poses = CompleteTrajectory(t.scans, traj, nullptr, &processed);
+  ASSERT_EQ(processed.size(), 10u);
+  for (int s = 0; s < 10; ++s) EXPECT_EQ(processed[s], s == 3 || s == 7) << s;
+  const auto e = EvaluateRelations(t.scans, poses,
+                                   {Rel(t, 3, 7), Rel(t, 4, 5, {0.3, -0.4, 0.0}), Rel(t, 7, 8)});
+  ASSERT_EQ(e.rows.size(), 3u);
+  EXPECT_EQ(e.rows[1].scan_a, 4u);
+  EXPECT_EQ(e.rows[1].scan_b, 5u);
+  EXPECT_NEAR(e.rows[1].trans_err_m, 0.5, 1e-9);  // |(0.3, -0.4)|, exact odometry 4..5
+  EXPECT_DOUBLE_EQ(e.rows[0].trans_err_m, e.trans_m[0]);
+  const Pose2D want = Between(x3, x7);
+  EXPECT_NEAR(e.rows[0].estimate.x, want.x, 1e-12);
+  EXPECT_NEAR(e.rows[0].estimate.y, want.y, 1e-12);
+  const std::string csv = RelationsCsv(e, processed);
+  std::istringstream in(csv);
+  std::string line;
+  std::vector<std::string> lines;
+  while (std::getline(in, line)) lines.push_back(line);
+  ASSERT_EQ(lines.size(), 4u) << csv;
+  EXPECT_EQ(lines[0],
+            "t_a,t_b,dx,dy,dtheta,est_dx,est_dy,est_dtheta,trans_err_m,rot_err_deg,a_from,b_from");
+  EXPECT_EQ(lines[1].rfind("100.600000,101.400000,", 0), 0u) << lines[1];
+  EXPECT_NE(lines[1].find(",scan,scan"), std::string::npos) << lines[1];
+  EXPECT_NE(lines[2].find(",0.500000000,0.000000000,odometry,odometry"), std::string::npos)
+      << lines[2];
+  EXPECT_NE(lines[3].find(",scan,odometry"), std::string::npos) << lines[3];
+  EXPECT_THROW(RelationsCsv(e, {true, false}), std::invalid_argument);
+}
+
 TEST(EvaluatorTest, RelationTimestampsNotInTheLogAreNamed) {
   const Toy t = MakeToy();
   Relation bad = Rel(t, 1, 2);
@@ -211,13 +248,84 @@ std::string PythonEval(const std::string& args) {
   return r.output;
 }
 
+// A --relations-out file: header check, then one row of fields per relation.
+struct CsvRows {
+  std::vector<std::vector<double>> numbers;  // the 10 numeric columns
+  std::vector<std::string> from_a, from_b;
+};
+CsvRows ReadRelationsCsv(const std::string& path) {
+  CsvRows out;
+  std::ifstream in(path);
+  std::string line;
+  EXPECT_TRUE(std::getline(in, line)) << path;
+  EXPECT_EQ(line,
+            "t_a,t_b,dx,dy,dtheta,est_dx,est_dy,est_dtheta,trans_err_m,rot_err_deg,a_from,b_from");
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    std::string field;
+    while (std::getline(ss, field, ',')) f.push_back(field);
+    if (f.size() != 12u) {
+      ADD_FAILURE() << path << ": " << line;
+      continue;
+    }
+    std::vector<double> v;
+    for (int i = 0; i < 10; ++i) v.push_back(std::stod(f[i]));
+    out.numbers.push_back(v);
+    out.from_a.push_back(f[10]);
+    out.from_b.push_back(f[11]);
+  }
+  return out;
+}
+
+// Mean and population std of CSV column `col`: must equal what eval printed.
+void ExpectCsvMatchesSummary(const CsvRows& csv, const std::string& json) {
+  ASSERT_EQ(static_cast<double>(csv.numbers.size()), JsonField(json, "relations"));
+  for (const auto& [col, mean_key, std_key] :
+       {std::tuple<int, const char*, const char*>{8, "trans_mean_m", "trans_std_m"},
+        {9, "rot_mean_deg", "rot_std_deg"}}) {
+    double sum = 0.0, ss = 0.0;
+    for (const auto& r : csv.numbers) sum += r[col];
+    const double mean = sum / csv.numbers.size();
+    for (const auto& r : csv.numbers) ss += (r[col] - mean) * (r[col] - mean);
+    EXPECT_NEAR(mean, JsonField(json, mean_key), 1e-8) << mean_key;
+    EXPECT_NEAR(std::sqrt(ss / csv.numbers.size()), JsonField(json, std_key), 1e-8) << std_key;
+  }
+  // Each row's errors follow from its own relation and estimate columns.
+  for (const auto& r : csv.numbers) {
+    const Pose2D e = Between({r[2], r[3], r[4]}, {r[5], r[6], r[7]});
+    ASSERT_NEAR(std::hypot(e.x, e.y), r[8], 1e-7);
+    ASSERT_NEAR(std::fabs(NormalizeAngle(e.theta)) / kDeg, r[9], 1e-5);
+  }
+}
+
 void ExpectAgreement(const std::string& log, const std::string& traj, const std::string& rel,
                      const std::string& truth = "") {
+  TempDir out;
   std::string args = "--log " + log + " --traj " + traj + " --relations " + rel + " --json";
   if (!truth.empty()) args += " --truth " + truth;
-  const auto ours = RunFogslam("eval " + args);
+  const auto ours = RunFogslam("eval " + args + " --relations-out " + (out / "ours.csv"));
   ASSERT_EQ(ours.exit_code, 0) << ours.output;
-  const std::string theirs = PythonEval(args);
+  const std::string theirs = PythonEval(args + " --relations-out " + (out / "theirs.csv"));
+  // Per relation: the same rows, in the same order, with the same ends from odometry.
+  const CsvRows a = ReadRelationsCsv(out / "ours.csv"), b = ReadRelationsCsv(out / "theirs.csv");
+  ExpectCsvMatchesSummary(a, ours.output);
+  ExpectCsvMatchesSummary(b, theirs);
+  ASSERT_EQ(a.numbers.size(), b.numbers.size());
+  size_t from_odometry = 0;
+  for (size_t i = 0; i < a.numbers.size(); ++i) {
+    EXPECT_EQ(a.from_a[i], b.from_a[i]) << "row " << i + 1;
+    EXPECT_EQ(a.from_b[i], b.from_b[i]) << "row " << i + 1;
+    from_odometry += (a.from_a[i] == "odometry") + (a.from_b[i] == "odometry");
+    for (int c = 0; c < 10; ++c) {
+      // Angles: the same up to wrapping at ±π.
+      const double d = (c == 4 || c == 7) ? NormalizeAngle(a.numbers[i][c] - b.numbers[i][c])
+                                          : a.numbers[i][c] - b.numbers[i][c];
+      ASSERT_NEAR(d, 0.0, c == 9 ? 1e-4 : 1e-6) << "row " << i + 1 << " column " << c + 1;
+    }
+  }
+  EXPECT_GT(from_odometry, 0u) << "gated trajectories skip scans";
+
   std::vector<std::string> keys = {"relations", "trans_mean_m", "trans_std_m", "rot_mean_deg",
                                    "rot_std_deg"};
   if (!truth.empty()) keys.push_back("ate_rmse_m");
@@ -316,6 +424,17 @@ TEST_F(SimWorld, BadInputGivesClearErrors) {
                       P("bogus.relations"));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("1700000099.123400"), std::string::npos) << r.output;
+  // A failed eval leaves no per-relation file behind, not even the temp file.
+  r = RunFogslam("eval --log " + P("sim.clf") + " --traj " + P("truth.txt") + " --relations " +
+                 P("bogus.relations") + " --relations-out " + P("bad.csv"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_FALSE(std::filesystem::exists(P("bad.csv")));
+  EXPECT_FALSE(std::filesystem::exists(P("bad.csv") + ".tmp"));
+  // An unwritable destination is an error naming it.
+  r = RunFogslam("eval --log " + P("sim.clf") + " --traj " + P("truth.txt") + " --relations " +
+                 P("sim.relations") + " --relations-out " + P("no_such_dir/r.csv"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("no_such_dir/r.csv"), std::string::npos) << r.output;
   std::ofstream(P("bogus.traj")) << "1700000000.000000 0 0 0\n1600000000.5 0 0 0\n";
   r = RunFogslam("eval --log " + P("sim.clf") + " --traj " + P("bogus.traj") + " --relations " +
                  P("sim.relations"));
@@ -336,6 +455,42 @@ TEST_F(SimWorld, BadInputGivesClearErrors) {
   r = RunFogslam("eval --log " + P("sim.clf"));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("missing required flag"), std::string::npos) << r.output;
+}
+
+TEST_F(SimWorld, RelationsOutHasOneRowPerRelationWithThePrintedMeanAndStd) {
+  const auto help = RunFogslam("eval --help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.output.find("--relations-out"), std::string::npos) << help.output;
+  WriteGatedOdometry(P("sim.clf"), P("odom_csv.txt"));
+  const std::string args = "eval --log " + P("sim.clf") + " --traj " + P("odom_csv.txt") +
+                           " --relations " + P("sim.relations");
+  const auto r = RunFogslam(args + " --json --relations-out " + P("rel.csv"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(P("rel.csv") + ".tmp"));
+  const CsvRows csv = ReadRelationsCsv(P("rel.csv"));
+  ExpectCsvMatchesSummary(csv, r.output);
+  // The relations file's timestamps and deltas, in its order.
+  const auto rels = ReadRelations(P("sim.relations"));
+  ASSERT_EQ(csv.numbers.size(), rels.size());
+  size_t scan = 0, odometry = 0;
+  for (size_t i = 0; i < rels.size(); ++i) {
+    EXPECT_NEAR(csv.numbers[i][0], rels[i].t1, 1e-6) << i;
+    EXPECT_NEAR(csv.numbers[i][1], rels[i].t2, 1e-6) << i;
+    EXPECT_NEAR(csv.numbers[i][2], rels[i].delta.x, 1e-9) << i;
+    for (const auto* f : {&csv.from_a[i], &csv.from_b[i]}) {
+      ASSERT_TRUE(*f == "scan" || *f == "odometry") << *f;
+      (*f == "scan" ? scan : odometry)++;
+    }
+  }
+  EXPECT_GT(scan, 0u);
+  EXPECT_GT(odometry, 0u);
+  // The text output's rounded mean is the same number.
+  const auto text = RunFogslam(args + " --relations-out " + P("rel2.csv"));
+  ASSERT_EQ(text.exit_code, 0) << text.output;
+  char want[64];
+  std::snprintf(want, sizeof(want), "translational error: %.4f +- %.4f m",
+                JsonField(r.output, "trans_mean_m"), JsonField(r.output, "trans_std_m"));
+  EXPECT_NE(text.output.find(want), std::string::npos) << text.output;
 }
 
 // --- agreement with tools/eval_relations.py on the shared logs ----------------------

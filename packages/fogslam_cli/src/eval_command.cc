@@ -27,6 +27,11 @@ int RunEval(int argc, char** argv, int first) {
                   true);
   flags.AddString("truth", &o.truth_path,
                   "ground-truth poses (ipc_timestamp x y theta), for the ATE");
+  flags.AddString("relations-out", &o.relations_out_path,
+                  "write one CSV line per relation here (header t_a,t_b,dx,dy,dtheta,est_dx,"
+                  "est_dy,est_dtheta,trans_err_m,rot_err_deg,a_from,b_from; m, rad, deg; "
+                  "a_from/b_from: 'scan' for a processed scan, 'odometry' for one completed "
+                  "from odometry); written via a temp file and a rename, nothing on error");
   flags.AddBool("json", &json, "print one JSON line instead of text");
   if (auto code = ParseOrExit(flags, argc, argv, first)) return *code;
   const fogslam_io::EvalResult r = fogslam_io::Evaluate(o);

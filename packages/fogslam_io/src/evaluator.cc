@@ -108,7 +108,8 @@ std::vector<ScanOdometry> ReadScanOdometry(const std::string& log_path) {
 
 std::vector<Pose2D> CompleteTrajectory(const std::vector<ScanOdometry>& scans,
                                        const std::vector<TrajectoryRow>& trajectory,
-                                       size_t* first_processed_index) {
+                                       size_t* first_processed_index,
+                                       std::vector<bool>* processed_out) {
   if (trajectory.empty()) throw std::invalid_argument("the trajectory is empty");
   if (scans.empty()) throw std::invalid_argument("the log has no laser scans");
   const TimeIndex index(scans);
@@ -127,6 +128,10 @@ std::vector<Pose2D> CompleteTrajectory(const std::vector<ScanOdometry>& scans,
   size_t first = 0;
   while (processed[first] < 0) ++first;
   if (first_processed_index) *first_processed_index = first;
+  if (processed_out) {
+    processed_out->assign(scans.size(), false);
+    for (size_t s = 0; s < scans.size(); ++s) (*processed_out)[s] = processed[s] >= 0;
+  }
   std::vector<Pose2D> poses(scans.size());
   size_t p = first;
   for (size_t s = 0; s < scans.size(); ++s) {
@@ -160,8 +165,18 @@ RelationErrors EvaluateRelations(const std::vector<ScanOdometry>& scans,
     }
     const Pose2D delta = Between(poses[a], poses[b]);
     const Pose2D e = Between(r.delta, delta);
-    out.trans_m.push_back(std::hypot(e.x, e.y));
-    out.rot_deg.push_back(std::fabs(NormalizeAngle(e.theta)) * kRadToDeg);
+    RelationResult row;
+    row.t_a = r.t1;
+    row.t_b = r.t2;
+    row.scan_a = a;
+    row.scan_b = b;
+    row.relation = r.delta;
+    row.estimate = delta;
+    row.trans_err_m = std::hypot(e.x, e.y);
+    row.rot_err_deg = std::fabs(NormalizeAngle(e.theta)) * kRadToDeg;
+    out.trans_m.push_back(row.trans_err_m);
+    out.rot_deg.push_back(row.rot_err_deg);
+    out.rows.push_back(row);
   }
   if (!missing.empty()) {
     std::string msg = std::to_string(missing.size()) +
@@ -240,9 +255,10 @@ EvalResult Evaluate(const EvalOptions& o) {
   const auto scans = ReadScanOdometry(o.log_path);
   if (scans.empty()) throw std::invalid_argument(o.log_path + ": the log has no laser scans");
   std::vector<Pose2D> poses;
+  std::vector<bool> processed;
   size_t first = 0;
   try {
-    poses = CompleteTrajectory(scans, trajectory, &first);
+    poses = CompleteTrajectory(scans, trajectory, &first, &processed);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(o.trajectory_path + " against " + o.log_path + ": " + e.what());
   }
@@ -266,6 +282,8 @@ EvalResult Evaluate(const EvalOptions& o) {
     }
     result.has_ate = true;
   }
+  if (!o.relations_out_path.empty())
+    WriteFileAtomically(o.relations_out_path, RelationsCsv(result.relations, processed));
   return result;
 }
 
@@ -278,6 +296,26 @@ std::string EvalResultJson(const EvalResult& r) {
       .Add("rot_std_deg", r.relations.rot_std_deg);
   if (r.has_ate) j.Add("ate_rmse_m", r.ate.rmse_m);
   return j.str();
+}
+
+std::string RelationsCsv(const RelationErrors& errors, const std::vector<bool>& processed) {
+  std::string out =
+      "t_a,t_b,dx,dy,dtheta,est_dx,est_dy,est_dtheta,trans_err_m,rot_err_deg,a_from,b_from\n";
+  const auto from = [&](size_t scan) {
+    if (scan >= processed.size())
+      throw std::invalid_argument("relation names scan " + std::to_string(scan) + " of " +
+                                  std::to_string(processed.size()));
+    return processed[scan] ? "scan" : "odometry";
+  };
+  char buf[320];
+  for (const auto& r : errors.rows) {
+    std::snprintf(buf, sizeof(buf), "%.6f,%.6f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%s,%s\n",
+                  r.t_a, r.t_b, r.relation.x, r.relation.y, r.relation.theta, r.estimate.x,
+                  r.estimate.y, r.estimate.theta, r.trans_err_m, r.rot_err_deg, from(r.scan_a),
+                  from(r.scan_b));
+    out += buf;
+  }
+  return out;
 }
 
 }  // namespace fogslam_io

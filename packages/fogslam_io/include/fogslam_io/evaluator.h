@@ -44,16 +44,28 @@ constexpr double kTimestampToleranceS = 1e-4;
 // time). Throws std::invalid_argument when the trajectory is empty, or when a row's
 // timestamp matches no scan of the log (naming it), or two rows match one scan.
 // Result[i] belongs to scans[i]. `first_processed_index` (optional) receives the index
-// of the first processed scan.
+// of the first processed scan; `processed` (optional) receives, per scan, whether it is
+// in the trajectory (true) or was completed from odometry (false).
 std::vector<Pose2D> CompleteTrajectory(const std::vector<ScanOdometry>& scans,
                                        const std::vector<TrajectoryRow>& trajectory,
-                                       size_t* first_processed_index = nullptr);
+                                       size_t* first_processed_index = nullptr,
+                                       std::vector<bool>* processed = nullptr);
+
+// One scored relation, in the order of the relations file.
+struct RelationResult {
+  double t_a = 0.0, t_b = 0.0;    // the relation's timestamps (t1, t2)
+  size_t scan_a = 0, scan_b = 0;  // the matched scans (indices into `scans`)
+  Pose2D relation;                // δ*, from the file (theta normalised)
+  Pose2D estimate;                // δ = x_a⁻¹ ⊕ x_b
+  double trans_err_m = 0.0, rot_err_deg = 0.0;
+};
 
 struct RelationErrors {
   size_t relations = 0;
   // Per relation: δ = x_a⁻¹ ⊕ x_b, e = δ*⁻¹ ⊕ δ; trans = |e.xy| (m), rot = |e.θ| (deg).
   std::vector<double> trans_m;
   std::vector<double> rot_deg;
+  std::vector<RelationResult> rows;  // per relation, same order as trans_m / rot_deg
   // Mean and *population* standard deviation (divide by N) of the above.
   double trans_mean_m = 0.0, trans_std_m = 0.0;
   double rot_mean_deg = 0.0, rot_std_deg = 0.0;
@@ -88,6 +100,9 @@ struct EvalOptions {
   std::string trajectory_path;
   std::string relations_path;
   std::string truth_path;  // optional: "" for none
+  // Optional: "" for none. Per-relation CSV (see RelationsCsv), written atomically after
+  // the evaluation succeeded.
+  std::string relations_out_path;
 };
 struct EvalResult {
   size_t scans = 0;
@@ -101,6 +116,13 @@ EvalResult Evaluate(const EvalOptions& options);
 // {"relations":N,"trans_mean_m":…,"trans_std_m":…,"rot_mean_deg":…,"rot_std_deg":…}
 // (+ "ate_rmse_m" when there is an ATE), one line, no newline.
 std::string EvalResultJson(const EvalResult& result);
+
+// Per-relation CSV with a header line:
+//   t_a,t_b,dx,dy,dtheta,est_dx,est_dy,est_dtheta,trans_err_m,rot_err_deg,a_from,b_from
+// timestamps %.6f (s), relation and estimate (m, rad) and errors (m, deg) %.9f; a_from /
+// b_from are "scan" when that end is a processed scan (in the trajectory) and "odometry"
+// when it was completed from odometry. `processed` is indexed like the scans.
+std::string RelationsCsv(const RelationErrors& errors, const std::vector<bool>& processed);
 
 }  // namespace fogslam_io
 
