@@ -193,6 +193,8 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
     }
     const double per =
         moved > 0 ? static_cast<double>(bytes) / moved : config_.migration_bytes_prior;
+    const double horizon =
+        std::max(1.0, static_cast<double>(step_ + 1) / std::max(1, resamplings_));
     for (size_t k = 0; k < names.size(); ++k) {
       // "Current" is where the children are if none moves: on their parents' tiers.
       auto it = natural->find(names[k]);
@@ -200,7 +202,21 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
       const std::string role = names[k].empty() ? "robot" : workers_.at(names[k]).role;
       double bw = role == "cloud" ? ec : re;
       if (per_step && !names[k].empty()) bw = Measured(names[k]).bandwidth_bytes_per_s();
-      mig.migrate_s.push_back(role == "edge" ? 0.0 : per / bw);
+      double move_s = role == "edge" ? 0.0 : per / bw;
+      if (per_step && config_.migrate_by_replay && !names[k].empty()) {
+        // By replay the receiver rebuilds the particle from its scans: about one step of
+        // one particle per step replayed, since the newest ancestor it holds (a tier
+        // holding nothing replays the whole trajectory; one holding particles typically
+        // back to the last plan).
+        const int64_t held = mig.current.back();
+        const int64_t replayed = held > 0 && plan_step_ >= 0 ? step_ - plan_step_ : step_ + 1;
+        move_s +=
+            static_cast<double>(std::max<int64_t>(1, replayed)) * Measured(names[k]).ProcessS();
+      }
+      // A split holds until the next resampling: the moves are paid once for that many
+      // steps (the mean interval so far), the makespan every step.
+      if (per_step) move_s /= horizon;
+      mig.migrate_s.push_back(move_s);
     }
   }
   std::string used = config_.policy;
@@ -297,12 +313,19 @@ std::string Coordinator::MeasureStep() {
   // The first step after a plan waits for its migrations: not the link's time.
   const bool after_plan = plan_step_ >= 0 && step_ == plan_step_ + 1;
   const double scan_bytes = static_cast<double>(current_scan_.getEncodedSize());
+  // While the edge's own worker steps, this loop handles no messages: a result that came
+  // in meanwhile is seen only when the edge's is (its link time is the edge's compute,
+  // not its link's). Such a sample says only "no later than that": it is not fed.
+  auto own = arrival_s_.find(config_.edge_id);
   for (const auto& [id, r] : results_) {
     auto a = arrival_s_.find(id);
     if (a == arrival_s_.end() || r.num_results <= 0) continue;
     const double link = std::max(0.0, a->second - forward_s_ - r.compute_s);
     link_s_[id] = link;
     if (after_plan) continue;
+    if (id != config_.edge_id && own != arrival_s_.end() &&
+        std::fabs(a->second - own->second) < 0.002)
+      continue;
     Measured(id).AddStep(r.num_results, r.compute_s, link, scan_bytes,
                          static_cast<double>(r.getEncodedSize()));
   }
