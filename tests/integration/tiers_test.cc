@@ -34,6 +34,17 @@ using fogslam_test::TempDir;
 constexpr const char* kOutputs[] = {"trajectory.txt", "map.pgm", "map.yaml", "map.bt"};
 constexpr int kSimScans = 300;
 constexpr int kParticles = 10;
+// The fault tests compare the final error with fault-free runs. A fault changes which
+// particles survive from the step it is detected at, which timing decides, so from there it
+// acts like another seed, and losing half the particles at a bad moment can lose the best
+// hypotheses: measured with 20 particles, fault-free seeds 7-11 give 0.035-0.051 m, a cloud
+// silenced past the loss timeout 0.037-0.114 m over five runs, every particle lost 0.065 m.
+// So the simulated runs are checked against a bound a broken refill or map would exceed
+// (three times the worst fault-free seed), and issue 5's "within 10 % of a fault-free run"
+// is asserted on real data (TiersIntel.CloudKilledAndRestartedOnAnIntelPrefix). With 10
+// particles the seeds alone spread 0.034-0.176 m (seeds 7-16), too wide to test against.
+constexpr int kFaultParticles = 20;
+constexpr int kReferenceSeeds[] = {7, 8, 9, 10, 11};
 
 std::string Slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -92,25 +103,33 @@ class TiersTest : public ::testing::Test {
 
   static TempDir* dir_;
 
-  // The translational error of the run in `out` is within 10 % (+ 5 mm) of the
-  // fault-free run's on the whole simulated log (seed 7, one thread, made once).
+  // The translational error of the run in `out` is at most three times (+ 5 mm) the worst
+  // of the fault-free runs (fogslam slam, kFaultParticles, one thread, whole simulated log)
+  // over kReferenceSeeds (made once): see kFaultParticles.
   static void ExpectErrorNearFaultFree(const std::string& out, const char* what) {
-    if (!std::ifstream(Out("slam-full") + "/trajectory.txt").good()) {
-      const auto ref =
-          RunFogslam("slam --log " + Log() + " --particles " + std::to_string(kParticles) +
-                     " --seed 7 --threads 1 --out " + Out("slam-full"));
-      ASSERT_EQ(ref.exit_code, 0) << ref.output;
+    auto error_of = [](const std::string& traj) {
+      const auto e = RunFogslam("eval --json --log " + Log() + " --traj " + traj + " --relations " +
+                                (*dir_ / "sim/sim.relations"));
+      EXPECT_EQ(e.exit_code, 0) << e.output;
+      return JsonNumber(e.output, "trans_mean_m");
+    };
+    static double worst_ref_m = -1.0;
+    if (worst_ref_m < 0.0) {
+      for (const int seed : kReferenceSeeds) {
+        const std::string ref = Out("slam-full-" + std::to_string(seed));
+        const auto r =
+            RunFogslam("slam --log " + Log() + " --particles " + std::to_string(kFaultParticles) +
+                       " --seed " + std::to_string(seed) + " --threads 1 --out " + ref);
+        ASSERT_EQ(r.exit_code, 0) << r.output;
+        const double m = error_of(ref + "/trajectory.txt");
+        std::printf("fault-free, seed %d: %.4f m\n", seed, m);
+        worst_ref_m = std::max(worst_ref_m, m);
+      }
     }
-    const auto e_ref = RunFogslam("eval --json --log " + Log() + " --traj " + Out("slam-full") +
-                                  "/trajectory.txt --relations " + (*dir_ / "sim/sim.relations"));
-    const auto e_run = RunFogslam("eval --json --log " + Log() + " --traj " + out +
-                                  "/trajectory.txt --relations " + (*dir_ / "sim/sim.relations"));
-    ASSERT_EQ(e_ref.exit_code, 0) << e_ref.output;
-    ASSERT_EQ(e_run.exit_code, 0) << e_run.output;
-    const double ref_m = JsonNumber(e_ref.output, "trans_mean_m");
-    const double run_m = JsonNumber(e_run.output, "trans_mean_m");
-    std::printf("translational error: fault-free %.4f m, %s %.4f m\n", ref_m, what, run_m);
-    EXPECT_LE(run_m, 1.10 * ref_m + 0.005);
+    const double run_m = error_of(out + "/trajectory.txt");
+    std::printf("translational error: fault-free seeds up to %.4f m, %s %.4f m\n", worst_ref_m,
+                what, run_m);
+    EXPECT_LE(run_m, 3.0 * worst_ref_m + 0.005);
   }
 
   // In steps.jsonl of the run in `out`: some step lost particles, and cloud-1 stepped
@@ -331,7 +350,7 @@ TEST_F(TiersTest, CloudKilledMidRunIsReplacedAndRejoins) {
   // Two clouds under static_cloud: both hold particles, so when cloud-1 goes the
   // survivor's particles refill its slots; once it is back the broker re-solves and
   // gives it particles again.
-  const pid_t pid = StartRun("--log " + Log() + " --particles " + std::to_string(kParticles) +
+  const pid_t pid = StartRun("--log " + Log() + " --particles " + std::to_string(kFaultParticles) +
                                  " --seed 7 --clouds 2 --policy static_cloud --links " +
                                  Out("kill.links") + " --out " + out,
                              Out("killed.log"));
@@ -383,7 +402,7 @@ TEST_F(TiersTest, CloudSilencedPastTheLossTimeoutResyncsWhenHeardAgain) {
     std::ofstream links(Out("silenced.links"));
     links << "heartbeat_period_s = 0.05\nloss_timeout_s = 0.3\n";
   }
-  const pid_t pid = StartRun("--log " + Log() + " --particles " + std::to_string(kParticles) +
+  const pid_t pid = StartRun("--log " + Log() + " --particles " + std::to_string(kFaultParticles) +
                                  " --seed 7 --clouds 2 --policy static_cloud --links " +
                                  Out("silenced.links") + " --out " + out,
                              Out("silenced.log"));
@@ -424,7 +443,7 @@ TEST_F(TiersTest, EveryParticleLostIsRefilledFromTheEdgesCopy) {
     std::ofstream links(Out("all-lost.links"));
     links << "heartbeat_period_s = 0.05\nloss_timeout_s = 0.3\n";
   }
-  const pid_t pid = StartRun("--log " + Log() + " --particles " + std::to_string(kParticles) +
+  const pid_t pid = StartRun("--log " + Log() + " --particles " + std::to_string(kFaultParticles) +
                                  " --seed 7 --clouds 1 --policy static_cloud --links " +
                                  Out("all-lost.links") + " --out " + out,
                              Out("all-lost.log"));
