@@ -127,6 +127,7 @@ ParamTable TierTable(fogslam_tiers::TierConfig* c) {
   t.AddDouble("deadline_s", &c->deadline_s);
   t.AddBool("measure_full_map", &c->measure_full_map);
   t.AddBool("migrate_by_replay", &c->migrate_by_replay);
+  t.AddBool("replay_recompute", &c->replay_recompute);
   t.AddDouble("prior_robot_particle_s", &c->prior_robot_particle_s);
   t.AddDouble("prior_edge_particle_s", &c->prior_edge_particle_s);
   t.AddDouble("prior_cloud_particle_s", &c->prior_cloud_particle_s);
@@ -143,6 +144,14 @@ ParamTable TierTable(fogslam_tiers::TierConfig* c) {
   t.AddDouble("scan_bytes", &c->scan_bytes);
   t.AddDouble("update_bytes", &c->update_bytes);
   t.AddDouble("migration_bytes_prior", &c->migration_bytes_prior);
+  t.AddString("broker_model", &c->broker_model);
+  t.AddDouble("prior_robot_step_s", &c->prior_robot_step_s);
+  t.AddDouble("prior_edge_step_s", &c->prior_edge_step_s);
+  t.AddDouble("prior_cloud_step_s", &c->prior_cloud_step_s);
+  t.AddDouble("broker_serial_s", &c->broker_serial_s);
+  t.AddDouble("broker_edge_serial_s", &c->broker_edge_serial_s);
+  t.AddDouble("broker_idle_decay", &c->broker_idle_decay);
+  t.AddDouble("broker_drift_fraction", &c->broker_drift_fraction);
   t.AddDouble("exit_after_s", &c->exit_after_s);
   return t;
 }
