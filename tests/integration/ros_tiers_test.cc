@@ -409,9 +409,17 @@ TEST(Nodelets, LoadAndUnloadCleanly) {
   for (int round = 0; round < 2; ++round) {
     SCOPED_TRACE("round " + std::to_string(round));
     if (round == 1) {
-      // Threads and file descriptors (LCM sockets among them) of the idle manager.
+      // Threads and file descriptors (LCM sockets among them) of the idle manager, once
+      // they have stopped changing: ROS closes the first round's connections lazily.
       threads0 = CountEntries(proc + "/task");
       fds0 = CountEntries(proc + "/fd");
+      for (int settled = 0, tries = 0; settled < 5 && tries < 100; ++tries) {
+        ros::WallDuration(0.1).sleep();
+        const int t = CountEntries(proc + "/task"), f = CountEntries(proc + "/fd");
+        settled = (t == threads0 && f == fds0) ? settled + 1 : 0;
+        threads0 = t;
+        fds0 = f;
+      }
       ASSERT_GT(threads0, 0);
     }
     for (const auto& [name, type] : tiers) {
@@ -441,17 +449,18 @@ TEST(Nodelets, LoadAndUnloadCleanly) {
     EXPECT_TRUE(list.response.nodelets.empty());
     EXPECT_TRUE(manager.running()) << manager.output();
   }
-  // Every thread joined, every LCM handle closed (ROS connections may take a moment).
+  // Every thread joined, every LCM handle closed (ROS connections may take a moment, and
+  // may also close one the idle count still had: fewer is no leak).
   int threads = 0, fds = 0;
   SpinUntil(
       [&] {
         threads = CountEntries(proc + "/task");
         fds = CountEntries(proc + "/fd");
-        return threads == threads0 && fds == fds0;
+        return threads <= threads0 && fds <= fds0;
       },
       10.0);
-  EXPECT_EQ(threads, threads0);
-  EXPECT_EQ(fds, fds0);
+  EXPECT_LE(threads, threads0);
+  EXPECT_LE(fds, fds0);
   EXPECT_TRUE(manager.Interrupt());
 }
 
