@@ -6,7 +6,7 @@ and ROBOTLASER1 lines, odometry = the base pose on the line), the trajectory and
 relations itself, with numpy.
 
   eval_relations.py --log L --traj T --relations R [--truth TRUTH] [--json]
-                    [--relations-out CSV]
+                    [--relations-out CSV] [--odometry-lead-s S]
   eval_relations.py --log L --odom-traj OUT [--gate-trans-m 1.0] [--gate-rot-rad 0.5]
 
 For each relation (ta, tb, d*): d = x_a^-1 (+) x_b; e = d*^-1 (+) d; translational error
@@ -17,7 +17,8 @@ in log order, or the first processed scan for scans before it. Timestamps match 
 SE(2) alignment to the truth. --relations-out writes the per-relation CSV that
 `fogslam eval --relations-out` writes (same header and columns; a_from/b_from "scan" for
 a processed scan, "odometry" for one completed from odometry), via a temp file + rename.
-The second form writes an odometry-only trajectory: the scans passing a 1 m / 0.5 rad
+--odometry-lead-s re-times the odometry like fogslam's [reader] odometry_lead_s (the
+pose at ipc_timestamp - S, interpolated between the scans' own). The second form writes an odometry-only trajectory: the scans passing a 1 m / 0.5 rad
 gate (first scan included), pose = odometry.
 """
 import argparse
@@ -62,7 +63,7 @@ def open_text(path):
     return open(path, 'r')
 
 
-def read_log(path):
+def read_log(path, lead_s=0.0):
     """(timestamps, odometry (n,3)) of every laser scan, in log order."""
     ts, odom = [], []
     with open_text(path) as f:
@@ -90,7 +91,29 @@ def read_log(path):
                 sys.exit('%s:%d: malformed %s line (%s)' % (path, line_no, tok[0], e))
     if not ts:
         sys.exit('%s: no laser scans' % path)
-    return np.array(ts), np.array(odom)
+    ts, odom = np.array(ts), np.array(odom)
+    if lead_s > 0:
+        odom = retime(path, ts, odom, lead_s)
+    return ts, odom
+
+
+def retime(path, ts, odom, lead_s):
+    """Odometry at ts - lead_s, interpolated between the scans' own (fogslam's
+    ReaderOptions::odometry_lead_s); before the first scan: the first scan's."""
+    if np.any(np.diff(ts) < 0):
+        sys.exit('%s: --odometry-lead-s needs non-decreasing timestamps' % path)
+    q = ts - lead_s
+    out = np.repeat(odom[:1], len(ts), axis=0)
+    j = np.searchsorted(ts, q, side='right') - 1  # last scan at or before q
+    for i in np.nonzero(j >= 0)[0]:
+        a = j[i]
+        if a + 1 >= len(ts) or ts[a] == q[i]:
+            out[i] = odom[a]
+            continue
+        f = (q[i] - ts[a]) / (ts[a + 1] - ts[a])
+        out[i, :2] = odom[a, :2] + f * (odom[a + 1, :2] - odom[a, :2])
+        out[i, 2] = wrap(odom[a, 2] + f * wrap(odom[a + 1, 2] - odom[a, 2]))
+    return out
 
 
 def read_table(path, cols, what):
@@ -136,8 +159,8 @@ def write_relations_csv(path, rel, dstar, d, trans, rot, from_a, from_b):
     os.replace(tmp, path)
 
 
-def evaluate(log, traj_path, rel_path, truth_path=None, relations_out=None):
-    ts, odom = read_log(log)
+def evaluate(log, traj_path, rel_path, truth_path=None, relations_out=None, lead_s=0.0):
+    ts, odom = read_log(log, lead_s)
     order = np.argsort(ts, kind='stable')
     sts = ts[order]
     traj = read_table(traj_path, 4, 'ipc_timestamp x y theta')
@@ -207,13 +230,17 @@ def main():
     ap.add_argument('--odom-traj', help='write the gated odometry trajectory here and exit')
     ap.add_argument('--gate-trans-m', type=float, default=1.0)
     ap.add_argument('--gate-rot-rad', type=float, default=0.5)
+    ap.add_argument('--odometry-lead-s', type=float, default=0.0,
+                    help="re-time the odometry as fogslam's [reader] odometry_lead_s does")
     a = ap.parse_args()
     if a.odom_traj:
         print('%d rows -> %s' % (write_odom_traj(a.log, a.odom_traj, a.gate_trans_m, a.gate_rot_rad), a.odom_traj))
         return
     if not a.traj or not a.relations:
         ap.error('--traj and --relations are required')
-    r = evaluate(a.log, a.traj, a.relations, a.truth, a.relations_out)
+    if not 0 <= a.odometry_lead_s <= 10:
+        ap.error('--odometry-lead-s must be in [0, 10]')
+    r = evaluate(a.log, a.traj, a.relations, a.truth, a.relations_out, a.odometry_lead_s)
     if a.json:
         print(json.dumps(r, separators=(',', ':')))
     else:

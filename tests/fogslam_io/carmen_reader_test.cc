@@ -2,7 +2,9 @@
 // no-return marking and malformed input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -427,6 +429,73 @@ TEST(CarmenReaderErrors, WrongFieldCount) {
                       "FLASER 3 1 2 3 0 0 0 0 0 0 1.0 host 0\n"
                       "FLASER 3 1 2 0 0 0 0 0 0 1.0 host 0\n");
   ExpectLogError(path, 4, "expected 14 fields");
+}
+
+TEST(CarmenReader, OdometryLeadRetimesTheOdometry) {
+  TempDir dir;
+  const std::string path = dir / "log.clf";
+  // Scans every 0.5 s; odometry x = t, theta turns 0.4 rad per 0.5 s and wraps past pi;
+  // the laser pose is 0.1 m ahead of the odometry pose on every line.
+  std::string text;
+  for (int k = 0; k < 8; ++k) {
+    const double t = 0.5 * k;
+    const double theta = std::remainder(2.9 + 0.8 * t, 2.0 * M_PI);
+    char line[256];
+    std::snprintf(line, sizeof(line), "FLASER 2 1 1 %.6f %.6f %.6f %.6f 0 %.6f %.3f host 0\n",
+                  t + 0.1 * std::cos(theta), 0.1 * std::sin(theta), theta, t, theta, 100.0 + t);
+    text += line;
+  }
+  WriteFile(path, text);
+  const auto plain = ReadAll(path);
+  ReaderOptions options;
+  options.odometry_lead_s = 1.2;
+  const auto retimed = ReadAll(path, options);
+  ASSERT_EQ(plain.size(), 8u);
+  ASSERT_EQ(retimed.size(), 8u);
+  for (size_t k = 0; k < 8; ++k) {
+    const double t = 0.5 * k;
+    EXPECT_EQ(retimed[k].ipc_timestamp, plain[k].ipc_timestamp) << k;
+    EXPECT_NEAR(retimed[k].laser_offset.x, 0.1, 1e-5) << k;
+    EXPECT_NEAR(plain[k].odom.x, t, 1e-9) << k;
+    // The odometry at t - 1.2 s (the first scan's before t = 1.2 s).
+    const double when = std::max(0.0, t - 1.2);
+    EXPECT_NEAR(retimed[k].odom.x, when, 1e-6) << k;
+    EXPECT_NEAR(retimed[k].odom.y, 0.0, 1e-12) << k;
+    const double theta = std::remainder(2.9 + 0.8 * when, 2.0 * M_PI);
+    EXPECT_NEAR(std::remainder(retimed[k].odom.theta - theta, 2.0 * M_PI), 0.0, 1e-5) << k;
+  }
+}
+
+TEST(CarmenReaderErrors, OdometryLeadNeedsOrderedTimestampsAndAValidValue) {
+  TempDir dir;
+  const std::string path = dir / "log.clf";
+  WriteFile(path,
+            "FLASER 2 1 1 0 0 0 0 0 0 2.0 host 0\n"
+            "FLASER 2 1 1 0 0 0 0 0 0 1.0 host 0\n");
+  EXPECT_EQ(CountScans(path), 2);  // without the option the order does not matter
+  ReaderOptions options;
+  options.odometry_lead_s = 0.5;
+  try {
+    ReadAll(path, options);
+    ADD_FAILURE() << "no error";
+  } catch (const LogError& e) {
+    EXPECT_EQ(e.line(), 2);
+    EXPECT_NE(std::string(e.what()).find("earlier than the previous"), std::string::npos)
+        << e.what();
+  }
+  for (double bad : {-0.1, 11.0, std::nan("")}) {
+    options.odometry_lead_s = bad;
+    EXPECT_NE(options.Validate().find("odometry_lead_s"), std::string::npos) << bad;
+    EXPECT_THROW(OpenLog(path, options), LogError) << bad;
+  }
+  options.odometry_lead_s = 0.5;
+  WriteFile(dir / "x.rawlog", "");
+  try {
+    OpenLog(dir / "x.rawlog", options);
+    ADD_FAILURE() << "no error";
+  } catch (const LogError& e) {
+    EXPECT_NE(std::string(e.what()).find("CARMEN logs only"), std::string::npos) << e.what();
+  }
 }
 
 TEST(CarmenReaderErrors, NonNumericRange) {

@@ -299,14 +299,17 @@ void ExpectCsvMatchesSummary(const CsvRows& csv, const std::string& json) {
   }
 }
 
+// python_args: what the Python needs to read the log as `fogslam eval` does with the
+// shipped config it chooses ([reader] section).
 void ExpectAgreement(const std::string& log, const std::string& traj, const std::string& rel,
-                     const std::string& truth = "") {
+                     const std::string& truth = "", const std::string& python_args = "") {
   TempDir out;
   std::string args = "--log " + log + " --traj " + traj + " --relations " + rel + " --json";
   if (!truth.empty()) args += " --truth " + truth;
   const auto ours = RunFogslam("eval " + args + " --relations-out " + (out / "ours.csv"));
   ASSERT_EQ(ours.exit_code, 0) << ours.output;
-  const std::string theirs = PythonEval(args + " --relations-out " + (out / "theirs.csv"));
+  const std::string theirs =
+      PythonEval(args + python_args + " --relations-out " + (out / "theirs.csv"));
   // Per relation: the same rows, in the same order, with the same ends from odometry.
   const CsvRows a = ReadRelationsCsv(out / "ours.csv"), b = ReadRelationsCsv(out / "theirs.csv");
   ExpectCsvMatchesSummary(a, ours.output);
@@ -495,18 +498,19 @@ TEST_F(SimWorld, RelationsOutHasOneRowPerRelationWithThePrintedMeanAndStd) {
 
 // --- agreement with tools/eval_relations.py on the shared logs ----------------------
 
-void AgreeOnDataset(const std::string& log, const std::string& rel) {
+void AgreeOnDataset(const std::string& log, const std::string& rel,
+                    const std::string& python_args = "") {
   TempDir dir;
   const size_t rows = WriteGatedOdometry(log, dir / "odom.txt");
   EXPECT_GT(rows, 100u);
-  ExpectAgreement(log, dir / "odom.txt", rel);
+  ExpectAgreement(log, dir / "odom.txt", rel, "", python_args);
   // A trajectory that is not the odometry (a growing drift applied to each processed
   // pose), so completing the skipped scans really composes x_p with odometry increments.
   auto traj = ReadTrajectory(dir / "odom.txt");
   for (size_t i = 0; i < traj.size(); ++i)
     traj[i].pose = Compose({0.01 * i, -0.02 * i, 0.003 * i}, traj[i].pose);
   WriteTrajectory(traj, dir / "drifted.txt");
-  ExpectAgreement(log, dir / "drifted.txt", rel);
+  ExpectAgreement(log, dir / "drifted.txt", rel, "", python_args);
 }
 
 TEST(EvalAgreementTest, Intel) {
@@ -527,7 +531,8 @@ TEST(EvalAgreementTest, Fr079) {
 TEST(EvalAgreementTest, MitKillian) {
   FOGSLAM_REQUIRE_DATASET(log, "mit-killian.reconstructed.clf.gz");
   FOGSLAM_REQUIRE_DATASET(rel, "mit-killian.relations");
-  AgreeOnDataset(log, rel);
+  // mit-killian.ini's [reader] odometry_lead_s, which `fogslam eval` applies by default.
+  AgreeOnDataset(log, rel, " --odometry-lead-s 0.63");
 }
 
 }  // namespace

@@ -29,8 +29,9 @@ TEST(OptionsTest, ValidateNamesTheBadField) {
 
 TEST(OptionsTest, LoadsKeysOverTheDefaults) {
   fogslam_test::TempDir dir;
-  const auto o = LoadOptions(Write(dir, "[slam]\nusable_range_m = 12.5\nproposal = gmapping\n"
-                                        "kernel_size = 2\nno_return_clears = true\n"));
+  const auto o = LoadOptions(Write(dir,
+                                   "[slam]\nusable_range_m = 12.5\nproposal = gmapping\n"
+                                   "kernel_size = 2\nno_return_clears = true\n"));
   EXPECT_DOUBLE_EQ(o.usable_range_m, 12.5);
   EXPECT_EQ(o.proposal, ProposalMode::kGmapping);
   EXPECT_EQ(o.kernel_size, 2);
@@ -56,10 +57,39 @@ TEST(OptionsTest, UnknownKeysBadValuesAndInvalidFieldsAreNamed) {
   EXPECT_THROW(LoadOptions(dir / "missing.ini"), std::runtime_error);
 }
 
+TEST(OptionsTest, ReaderSectionLoadsAndBadKeysOrValuesAreNamed) {
+  fogslam_test::TempDir dir;
+  const std::string path = Write(dir, "[slam]\nbeam_skip = 1\n[reader]\nodometry_lead_s = 0.25\n");
+  EXPECT_EQ(LoadReaderOptions(path).odometry_lead_s, 0.25);
+  EXPECT_EQ(LoadOptions(path).beam_skip, 1);  // [reader] is a known section
+  EXPECT_EQ(LoadReaderOptions(Write(dir, "[slam]\nbeam_skip = 1\n")).odometry_lead_s, 0.0);
+  for (const char* bad : {"[reader]\nodometry_lead_s = -0.5\n", "[reader]\nodometry_lead_s = x\n",
+                          "[reader]\nodometry_lag_s = 1\n"}) {
+    const std::string p = Write(dir, bad);
+    for (int loader = 0; loader < 2; ++loader) {
+      try {
+        if (loader == 0)
+          LoadReaderOptions(p);
+        else
+          LoadOptions(p);
+        ADD_FAILURE() << "no error: " << bad;
+      } catch (const std::runtime_error& e) {
+        const std::string m = e.what();
+        EXPECT_NE(m.find(p), std::string::npos) << m;
+        EXPECT_NE(m.find("[reader]"), std::string::npos) << m;
+        EXPECT_NE(m.find("odometry_l"), std::string::npos) << m;
+      }
+    }
+  }
+}
+
 TEST(OptionsTest, ShippedConfigsLoadAndAreChosenByName) {
   for (const char* n : {"intel", "aces", "fr079", "mit-killian", "sim"}) {
     const std::string path = ShippedConfigDir() + "/" + n + ".ini";
     EXPECT_NO_THROW(LoadOptions(path)) << path;
+    // Only Killian's odometry runs ahead of its laser (mit-killian.ini).
+    EXPECT_EQ(LoadReaderOptions(path).odometry_lead_s, std::string(n) == "mit-killian" ? 0.63 : 0.0)
+        << path;
   }
   EXPECT_EQ(ChooseConfig("/data/intel.clf.gz", ""), ShippedConfigDir() + "/intel.ini");
   EXPECT_EQ(ChooseConfig("/x/mit-killian.reconstructed.clf.gz", ""),

@@ -1,10 +1,13 @@
 // fogslam eval: the relation metric of Kuemmerle et al. 2009 (DESIGN.md section 8).
 #include <cstdio>
 #include <iostream>
+#include <string>
 
 #include "commands.h"
 #include "fogslam_cli/flags.h"
 #include "fogslam_io/evaluator.h"
+#include "fogslam_io/log_reader.h"
+#include "fogslam_rbpf/options.h"
 
 namespace fogslam_cli {
 
@@ -32,8 +35,26 @@ int RunEval(int argc, char** argv, int first) {
                   "est_dy,est_dtheta,trans_err_m,rot_err_deg,a_from,b_from; m, rad, deg; "
                   "a_from/b_from: 'scan' for a processed scan, 'odometry' for one completed "
                   "from odometry); written via a temp file and a rename, nothing on error");
+  std::string config_path;
+  flags.AddString("config", &config_path,
+                  "filter .ini whose [reader] section says how to read the log (as fogslam "
+                  "slam did); default: the shipped config chosen from the log's header or "
+                  "name, as fogslam slam chooses it; 'none': the log as written");
   flags.AddBool("json", &json, "print one JSON line instead of text");
   if (auto code = ParseOrExit(flags, argc, argv, first)) return *code;
+  if (config_path.empty()) {
+    auto reader = fogslam_io::OpenLog(o.log_path);
+    fogslam_io::LaserScan scan;
+    reader->Next(&scan);
+    config_path = fogslam_rbpf::ChooseConfig(o.log_path, reader->info().header);
+  }
+  try {
+    if (!config_path.empty() && config_path != "none")
+      o.reader_options = fogslam_rbpf::LoadReaderOptions(config_path);
+  } catch (const std::exception& e) {
+    std::cerr << "fogslam eval: error: " << e.what() << "\n";
+    return 2;
+  }
   const fogslam_io::EvalResult r = fogslam_io::Evaluate(o);
   if (json) {
     std::printf("%s\n", fogslam_io::EvalResultJson(r).c_str());

@@ -97,13 +97,19 @@ int RunSlam(int argc, char** argv, int first) {
   if (config_path.empty())
     config_path = fogslam_rbpf::ChooseConfig(log_path, reader->info().header);
   fogslam_rbpf::FilterOptions options;
+  fogslam_io::ReaderOptions reader_options;
   if (!config_path.empty()) {
     try {
       options = fogslam_rbpf::LoadOptions(config_path);
+      reader_options = fogslam_rbpf::LoadReaderOptions(config_path);
     } catch (const std::exception& e) {
       std::cerr << "fogslam slam: error: " << e.what() << "\n";
       return 2;
     }
+  }
+  if (reader_options.odometry_lead_s != 0.0) {  // the config's [reader]: read it again
+    reader = fogslam_io::OpenLog(log_path, reader_options);
+    reader->Next(&scan);
   }
   if (!MakeDir(out_dir)) {
     std::cerr << "fogslam slam: error: " << out_dir << ": cannot create directory\n";

@@ -15,13 +15,21 @@
 // (SICK LMS), step pi/n for an even n (180 -> 1 deg, 360 -> 0.5 deg), pi/(n-1) for an
 // odd n (181, 361: both ends included). ROBOTLASER1 states start angle and resolution.
 //
+// Odometry lead. With ReaderOptions::odometry_lead_s > 0, each scan's odometry is
+// re-timed: interpolated from the odometry poses of this and the earlier scan lines (not
+// ODOM lines) at ipc_timestamp - odometry_lead_s. MIT Killian Court needs it: its laser
+// rotates like its odometry did ~0.63 s (1.4 scans) earlier (mit-killian.ini).
+// ipc_timestamps must then not decrease.
+//
 // No return. max_range_m is ReaderOptions::max_range_m when > 0, else the log's
 // (ROBOTLASER1's maximum_range field for that line, PARAM robot_front_laser_max for
 // FLASER), else kDefaultNoReturnRangeM.
 #include <charconv>
 #include <cmath>
+#include <deque>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "fogslam_io/geometry.h"
@@ -183,8 +191,34 @@ class CarmenReader final : public LogReaderInterface {
       scan->laser_offset = derived;
       ++info_.laser_pose_mismatches;
     }
+    if (options_.odometry_lead_s > 0.0) RetimeOdometry(scan);
     scan->source = source_.path() + ":" + std::to_string(source_.line_number());
     MarkNoReturns(scan);
+  }
+
+  // Replaces scan->odom by the odometry at ipc_timestamp - odometry_lead_s (see the
+  // header comment); odom_history_ keeps the lines still needed for that.
+  void RetimeOdometry(LaserScan* scan) {
+    const double t = scan->ipc_timestamp;
+    if (!odom_history_.empty() && t < odom_history_.back().first) {
+      Fail("ipc_timestamp " + std::to_string(t) + " is earlier than the previous scan's (" +
+           std::to_string(odom_history_.back().first) + "); odometry_lead_s needs them in order");
+    }
+    odom_history_.emplace_back(t, scan->odom);
+    const double when = t - options_.odometry_lead_s;
+    // Drop the lines no later query needs: keep the last one at or before `when`.
+    while (odom_history_.size() > 1 && odom_history_[1].first <= when) odom_history_.pop_front();
+    const auto& a = odom_history_.front();
+    if (when <= a.first || odom_history_.size() == 1) {
+      scan->odom = a.second;
+      return;
+    }
+    const auto& b = odom_history_[1];
+    const double f = (when - a.first) / (b.first - a.first);  // b.first > when > a.first
+    scan->odom.x = a.second.x + f * (b.second.x - a.second.x);
+    scan->odom.y = a.second.y + f * (b.second.y - a.second.y);
+    scan->odom.theta =
+        NormalizeAngle(a.second.theta + f * NormalizeAngle(b.second.theta - a.second.theta));
   }
 
   // FLASER n r1..rn x y theta odom_x odom_y odom_theta ipc_timestamp host logger_ts
@@ -292,6 +326,7 @@ class CarmenReader final : public LogReaderInterface {
   LogInfo info_;
   std::vector<std::string_view> tokens_;
   bool seen_message_ = false;
+  std::deque<std::pair<double, Pose2D>> odom_history_;  // (ipc_timestamp, odom), odometry_lead_s
   double param_max_range_m_ = 0.0;
   double flaser_max_range_m_ = kDefaultNoReturnRangeM;
 };

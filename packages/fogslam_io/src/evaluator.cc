@@ -98,8 +98,9 @@ void WriteRelations(const std::vector<Relation>& relations, const std::string& p
   WriteFileAtomically(path, out);
 }
 
-std::vector<ScanOdometry> ReadScanOdometry(const std::string& log_path) {
-  auto reader = OpenLog(log_path);
+std::vector<ScanOdometry> ReadScanOdometry(const std::string& log_path,
+                                           const ReaderOptions& reader_options) {
+  auto reader = OpenLog(log_path, reader_options);
   std::vector<ScanOdometry> out;
   LaserScan scan;
   while (reader->Next(&scan)) out.push_back({scan.ipc_timestamp, scan.odom});
@@ -252,7 +253,7 @@ EvalResult Evaluate(const EvalOptions& o) {
     throw std::invalid_argument(o.trajectory_path + ": the trajectory has no rows");
   std::vector<TrajectoryRow> truth;
   if (!o.truth_path.empty()) truth = ReadTrajectory(o.truth_path);
-  const auto scans = ReadScanOdometry(o.log_path);
+  const auto scans = ReadScanOdometry(o.log_path, o.reader_options);
   if (scans.empty()) throw std::invalid_argument(o.log_path + ": the log has no laser scans");
   std::vector<Pose2D> poses;
   std::vector<bool> processed;

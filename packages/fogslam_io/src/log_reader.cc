@@ -49,6 +49,9 @@ std::string ReaderOptions::Validate() const {
   if (!std::isfinite(max_range_m) || max_range_m < 0.0) {
     return "max_range_m must be >= 0 (0: the log's own), got " + std::to_string(max_range_m);
   }
+  if (!std::isfinite(odometry_lead_s) || odometry_lead_s < 0.0 || odometry_lead_s > 10.0) {
+    return "odometry_lead_s must be in [0, 10] s, got " + std::to_string(odometry_lead_s);
+  }
   if (scan_topic.empty() || scan_topic == "/") return "scan_topic must not be empty";
   if (odom_frame.empty()) return "odom_frame must not be empty";
   if (base_frame.empty()) return "base_frame must not be empty";
@@ -73,11 +76,16 @@ std::unique_ptr<LogReaderInterface> OpenLog(const std::string& path, const Reade
     if (f == nullptr) throw LogError(path, 0, std::string("cannot open: ") + std::strerror(errno));
     std::fclose(f);
   }
-  if (StartsWithBagMagic(path)) return OpenBag(path, options);
+  const bool bag = StartsWithBagMagic(path);
+  const bool rawlog = EndsWith(path, ".rawlog") || EndsWith(path, ".rawlog.gz");
+  if (options.odometry_lead_s > 0.0 && (bag || rawlog)) {
+    throw LogError(path, 0, "bad reader options: odometry_lead_s is for CARMEN logs only");
+  }
+  if (bag) return OpenBag(path, options);
   if (EndsWith(path, ".bag")) {
     throw LogError(path, 0, "named .bag but has no #ROSBAG header");
   }
-  if (EndsWith(path, ".rawlog") || EndsWith(path, ".rawlog.gz")) {
+  if (rawlog) {
     return OpenRawlog(path, options);
   }
   return OpenCarmenLog(path, options);

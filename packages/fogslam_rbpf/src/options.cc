@@ -38,7 +38,42 @@ std::string Trim(std::string s) {
   return s.substr(i);
 }
 
+// The [reader] section (fogslam_io::ReaderOptions fields, see LoadReaderOptions).
+fogslam_io::ReaderOptions ParseReaderSection(const mrpt::config::CConfigFile& cfg,
+                                             std::vector<std::string>* errors) {
+  fogslam_io::ReaderOptions o;
+  std::vector<std::string> names;
+  cfg.getAllKeys("reader", names);
+  for (const auto& name : names) {
+    const std::string value = Trim(cfg.read_string("reader", name, ""));
+    if (name != "odometry_lead_s") {
+      errors->push_back("unknown key '" + name + "' in [reader]");
+    } else if (!ParseDouble(value, &o.odometry_lead_s)) {
+      errors->push_back("bad value '" + value + "' for key '" + name + "' in [reader]");
+    }
+  }
+  const std::string problem = o.Validate();
+  if (!problem.empty()) errors->push_back("[reader] " + problem);
+  return o;
+}
+
 }  // namespace
+
+fogslam_io::ReaderOptions LoadReaderOptions(const std::string& path) {
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) {
+    throw std::runtime_error(path + ": config file not found");
+  }
+  mrpt::config::CConfigFile cfg(path);
+  std::vector<std::string> errors;
+  fogslam_io::ReaderOptions o = ParseReaderSection(cfg, &errors);
+  if (!errors.empty()) {
+    std::string msg = path + ": bad config:";
+    for (const auto& e : errors) msg += "\n  " + e;
+    throw std::runtime_error(msg);
+  }
+  return o;
+}
 
 std::vector<std::string> FilterOptions::Validate() const {
   std::vector<std::string> e;
@@ -160,8 +195,9 @@ FilterOptions LoadOptions(const std::string& path) {
   std::vector<std::string> sections;
   cfg.getAllSections(sections);
   for (const auto& sec : sections) {
-    if (sec != "slam") errors.push_back("unknown section [" + sec + "]");
+    if (sec != "slam" && sec != "reader") errors.push_back("unknown section [" + sec + "]");
   }
+  ParseReaderSection(cfg, &errors);  // its errors too, so that one load names them all
   std::vector<std::string> names;
   cfg.getAllKeys("slam", names);
   for (const auto& name : names) {

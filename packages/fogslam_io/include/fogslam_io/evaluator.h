@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "fogslam_io/map_writers.h"
+#include "fogslam_io/log_reader.h"
 #include "fogslam_io/types.h"
 
 namespace fogslam_io {
@@ -32,7 +33,8 @@ struct ScanOdometry {
   Pose2D odom;
 };
 // Reads a whole log through OpenLog(); throws LogError on bad input.
-std::vector<ScanOdometry> ReadScanOdometry(const std::string& log_path);
+std::vector<ScanOdometry> ReadScanOdometry(const std::string& log_path,
+                                           const ReaderOptions& reader_options = {});
 
 // Timestamps within this many seconds are the same scan.
 constexpr double kTimestampToleranceS = 1e-4;
@@ -103,6 +105,9 @@ struct EvalOptions {
   // Optional: "" for none. Per-relation CSV (see RelationsCsv), written atomically after
   // the evaluation succeeded.
   std::string relations_out_path;
+  // How the log is read (odometry_lead_s: as the filter read it, so that scans completed
+  // from odometry use the same odometry).
+  ReaderOptions reader_options;
 };
 struct EvalResult {
   size_t scans = 0;

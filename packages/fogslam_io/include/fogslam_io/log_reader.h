@@ -73,6 +73,14 @@ struct ReaderOptions {
   // maximum_range field, MRPT maxRange, LaserScan range_max), else
   // kDefaultNoReturnRangeM.
   double max_range_m = 0.0;
+  // CARMEN only: the odometry pose written with a scan is the robot's pose this many
+  // seconds after the scan was taken (a laser whose data reaches the logger late, so
+  // that the pose interpolated at its ipc_timestamp runs ahead of it). > 0: each scan's
+  // odometry (LaserScan::odom) is the odometry of the log's scan lines interpolated
+  // (linearly, the angle on the shortest arc) at ipc_timestamp - odometry_lead_s; scans
+  // earlier than that in the log get the first scan's odometry. laser_offset and
+  // ipc_timestamp are unchanged. 0: as written. Must be in [0, 10].
+  double odometry_lead_s = 0.0;
   // Bag topics ("scan" and "/scan" are the same topic). When odom_topic is empty or not
   // in the bag, odometry comes from /tf (odom_frame -> base_frame), interpolated to each
   // scan's stamp.

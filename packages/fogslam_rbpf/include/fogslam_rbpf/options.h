@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "fogslam_io/log_reader.h"
+
 namespace fogslam_rbpf {
 
 enum class ProposalMode {
@@ -87,6 +89,11 @@ struct FilterOptions {
 // std::runtime_error naming the file and every unknown key, bad value or failed
 // Validate() field.
 FilterOptions LoadOptions(const std::string& path);
+
+// The [reader] section of the same file over fogslam_io's defaults: how the log is read
+// (key: odometry_lead_s, fogslam_io::ReaderOptions). Throws std::runtime_error naming the
+// file and every unknown key or bad value. LoadOptions checks this section too.
+fogslam_io::ReaderOptions LoadReaderOptions(const std::string& path);
 
 // The shipped config for a log: by --config when given, else by the log's header or
 // file name (intel, aces, fr079, mit-killian, sim), else "" (use the defaults).
