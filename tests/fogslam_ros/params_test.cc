@@ -135,8 +135,12 @@ TEST(FilterParams, ShippedConfigsLoadTheSameAsTheIniLoader) {
     ASSERT_TRUE(in) << "shipped config missing";
     XmlRpc::XmlRpcValue t;
     int keys = 0;
+    // Only the filter's section: [reader] (the log reader's options, e.g. Killian's
+    // odometry_lead_s) has no ROS counterpart; a node reads no CARMEN log.
+    bool filter_section = true;
     for (std::string line; std::getline(in, line);) {
-      if (line.empty() || line[0] == '#' || line[0] == '[') continue;
+      if (!line.empty() && line[0] == '[') filter_section = line.rfind("[slam]", 0) == 0;
+      if (line.empty() || line[0] == '#' || line[0] == '[' || !filter_section) continue;
       const auto eq = line.find('=');
       ASSERT_NE(eq, std::string::npos) << line;
       auto trim = [](std::string s) {
