@@ -42,6 +42,15 @@ struct Enumerated {
   bool tie_found = false;
 };
 
+// Tier i's migration time with x_i particles: joining ones at migrate_s, leaving ones at
+// migrate_out_s (migrate_s when empty).
+double MoveTime(const Model& m, const Migration& mig, int i, int64_t x) {
+  const int64_t cur = m.tiers[i].available ? mig.current[i] : 0;
+  const double out = mig.migrate_out_s.empty() ? mig.migrate_s[i] : mig.migrate_out_s[i];
+  return x > cur ? static_cast<double>(x - cur) * mig.migrate_s[i]
+                 : static_cast<double>(cur - x) * out;
+}
+
 // Every split of `n` over the tiers, recursively; returns the minimum objective.
 void Enumerate(const Model& m, const Migration* mig, int64_t n, int k, std::vector<int64_t>* x,
                std::vector<int64_t>* max_count, Enumerated* best) {
@@ -53,10 +62,7 @@ void Enumerate(const Model& m, const Migration* mig, int64_t n, int k, std::vect
     for (int i = 0; i < tiers; ++i) {
       cost += m.tiers[i].cost * static_cast<double>((*x)[i]);
       time = std::max(time, static_cast<double>((*x)[i]) * m.tiers[i].time_s);
-      if (mig != nullptr) {
-        const int64_t cur = m.tiers[i].available ? mig->current[i] : 0;
-        move = std::max(move, static_cast<double>(std::llabs((*x)[i] - cur)) * mig->migrate_s[i]);
-      }
+      if (mig != nullptr) move = std::max(move, MoveTime(m, *mig, i, (*x)[i]));
     }
     const double obj = cost + m.rho * time + m.rho * move;
     if (best->tie_window >= 0) {
@@ -130,10 +136,8 @@ std::string Compare(const Model& m, const SolveResult& r, const Enumerated& e,
   // The reported objective is the split's own.
   double move = 0;
   if (mig != nullptr) {
-    for (size_t k = 0; k < r.x.size(); ++k) {
-      const int64_t cur = m.tiers[k].available ? mig->current[k] : 0;
-      move = std::max(move, static_cast<double>(std::llabs(r.x[k] - cur)) * mig->migrate_s[k]);
-    }
+    for (size_t k = 0; k < r.x.size(); ++k)
+      move = std::max(move, MoveTime(m, *mig, static_cast<int>(k), r.x[k]));
   }
   const double own = SplitCost(m, r.x) + m.rho * SplitMakespan(m, r.x) + m.rho * move;
   if (std::fabs(own - r.objective) > 1e-12 * std::fabs(own)) return "objective is not the split's";
@@ -319,6 +323,37 @@ TEST(SolverTest, MigrationAwareMatchesEnumeration) {
   EXPECT_GT(choices, 800) << "too few instances with a real choice";
 }
 
+TEST(SolverTest, AsymmetricMigrationMatchesEnumeration) {
+  // Joining a tier costs the receiver's replay, leaving it only the link: separate costs.
+  Draw d(123);
+  int choices = 0, differs = 0;
+  for (int i = 0; i < 1500; ++i) {
+    const bool k3 = i < 1000;
+    const int64_t x = k3 ? d.Int(0, 80) : d.Int(0, 12);
+    Model m = k3 ? BuildModel(ToOffloadInputs(RandomPaperInputs(&d, x)))
+                 : RandomKTierModel(&d, static_cast<int>(d.Int(3, 4)), x);
+    Migration mig;
+    mig.current.assign(m.tiers.size(), 0);
+    for (int64_t p = 0; p < x; ++p)
+      ++mig.current[d.Int(0, static_cast<int64_t>(m.tiers.size()) - 1)];
+    for (size_t k = 0; k < m.tiers.size(); ++k) {
+      mig.migrate_s.push_back(d.Value(0.05));
+      mig.migrate_out_s.push_back(k == 1 ? 0.0 : d.Value(0.01));
+    }
+    const SolveResult r = Solve(m, {}, &mig);
+    const Enumerated e = BruteForce(m, &mig);
+    ASSERT_EQ(Compare(m, r, e, &mig), "") << "instance " << i << ": " << Describe(m);
+    choices += e.splits > 1;
+    // The same instance with symmetric costs (migrate_out_s = migrate_s) is another problem.
+    Migration sym = mig;
+    sym.migrate_out_s.clear();
+    const SolveResult rs = Solve(m, {}, &sym);
+    differs += rs.x != r.x;
+  }
+  EXPECT_GT(choices, 800) << "too few instances with a real choice";
+  EXPECT_GT(differs, 50) << "leaving costs never changed a decision";
+}
+
 PaperInputs Basic() {
   PaperInputs in;
   in.particles = 30;
@@ -340,6 +375,37 @@ PaperInputs Basic() {
   in.cloud_cost_weight = 1.0;
   in.deadline_s = 10.0;
   return in;
+}
+
+TEST(SolverTest, CheapLeavingMovesParticlesOffASlowReceiver) {
+  // Robot overloaded: with symmetric costs, leaving the robot is charged its expensive
+  // replay-in cost and nothing moves; charged only the link, particles leave it.
+  PaperInputs in = Basic();
+  in.particles = 20;
+  in.robot_energy_j = 0.0;  // time only, as in the paper's experiment
+  in.comm_energy_j = 0.0;
+  in.edge_cost = 0.0;
+  in.cloud_cost = 0.0;
+  in.robot_to_edge_s = in.edge_to_cloud_s = in.edge_to_robot_s = in.cloud_to_edge_s = 0.0;
+  in.robot_process_s = 0.004;
+  in.edge_process_s = 0.002;
+  in.cloud_process_s = 0.001;
+  const Model m = BuildModel(ToOffloadInputs(in));
+  Migration mig;
+  mig.current = {10, 0, 10};
+  mig.migrate_s = {0.02, 0.0, 0.0005};
+  const SolveResult sym = Solve(m, {}, &mig);
+  ASSERT_EQ(sym.x.size(), 3u);
+  EXPECT_EQ(sym.x[0], 10) << SolveResultToJson(sym);
+  mig.migrate_out_s = {0.0001, 0.0, 0.0001};
+  const SolveResult asym = Solve(m, {}, &mig);
+  ASSERT_EQ(asym.x.size(), 3u);
+  EXPECT_LT(asym.x[0], 10) << SolveResultToJson(asym);
+  EXPECT_LT(asym.objective, sym.objective);
+  mig.migrate_out_s = {0.0001, -1.0, 0.0001};
+  EXPECT_THROW(Solve(m, {}, &mig), std::invalid_argument);
+  mig.migrate_out_s = {0.0001};
+  EXPECT_THROW(Solve(m, {}, &mig), std::invalid_argument);
 }
 
 TEST(SolverTest, PureMakespanBalancesTiers) {

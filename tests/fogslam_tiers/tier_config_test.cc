@@ -123,5 +123,25 @@ TEST(TierConfig, BrokerInputsAreKeysWithTheOldDefaults) {
   }
 }
 
+TEST(TierConfig, MigrationChargeKeys) {
+  const TierConfig d;
+  EXPECT_EQ(d.broker_drift_min_gain, 0.05);
+  EXPECT_EQ(d.broker_replay_insert_fraction, 0.15);
+  fogslam_test::TempDir dir;
+  std::ofstream(dir / "edge.conf") << TierConfigToText(Valid()) << "broker_drift_min_gain = 0.1\n"
+                                   << "broker_replay_insert_fraction = 0.3\n";
+  const TierConfig c = LoadTierConfig(dir / "edge.conf");
+  EXPECT_EQ(c.broker_drift_min_gain, 0.1);
+  EXPECT_EQ(c.broker_replay_insert_fraction, 0.3);
+  EXPECT_EQ(TierConfigToText(LoadTierConfig(dir / "edge.conf")), TierConfigToText(c));
+  TierConfig bad = Valid();
+  bad.broker_drift_min_gain = 1.0;
+  bad.broker_replay_insert_fraction = -0.1;
+  const auto e = bad.Validate();
+  ASSERT_EQ(e.size(), 2u);
+  EXPECT_EQ(e[0].rfind("broker_drift_min_gain: must be in [0, 1)", 0), 0u) << e[0];
+  EXPECT_EQ(e[1].rfind("broker_replay_insert_fraction: must be in [0, 10]", 0), 0u) << e[1];
+}
+
 }  // namespace
 }  // namespace fogslam_tiers

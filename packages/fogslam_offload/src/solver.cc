@@ -51,16 +51,17 @@ struct Workspace {
   bool migrating = false;
   std::vector<int> order;  // tiers by (cost, index)
   // fixed: F_k of the tiers in the subset being solved, 0 for the others (their cap is 0).
-  std::vector<double> time, fixed, cost, move_s, inv_time, inv_move, zero;
-  std::vector<int64_t> cap, current, max_move;
+  // move_in / move_out: migration time per particle joining / leaving each tier.
+  std::vector<double> time, fixed, cost, move_in, move_out, inv_time, inv_in, inv_out, zero;
+  std::vector<int64_t> cap, current, max_in, max_out;
   std::vector<int64_t> x, lo, hi, best;
   std::vector<Box> stack;
 
   void Resize(int tiers) {
     k = tiers;
-    for (auto* v : {&time, &fixed, &cost, &move_s, &inv_time, &inv_move, &zero})
+    for (auto* v : {&time, &fixed, &cost, &move_in, &move_out, &inv_time, &inv_in, &inv_out, &zero})
       v->assign(tiers, 0.0);
-    for (auto* v : {&cap, &current, &max_move, &x, &lo, &hi, &best}) v->assign(tiers, 0);
+    for (auto* v : {&cap, &current, &max_in, &max_out, &x, &lo, &hi, &best}) v->assign(tiers, 0);
     order.resize(tiers);
   }
 
@@ -122,11 +123,14 @@ struct Workspace {
         if (time[i] > 0) h = Count(fixed[i], time[i], inv_time[i], t, h);
       }
       if (migrating) {
-        const int64_t mv = (move_s[i] > 0 && m < kInf)
-                               ? Count(0.0, move_s[i], inv_move[i], m, max_move[i])
+        const int64_t in = (move_in[i] > 0 && m < kInf)
+                               ? Count(0.0, move_in[i], inv_in[i], m, max_in[i])
                                : kUnbounded;
-        l = std::max<int64_t>(0, current[i] - mv);
-        h = std::min(h, current[i] + mv);
+        const int64_t out = (move_out[i] > 0 && m < kInf)
+                                ? Count(0.0, move_out[i], inv_out[i], m, max_out[i])
+                                : kUnbounded;
+        l = std::max<int64_t>(0, current[i] - out);
+        h = std::min(h, current[i] + in);
         if (l > h) return false;
       }
       lo[i] = l;
@@ -162,10 +166,21 @@ struct Workspace {
     if (!migrating) return 0.0;
     double t = 0.0;
     for (int i = 0; i < k; ++i) {
-      const int64_t d = s[i] > current[i] ? s[i] - current[i] : current[i] - s[i];
-      t = std::max(t, static_cast<double>(d) * move_s[i]);
+      const double c = s[i] > current[i] ? static_cast<double>(s[i] - current[i]) * move_in[i]
+                                         : static_cast<double>(current[i] - s[i]) * move_out[i];
+      t = std::max(t, c);
     }
     return t;
+  }
+
+  // FloorNext over the migration times' lattice: n * move_in[i] (n <= max_in[i]) and
+  // n * move_out[i] (n <= max_out[i]) of every tier.
+  void MoveFloorNext(double t, double* floor, double* next) const {
+    double f1, n1, f2, n2;
+    FloorNext(move_in, inv_in, zero, max_in, t, &f1, &n1);
+    FloorNext(move_out, inv_out, zero, max_out, t, &f2, &n2);
+    *floor = std::max(f1, f2);
+    *next = std::min(n1, n2);
   }
 };
 
@@ -208,6 +223,10 @@ std::string Migration::Validate(const Model& model) const {
     return "migration.migrate_s has " + std::to_string(migrate_s.size()) + " entries, the model " +
            std::to_string(k) + " tiers";
   }
+  if (!migrate_out_s.empty() && migrate_out_s.size() != k) {
+    return "migration.migrate_out_s has " + std::to_string(migrate_out_s.size()) +
+           " entries, the model " + std::to_string(k) + " tiers (or leave it empty)";
+  }
   for (size_t i = 0; i < k; ++i) {
     if (current[i] < 0 || current[i] > 1000000000) {
       return "migration.current[" + std::to_string(i) + "] must be in [0, 1e9], got " +
@@ -216,6 +235,11 @@ std::string Migration::Validate(const Model& model) const {
     if (!std::isfinite(migrate_s[i]) || migrate_s[i] < 0) {
       std::ostringstream s;
       s << "migration.migrate_s[" << i << "] must be finite and >= 0, got " << migrate_s[i];
+      return s.str();
+    }
+    if (!migrate_out_s.empty() && (!std::isfinite(migrate_out_s[i]) || migrate_out_s[i] < 0)) {
+      std::ostringstream s;
+      s << "migration.migrate_out_s[" << i << "] must be finite and >= 0, got " << migrate_out_s[i];
       return s.str();
     }
   }
@@ -252,7 +276,7 @@ SubsetBest SolveSubset(Workspace& ws, double rho, double rel, int64_t node_limit
   ws.stack.clear();
   double top1, top2, unused;
   Workspace::FloorNext(ws.time, ws.inv_time, ws.fixed, ws.cap, horizon, &top1, &unused);
-  Workspace::FloorNext(ws.move_s, ws.inv_move, ws.zero, ws.max_move, horizon, &top2, &unused);
+  ws.MoveFloorNext(horizon, &top2, &unused);
   Box root{0.0, top1, 0.0, ws.migrating ? top2 : 0.0};
   ws.stack.push_back(root);
   bool limited = false;
@@ -308,9 +332,8 @@ SubsetBest SolveSubset(Workspace& ws, double rho, double rel, int64_t node_limit
     } else {
       const double mid = box.a2 + (box.b2 - box.a2) / 2;
       double f, next;
-      Workspace::FloorNext(ws.move_s, ws.inv_move, ws.zero, ws.max_move, mid, &f, &next);
-      if (f >= box.b2)
-        Workspace::FloorNext(ws.move_s, ws.inv_move, ws.zero, ws.max_move, box.a2, &f, &next);
+      ws.MoveFloorNext(mid, &f, &next);
+      if (f >= box.b2) ws.MoveFloorNext(box.a2, &f, &next);
       upper.a2 = next;
       lower.b2 = f;
     }
@@ -389,8 +412,11 @@ SolveResult Solve(const Model& model, const SolveOptions& options, const Migrati
   if (ws.migrating) {
     for (int i = 0; i < k; ++i) {
       ws.current[i] = model.tiers[i].available ? migration->current[i] : 0;
-      ws.move_s[i] = migration->migrate_s[i];
-      ws.inv_move[i] = ws.move_s[i] > 0 ? 1.0 / ws.move_s[i] : 0.0;
+      ws.move_in[i] = migration->migrate_s[i];
+      ws.move_out[i] =
+          migration->migrate_out_s.empty() ? migration->migrate_s[i] : migration->migrate_out_s[i];
+      ws.inv_in[i] = ws.move_in[i] > 0 ? 1.0 / ws.move_in[i] : 0.0;
+      ws.inv_out[i] = ws.move_out[i] > 0 ? 1.0 / ws.move_out[i] : 0.0;
     }
   }
 
@@ -426,7 +452,10 @@ SolveResult Solve(const Model& model, const SolveOptions& options, const Migrati
       const bool in = s == 0 || (s & (1u << i));
       ws.cap[i] = in ? full_cap[i] : 0;
       ws.fixed[i] = s != 0 ? (in ? model.tiers[i].fixed_s : 0.0) : 0.0;
-      if (ws.migrating) ws.max_move[i] = std::max(ws.current[i], ws.cap[i] - ws.current[i]);
+      if (ws.migrating) {
+        ws.max_in[i] = std::max<int64_t>(0, ws.cap[i] - ws.current[i]);
+        ws.max_out[i] = ws.current[i];
+      }
     }
     const int64_t budget = std::max<int64_t>(1, options.node_limit - nodes);
     SubsetBest r = SolveSubset(ws, rho, rel, budget);

@@ -129,8 +129,38 @@ void Coordinator::OnResult(const fogslam::step_result_t& m) {
 
 void Coordinator::OnEnd(const fogslam::control_t& m) { end_step_ = m.step; }
 
+double Coordinator::ReplayUnits(const fogslam_rbpf::TrajectoryNode* head, const std::string& dest,
+                                HeldNodes* cache) const {
+  if (head == nullptr) return 0.0;
+  const double insert = config_.broker_replay_insert_fraction;
+  const double t = static_cast<double>(head->step);
+  // The edge has every lineage: it inserts the scans along it, no step is recomputed.
+  if (dest == config_.edge_id) return insert * (t + 1.0);
+  auto it = cache->find(dest);
+  if (it == cache->end()) {
+    auto& set = (*cache)[dest];
+    for (const auto& [id, h] : holder_) {
+      if (h != dest) continue;
+      auto hd = heads_.find(id);
+      for (const fogslam_rbpf::TrajectoryNode* n = hd == heads_.end() ? nullptr : hd->second.get();
+           n != nullptr && set.insert(n).second; n = n->parent.get()) {
+      }
+    }
+    it = cache->find(dest);
+  }
+  // The receiver inserts its anchor's lineage (steps 0..a), then recomputes a+1..t.
+  double a = -1.0;
+  for (const fogslam_rbpf::TrajectoryNode* n = head; n != nullptr; n = n->parent.get())
+    if (it->second.count(n)) {
+      a = static_cast<double>(n->step);
+      break;
+    }
+  return insert * (a + 1.0) + (t - a);
+}
+
 std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
-                                                   const std::map<std::string, int64_t>* natural) {
+                                                   const std::map<std::string, int64_t>* natural,
+                                                   const std::vector<Mover>* movers) {
   const bool after_resampling = natural != nullptr;
   const std::vector<std::string> order = OrderedAlive();
   fogslam_offload::OffloadInputs in;
@@ -183,6 +213,7 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
   }
   const fogslam_offload::Model model = fogslam_offload::BuildModel(in);
   fogslam_offload::Migration mig;
+  std::vector<int64_t> from_x;
   if (after_resampling) {
     // Bytes one migration has cost so far in this run (the broker's estimate).
     int64_t moved = 0, bytes = 0;
@@ -195,6 +226,7 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
         moved > 0 ? static_cast<double>(bytes) / moved : config_.migration_bytes_prior;
     const double horizon =
         std::max(1.0, static_cast<double>(step_ + 1) / std::max(1, resamplings_));
+    HeldNodes held;
     for (size_t k = 0; k < names.size(); ++k) {
       // "Current" is where the children are if none moves: on their parents' tiers.
       auto it = natural->find(names[k]);
@@ -202,22 +234,43 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
       const std::string role = names[k].empty() ? "robot" : workers_.at(names[k]).role;
       double bw = role == "cloud" ? ec : re;
       if (per_step && !names[k].empty()) bw = Measured(names[k]).bandwidth_bytes_per_s();
-      double move_s = role == "edge" ? 0.0 : per / bw;
+      // Over the tier's link both ways (the edge's own worker is the hub: no link).
+      const bool hub = per_step ? names[k] == config_.edge_id : role == "edge";
+      const double link_s = hub ? 0.0 : per / bw;
+      double move_s = link_s;
       if (per_step && config_.migrate_by_replay && !names[k].empty()) {
-        // By replay the receiver rebuilds the particle from its scans: about one step of
-        // one particle per step replayed, since the newest ancestor it holds (a tier
-        // holding nothing replays the whole trajectory; one holding particles typically
-        // back to the last plan).
-        const int64_t held = mig.current.back();
-        const int64_t replayed = held > 0 && plan_step_ >= 0 ? step_ - plan_step_ : step_ + 1;
-        move_s +=
-            static_cast<double>(std::max<int64_t>(1, replayed)) * Measured(names[k]).ProcessS();
+        // By replay the receiver rebuilds the particle from its scans: it inserts its
+        // anchor's lineage and recomputes the steps after it (ReplayUnits), at its
+        // measured time per particle step, scaled by what such stalls measured on it.
+        // Per particle: the mean over what could move there (a family replays once).
+        double units = 0.0;
+        int64_t count = 0;
+        if (movers != nullptr) {
+          for (const Mover& m : *movers) {
+            if (m.holder == names[k]) continue;
+            units += ReplayUnits(m.head, names[k], &held);
+            count += m.count;
+          }
+        }
+        if (count == 0) {  // no lineage known: the whole trajectory
+          units = static_cast<double>(step_ + 1);
+          count = 1;
+        }
+        auto sc = replay_scale_.find(names[k]);
+        move_s += units / static_cast<double>(count) * Measured(names[k]).ProcessS() *
+                  (sc == replay_scale_.end() ? 1.0 : sc->second);
       }
       // A split holds until the next resampling: the moves are paid once for that many
       // steps (the mean interval so far), the makespan every step.
-      if (per_step) move_s /= horizon;
+      if (per_step) {
+        move_s /= horizon;
+        mig.migrate_out_s.push_back(link_s / horizon);
+      } else {
+        mig.migrate_out_s.push_back(move_s);
+      }
       mig.migrate_s.push_back(move_s);
     }
+    from_x = mig.current;
   }
   std::string used = config_.policy;
   fogslam_offload::SolveResult r = policy_->Decide(model, after_resampling ? &mig : nullptr);
@@ -235,6 +288,9 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
   }
   for (const auto& [id, w] : workers_)
     if (w.measured) w.measured->MarkDecided();
+  decided_from_s_ = from_x.empty() ? 0.0 : fogslam_offload::SplitMakespan(model, from_x);
+  decided_makespan_s_ = r.x.empty() ? 0.0 : r.makespan_s;
+  decided_migration_s_ = r.x.empty() ? 0.0 : r.migration_s;
   if (r.x.empty() || r.particles != config_.particles) {
     used = config_.policy + "->ilp";  // e.g. static_cloud with the cloud lost
     r = fallback_->Decide(model, after_resampling ? &mig : nullptr);
@@ -310,8 +366,11 @@ fogslam_offload::MeasuredTier& Coordinator::Measured(const std::string& id) {
 std::string Coordinator::MeasureStep() {
   link_s_.clear();
   if (config_.broker_model != "per_step") return "";
-  // The first step after a plan waits for its migrations: not the link's time.
+  // The first step after a plan waits for its migrations: not the link's time, but what
+  // the replays cost (against what the broker expected). Step 0 only inserts the first
+  // scan (and starts every tier's threads): not a step's time either.
   const bool after_plan = plan_step_ >= 0 && step_ == plan_step_ + 1;
+  const bool first = step_ == 0;
   const double scan_bytes = static_cast<double>(current_scan_.getEncodedSize());
   // While the edge's own worker steps, this loop handles no messages: a result that came
   // in meanwhile is seen only when the edge's is (its link time is the edge's compute,
@@ -322,7 +381,20 @@ std::string Coordinator::MeasureStep() {
     if (a == arrival_s_.end() || r.num_results <= 0) continue;
     const double link = std::max(0.0, a->second - forward_s_ - r.compute_s);
     link_s_[id] = link;
-    if (after_plan) continue;
+    if (after_plan) {
+      auto planned = planned_replay_s_.find(id);
+      if (planned != planned_replay_s_.end() && planned->second > 0.002) {
+        // The stall: this step's link time beyond what the tier's link usually takes.
+        const fogslam_offload::MeasuredTier& m = Measured(id);
+        const double usual =
+            m.PredictStepS(r.num_results) - static_cast<double>(r.num_results) * m.ProcessS();
+        const double ratio = std::clamp(std::max(0.0, link - usual) / planned->second, 0.25, 20.0);
+        auto [sc, fresh] = replay_scale_.emplace(id, ratio);
+        if (!fresh) sc->second = 0.5 * sc->second + 0.5 * ratio;
+      }
+      continue;
+    }
+    if (first) continue;
     if (id != config_.edge_id && own != arrival_s_.end() &&
         std::fabs(a->second - own->second) < 0.002)
       continue;
@@ -414,21 +486,32 @@ std::vector<std::string> Coordinator::Place(const std::vector<int>& parents,
   std::map<int, std::vector<size_t>> pool;  // parent -> children without a tier
   for (size_t k = 0; k < n; ++k)
     if (dest[k].empty()) pool[parents[k]].push_back(k);
-  // Takes up to `want` children out of `groups`, whole groups first (largest fitting).
-  auto take = [](std::map<int, std::vector<size_t>>* groups, int64_t want) {
+  // Takes up to `want` children out of `groups`, whole groups first: the largest fitting
+  // one, or with `cost` (a group's replay work on the receiver per child) the cheapest
+  // per child, the larger at equal cost.
+  using Groups = std::map<int, std::vector<size_t>>;
+  auto take = [](Groups* groups, int64_t want, const std::function<double(int, size_t)>& cost) {
     std::vector<size_t> out;
     while (want > 0 && !groups->empty()) {
       auto best = groups->end();
+      double best_cost = 0.0;
       for (auto it = groups->begin(); it != groups->end(); ++it) {
         const int64_t size = static_cast<int64_t>(it->second.size());
-        if (size <= want &&
-            (best == groups->end() || size > static_cast<int64_t>(best->second.size())))
+        if (size > want) continue;
+        const double c = cost ? cost(it->first, it->second.size()) : 0.0;
+        if (best == groups->end() || c < best_cost ||
+            (c == best_cost && size > static_cast<int64_t>(best->second.size()))) {
           best = it;
+          best_cost = c;
+        }
       }
-      if (best == groups->end()) {  // every group is larger: split the smallest
+      if (best == groups->end()) {  // every group is larger: split the cheapest / smallest
         best = groups->begin();
-        for (auto it = groups->begin(); it != groups->end(); ++it)
-          if (it->second.size() < best->second.size()) best = it;
+        for (auto it = groups->begin(); it != groups->end(); ++it) {
+          const double c = cost ? cost(it->first, 1) : 0.0;
+          const double b = cost ? cost(best->first, 1) : 0.0;
+          if (c < b || (c == b && it->second.size() < best->second.size())) best = it;
+        }
         while (want > 0) {
           out.push_back(best->second.back());
           best->second.pop_back();
@@ -445,20 +528,52 @@ std::vector<std::string> Coordinator::Place(const std::vector<int>& parents,
   for (auto& [h, fams] : families) {
     const int64_t excess = count[h] - split.at(h);
     if (excess <= 0) continue;
-    for (size_t k : take(&fams, excess)) {
+    for (size_t k : take(&fams, excess, nullptr)) {
       dest[k].clear();
       --count[h];
       pool[parents[k]].push_back(k);
     }
   }
-  for (const auto& [w, want] : split) {
+  HeldNodes held;
+  // The slowest receivers choose first (a replay costs the robot most, the cloud least).
+  std::vector<std::pair<std::string, int64_t>> fill(split.begin(), split.end());
+  auto rank = [this](const std::string& id) {
+    auto it = workers_.find(id);
+    const std::string role = it == workers_.end() ? "" : it->second.role;
+    return role == "robot" ? 0 : role == "edge" ? 1 : 2;
+  };
+  std::stable_sort(fill.begin(), fill.end(),
+                   [&](const auto& a, const auto& b) { return rank(a.first) < rank(b.first); });
+  for (const auto& [w, want] : fill) {
     if (count[w] >= want) continue;
-    for (size_t k : take(&pool, want - count[w])) {
+    const std::string receiver = w;
+    auto cost = [&](int parent, size_t size) {
+      auto head = heads_.find(slots_[parent]);
+      return ReplayUnits(head == heads_.end() ? nullptr : head->second.get(), receiver, &held) /
+             static_cast<double>(size);
+    };
+    for (size_t k : take(&pool, want - count[w], cost)) {
       dest[k] = w;
       ++count[w];
     }
   }
   return dest;
+}
+
+void Coordinator::NotePlannedReplay(const std::vector<int>& parents,
+                                    const std::vector<std::string>& dests) {
+  planned_replay_s_.clear();
+  if (config_.broker_model != "per_step" || !config_.migrate_by_replay) return;
+  HeldNodes held;
+  std::map<std::string, std::unordered_set<int>> families;  // a family replays once
+  for (size_t k = 0; k < parents.size(); ++k) {
+    const std::string& from = holder_.at(slots_[parents[k]]);
+    if (dests[k] == from || !families[dests[k]].insert(parents[k]).second) continue;
+    auto head = heads_.find(slots_[parents[k]]);
+    planned_replay_s_[dests[k]] +=
+        ReplayUnits(head == heads_.end() ? nullptr : head->second.get(), dests[k], &held) *
+        Measured(dests[k]).ProcessS();
+  }
 }
 
 void Coordinator::SendPlan(int64_t step, const std::vector<uint64_t>& child_ids,
@@ -720,16 +835,26 @@ void Coordinator::CompleteStep() {
     // Migration-aware after an ordinary resampling; after a tier was lost or came back
     // the split is solved afresh (the moves are needed either way).
     std::map<std::string, int64_t> natural;
+    std::map<int, Mover> families;  // by parent slot
     for (int k = 0; k < n; ++k) {
       const std::string& h = holder_.at(slots_[d.parents[k]]);
-      if (workers_[h].alive) ++natural[h];
+      if (!workers_[h].alive) continue;
+      ++natural[h];
+      Mover& m = families[d.parents[k]];
+      auto head = heads_.find(slots_[d.parents[k]]);
+      m.head = head == heads_.end() ? nullptr : head->second.get();
+      m.holder = h;
+      ++m.count;
     }
-    split_ = Decide(reason, reason == "resampling" ? &natural : nullptr);
+    std::vector<Mover> movers;
+    for (const auto& [slot, m] : families) movers.push_back(m);
+    split_ = Decide(reason, reason == "resampling" ? &natural : nullptr, &movers);
     std::string text;
     for (const auto& [w, c] : split_)
       text += (text.empty() ? "" : " ") + w + "=" + std::to_string(c);
     line.Add("decision", text);
     const std::vector<std::string> dests = Place(d.parents, split_);
+    NotePlannedReplay(d.parents, dests);
     std::vector<uint64_t> children(n), parent_ids(n);
     for (int k = 0; k < n; ++k) {
       children[k] = next_id_ + k;
@@ -749,19 +874,40 @@ void Coordinator::CompleteStep() {
     // policy: a static one's split does not depend on the estimates.
     ++drift_decisions_;
     std::map<std::string, int64_t> natural;
-    for (const auto& [id, h] : holder_)
-      if (workers_[h].alive) ++natural[h];
-    std::map<std::string, int64_t> next = Decide("drift: " + drifted, &natural);
+    std::vector<Mover> movers;
+    for (const auto& [id, h] : holder_) {
+      if (!workers_[h].alive) continue;
+      ++natural[h];
+      auto head = heads_.find(id);
+      movers.push_back({head == heads_.end() ? nullptr : head->second.get(), h, 1});
+    }
+    std::map<std::string, int64_t> next = Decide("drift: " + drifted, &natural, &movers);
     std::map<std::string, int64_t> now;
     for (const auto& [w, c] : split_)
       if (c > 0) now[w] = c;
     std::map<std::string, int64_t> want;
     for (const auto& [w, c] : next)
       if (c > 0) want[w] = c;
+    // Per-step estimates jitter: move only for a gain, after the moves' (amortised) cost,
+    // of at least broker_drift_min_gain of the present split's modelled makespan.
+    const double gain = decided_from_s_ - (decided_makespan_s_ + decided_migration_s_);
+    if (want != now && decided_from_s_ > 0.0 &&
+        gain < config_.broker_drift_min_gain * decided_from_s_) {
+      ++drift_kept_;
+      char buf[160];
+      std::snprintf(buf, sizeof(buf),
+                    "step %lld: split kept (modelled gain %.2f ms of %.1f ms, below %.0f %%)",
+                    static_cast<long long>(step_), 1000.0 * gain, 1000.0 * decided_from_s_,
+                    100.0 * config_.broker_drift_min_gain);
+      events_.push_back(buf);
+      want = now;
+      next = split_;
+    }
     if (want != now) {
       std::vector<int> identity(n);
       for (int k = 0; k < n; ++k) identity[k] = k;
       const std::vector<std::string> dests = Place(identity, next);
+      NotePlannedReplay(identity, dests);
       SendPlan(step_, slots_, slots_, dests);
       for (int k = 0; k < n; ++k) holder_[slots_[k]] = dests[k];
       split_ = next;
@@ -833,6 +979,7 @@ void Coordinator::WriteOutputs() {
       .Add("broker_model", config_.broker_model)
       .Add("broker_deadline_s", config_.broker_deadline_s)
       .Add("drift_decisions", drift_decisions_)
+      .Add("drift_splits_kept", drift_kept_)
       .Add("infeasible_decisions", infeasible_decisions_)
       .Add("tiers_lost", tiers_lost_)
       .Add("retransmissions", lcm_->retransmissions())

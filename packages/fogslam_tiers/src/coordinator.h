@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <unordered_set>
 #include <vector>
 
 #include "fogslam/control_t.hpp"
@@ -73,14 +74,33 @@ class Coordinator {
   void Start();
   void ForwardNext();
   void CompleteStep();
-  // The broker's split over the alive workers (ordered robot, edges, clouds). After a
-  // resampling, `natural` is where the children are if none moves (migration-aware).
+  // A group of particles that moves as one: a family of children (after a resampling;
+  // siblings after the first cost no replay) or one particle (a drift re-decision).
+  struct Mover {
+    const fogslam_rbpf::TrajectoryNode* head = nullptr;  // its lineage
+    std::string holder;                                  // where it is now
+    int64_t count = 0;
+  };
+  // The lineage nodes of the particles each worker holds now (replay anchors), by worker.
+  using HeldNodes = std::map<std::string, std::unordered_set<const fogslam_rbpf::TrajectoryNode*>>;
+  // The work of rebuilding the lineage ending at `head` on `dest` by replay, in particle
+  // steps: broker_replay_insert_fraction per scan inserted up to the newest node `dest`
+  // holds (the edge: the whole lineage, inserted), one per step recomputed after it.
+  double ReplayUnits(const fogslam_rbpf::TrajectoryNode* head, const std::string& dest,
+                     HeldNodes* cache) const;
+  // The broker's split over the alive workers (ordered robot, edges, clouds). With
+  // `natural` (after a resampling, or a drift re-decision) it is migration-aware from
+  // there, `movers` being what could move.
   std::map<std::string, int64_t> Decide(const std::string& reason,
-                                        const std::map<std::string, int64_t>* natural);
+                                        const std::map<std::string, int64_t>* natural,
+                                        const std::vector<Mover>* movers = nullptr);
   // Children (parent slots -> child ids) placed on workers to match `split`, keeping
-  // each child with its parent's holder where the split allows.
+  // each child with its parent's holder where the split allows, and filling a tier with
+  // the families cheapest to replay there first.
   std::vector<std::string> Place(const std::vector<int>& parents,
                                  const std::map<std::string, int64_t>& split) const;
+  // Expected replay seconds on each destination of a placement (for the stall measure).
+  void NotePlannedReplay(const std::vector<int>& parents, const std::vector<std::string>& dests);
   void SendPlan(int64_t step, const std::vector<uint64_t>& child_ids,
                 const std::vector<uint64_t>& parent_ids, const std::vector<std::string>& dests);
   void Finish();
@@ -136,7 +156,14 @@ class Coordinator {
   std::map<std::string, int64_t> last_link_bytes_;
   std::map<std::string, double> arrival_s_;  // when each result of step_ came in
   std::map<std::string, double> link_s_;     // this step's link times (steps.jsonl)
-  int drift_decisions_ = 0, infeasible_decisions_ = 0;
+  int drift_decisions_ = 0, infeasible_decisions_ = 0, drift_kept_ = 0;
+  // The last Decide's model makespan of the split it started from (`natural`), of its own
+  // split, and its (amortised) migration time: a drift re-decision needs a real gain.
+  double decided_from_s_ = 0.0, decided_makespan_s_ = 0.0, decided_migration_s_ = 0.0;
+  // Migrations rebuilt by replay stall the receiver's next step: the replay seconds the
+  // last plan was expected to cost each destination, and the measured/expected ratio
+  // (moving, 1 at first) that scales the broker's replay charge for that tier.
+  std::map<std::string, double> planned_replay_s_, replay_scale_;
 };
 
 }  // namespace fogslam_tiers

@@ -124,6 +124,12 @@ std::vector<std::string> TierConfig::Validate() const {
     e.push_back("broker_model: must be per_step or paper, got '" + broker_model + "'");
   if (!(broker_idle_decay > 0.0 && broker_idle_decay <= 1.0))
     e.push_back("broker_idle_decay: must be in (0, 1], got " + std::to_string(broker_idle_decay));
+  if (!(broker_drift_min_gain >= 0.0 && broker_drift_min_gain < 1.0))
+    e.push_back("broker_drift_min_gain: must be in [0, 1), got " +
+                std::to_string(broker_drift_min_gain));
+  if (!(broker_replay_insert_fraction >= 0.0 && broker_replay_insert_fraction <= 10.0))
+    e.push_back("broker_replay_insert_fraction: must be in [0, 10], got " +
+                std::to_string(broker_replay_insert_fraction));
   if (!(broker_drift_fraction > 0.0 && broker_drift_fraction < 1e6))
     e.push_back("broker_drift_fraction: must be > 0, got " + std::to_string(broker_drift_fraction));
   return e;
@@ -296,6 +302,10 @@ TierConfig LoadTierConfig(const std::string& path) {
       dbl(&c.broker_idle_decay);
     else if (k == "broker_drift_fraction")
       dbl(&c.broker_drift_fraction);
+    else if (k == "broker_drift_min_gain")
+      dbl(&c.broker_drift_min_gain);
+    else if (k == "broker_replay_insert_fraction")
+      dbl(&c.broker_replay_insert_fraction);
     else
       errors.push_back(where + "unknown key '" + k + "'");
   }
@@ -345,6 +355,8 @@ std::string TierConfigToText(const TierConfig& c) {
     << "\nbroker_edge_serial_s = " << c.broker_edge_serial_s
     << "\nbroker_idle_decay = " << c.broker_idle_decay
     << "\nbroker_drift_fraction = " << c.broker_drift_fraction
+    << "\nbroker_drift_min_gain = " << c.broker_drift_min_gain
+    << "\nbroker_replay_insert_fraction = " << c.broker_replay_insert_fraction
     << "\nmigrate_by_replay = " << (c.migrate_by_replay ? "true" : "false")
     << "\nreplay_recompute = " << (c.replay_recompute ? "true" : "false") << "\n";
   return o.str();

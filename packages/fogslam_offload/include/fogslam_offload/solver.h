@@ -25,13 +25,16 @@ struct SolveOptions {
 };
 
 // Migration-aware re-decision (after resampling). Tiers form a star around a hub (the
-// coordinator): a particle that leaves or joins tier k crosses tier k's link, one particle
-// taking migrate_s[k] seconds (0 for the hub); links work in parallel. The objective gains
-// rho * max_k migrate_s[k] * |x_k - current[k]|. Particles on an unavailable tier are lost,
-// not moved: their current count is taken as 0.
+// coordinator): a particle that joins tier k costs migrate_s[k] seconds (its transfer over
+// tier k's link and, for a particle rebuilt by replay, the receiver's replay), one that
+// leaves it migrate_out_s[k] (the same as migrate_s when empty); tiers work in parallel.
+// The objective gains rho * max_k c_k(x_k - current[k]), c_k(d) = d * migrate_s[k] for
+// d > 0 and -d * migrate_out_s[k] for d < 0. Particles on an unavailable tier are lost, not
+// moved: their current count is taken as 0.
 struct Migration {
-  std::vector<int64_t> current;   // the split now, one per tier
-  std::vector<double> migrate_s;  // per particle, over tier k's link; >= 0, finite
+  std::vector<int64_t> current;       // the split now, one per tier
+  std::vector<double> migrate_s;      // per particle joining tier k; >= 0, finite
+  std::vector<double> migrate_out_s;  // per particle leaving tier k; empty: migrate_s
 
   std::string Validate(const Model& model) const;  // "" when valid
 };
@@ -44,7 +47,7 @@ struct SolveResult {
   double objective = 0.0;    // cost + rho * makespan (+ rho * migration)
   double cost = 0.0;         // sum_k W_k x_k
   double makespan_s = 0.0;   // max_k T_k x_k
-  double migration_s = 0.0;  // max_k migrate_s[k] |x_k - current_k|, 0 without migration
+  double migration_s = 0.0;  // max_k c_k(x_k - current_k) (see Migration), 0 without migration
   int64_t nodes = 0;         // branch-and-bound nodes examined
   double solve_us = 0.0;     // wall time of Solve
 };

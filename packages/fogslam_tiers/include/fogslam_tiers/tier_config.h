@@ -82,7 +82,14 @@ struct TierConfig {
                                           //   worker (it shares the coordinator's quota)
   double broker_idle_decay = 0.05;        // broker_idle_decay: per step, towards the prior
   double broker_drift_fraction = 0.2;     // broker_drift_fraction: re-decide on this drift
-  double exit_after_s = 0.0;              // exit_after_s: (tests) SIGKILL-like exit after this long
+  // broker_drift_min_gain: a drift re-decision moves particles only when the modelled
+  // makespan falls by at least this fraction, the moves' amortised cost included.
+  double broker_drift_min_gain = 0.05;
+  // broker_replay_insert_fraction: inserting one scan into a map, as a fraction of one
+  // particle step (the broker's charge for a migration rebuilt by replay; the filter's
+  // profile has insertion at 13-15 % of a step).
+  double broker_replay_insert_fraction = 0.15;
+  double exit_after_s = 0.0;  // exit_after_s: (tests) SIGKILL-like exit after this long
 
   // Empty when valid; otherwise one message per bad key, naming it.
   std::vector<std::string> Validate() const;
