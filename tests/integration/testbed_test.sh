@@ -86,6 +86,18 @@ within "$ec2" 2 4.4 || fail "edge-cloud goodput $ec2 after set 4"
 ip netns list | grep -q "^$name-" && fail "namespaces left after down"
 ls /sys/fs/cgroup/cpu /sys/fs/cgroup/cpuacct /sys/fs/cgroup/memory 2>/dev/null | grep -q "^$name-" && fail "cgroups left after down"
 
+# --cpu-share: the same proportions, adding up to that fraction of the host's cores.
+"$tb" up --name "$name" --cpu-share 0.5 >/dev/null 2>&1 || fail "up --cpu-share 0.5 failed"
+p=$(cat "/sys/fs/cgroup/cpu/$name-robot/cpu.cfs_period_us")
+sum=0
+for role in robot edge cloud; do sum=$((sum + $(cat "/sys/fs/cgroup/cpu/$name-$role/cpu.cfs_quota_us"))); done
+half=$(( $(nproc) * p / 2 ))
+within "$sum" $((half - 10)) $((half + 10)) || fail "--cpu-share 0.5: quotas add up to $sum, want ~$half"
+"$tb" down --name "$name"
+out=$("$tb" up --name "$name" --cpu-share 1.5 2>&1) && fail "--cpu-share 1.5 accepted"
+echo "$out" | grep -q -- "--cpu-share must be a number in \[0.1, 1\]" || fail "bad --cpu-share message: $out"
+ip netns list | grep -q "^$name-" && fail "namespaces left after a rejected --cpu-share"
+
 # run: torn down after a failing command and after SIGINT.
 "$tb" run --name "$name" -- false && fail "run hid the command's failure"
 ip netns list | grep -q "^$name-" && fail "namespaces left after a failed run"
