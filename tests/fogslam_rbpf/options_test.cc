@@ -81,6 +81,14 @@ TEST(OptionsTest, ReaderSectionLoadsAndBadKeysOrValuesAreNamed) {
       }
     }
   }
+  EXPECT_EQ(LoadReaderOptions(Write(dir, "[reader]\nodometry_lead_s = 0.25\n")).max_range_m, 0.0);
+  EXPECT_EQ(LoadReaderOptions(Write(dir, "[reader]\nmax_range_m = 51.05\n")).max_range_m, 51.05);
+  try {
+    LoadReaderOptions(Write(dir, "[reader]\nmax_range_m = -2\n"));
+    ADD_FAILURE() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("max_range_m"), std::string::npos) << e.what();
+  }
 }
 
 TEST(OptionsTest, ShippedConfigsLoadAndAreChosenByName) {

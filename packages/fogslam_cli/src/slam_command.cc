@@ -107,7 +107,8 @@ int RunSlam(int argc, char** argv, int first) {
       return 2;
     }
   }
-  if (reader_options.odometry_lead_s != 0.0) {  // the config's [reader]: read it again
+  if (reader_options.odometry_lead_s != 0.0 ||
+      reader_options.max_range_m != 0.0) {  // the config's [reader]: read it again
     reader = fogslam_io::OpenLog(log_path, reader_options);
     reader->Next(&scan);
   }

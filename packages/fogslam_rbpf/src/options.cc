@@ -46,9 +46,12 @@ fogslam_io::ReaderOptions ParseReaderSection(const mrpt::config::CConfigFile& cf
   cfg.getAllKeys("reader", names);
   for (const auto& name : names) {
     const std::string value = Trim(cfg.read_string("reader", name, ""));
-    if (name != "odometry_lead_s") {
+    double* field = name == "odometry_lead_s" ? &o.odometry_lead_s
+                    : name == "max_range_m"   ? &o.max_range_m
+                                              : nullptr;
+    if (field == nullptr) {
       errors->push_back("unknown key '" + name + "' in [reader]");
-    } else if (!ParseDouble(value, &o.odometry_lead_s)) {
+    } else if (!ParseDouble(value, field)) {
       errors->push_back("bad value '" + value + "' for key '" + name + "' in [reader]");
     }
   }

@@ -91,7 +91,7 @@ struct FilterOptions {
 FilterOptions LoadOptions(const std::string& path);
 
 // The [reader] section of the same file over fogslam_io's defaults: how the log is read
-// (key: odometry_lead_s, fogslam_io::ReaderOptions). Throws std::runtime_error naming the
+// (keys: odometry_lead_s, max_range_m, fogslam_io::ReaderOptions). Throws std::runtime_error naming the
 // file and every unknown key or bad value. LoadOptions checks this section too.
 fogslam_io::ReaderOptions LoadReaderOptions(const std::string& path);
 
