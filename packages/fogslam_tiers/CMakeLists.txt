@@ -6,6 +6,7 @@ catkin_package(INCLUDE_DIRS include LIBRARIES fogslam_tiers)
 # Transport (SecureLcm), liveness, the monitor table, and the tier processes: the worker
 # every tier runs, the edge's coordinator, the robot's log streamer.
 add_library(fogslam_tiers
+  src/compute_cgroup.cc
   src/liveness.cc
   src/monitor.cc
   src/secure_lcm.cc

@@ -27,9 +27,10 @@ struct ThreadPool::State {
   }
 };
 
-ThreadPool::ThreadPool(int threads) : state_(new State) {
+ThreadPool::ThreadPool(int threads, std::function<void()> on_thread_start) : state_(new State) {
   for (int t = 1; t < std::max(1, threads); ++t) {
-    workers_.emplace_back([s = state_.get()] {
+    workers_.emplace_back([s = state_.get(), on_thread_start] {
+      if (on_thread_start) on_thread_start();
       uint64_t seen = 0;
       for (;;) {
         {

@@ -126,6 +126,7 @@ ParamTable TierTable(fogslam_tiers::TierConfig* c) {
   t.AddDouble("edge_cloud_mbps", &c->edge_cloud_mbps);
   t.AddDouble("deadline_s", &c->deadline_s);
   t.AddBool("measure_full_map", &c->measure_full_map);
+  t.AddBool("edge_async_step", &c->edge_async_step);
   t.AddBool("migrate_by_replay", &c->migrate_by_replay);
   t.AddBool("replay_recompute", &c->replay_recompute);
   t.AddDouble("prior_robot_particle_s", &c->prior_robot_particle_s);

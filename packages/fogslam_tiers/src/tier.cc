@@ -337,6 +337,9 @@ void Tier::Start() {
                                        config_.worker_id);
   worker_ = std::make_unique<Worker>(config_, filter, lcm_.get());
   if (config_.role == "edge") {
+    // The coordinator shares this thread: its worker steps on another one, so the other
+    // tiers' results are taken in (and timed) while the edge's particles are stepped.
+    worker_->SetAsyncStep(config_.edge_async_step);
     coordinator_ = std::make_unique<Coordinator>(config_, filter, lcm_.get(), worker_.get());
     if (options_.policy) coordinator_->SetPolicy(std::make_unique<SharedPolicy>(options_.policy));
     coordinator_->on_update = [this](const fogslam::location_update_t& m) { OnEstimate(m); };
@@ -481,7 +484,8 @@ int Tier::Loop() {
   SecureLcm& lcm = *lcm_;
   Worker& worker = *worker_;
   while (!stop_.load()) {
-    if (lcm.Handle(2) < 0) {
+    // While the edge's own worker steps off this thread, look for its end more often.
+    if (lcm.Handle(worker.stepping() ? 1 : 2) < 0) {
       std::fprintf(stderr, "%s: LCM error\n", config_.worker_id.c_str());
       return 1;
     }
@@ -491,7 +495,9 @@ int Tier::Loop() {
     worker_particles_.store(worker.num_particles());
     worker_last_step_.store(worker.last_step());
     worker_step_s_.store(worker.last_step_s());
-    if (worker.last_step() != stats_step || worker.num_particles() != stats_particles) {
+    // (Not while a step is in flight: the particles are being written.)
+    if (!worker.stepping() &&
+        (worker.last_step() != stats_step || worker.num_particles() != stats_particles)) {
       stats_step = worker.last_step();
       stats_particles = worker.num_particles();
       fogslam::tier_stats_t ts{};
@@ -518,7 +524,8 @@ int Tier::Loop() {
           config_.role == "cloud" ? config_.edge_cloud_mbps : config_.robot_edge_mbps;
       lcm.Publish(kLinkStatsChannel, &ls);
     }
-    if (options_.callbacks.on_map && estimate_ && estimate_->step != mapped_step_) {
+    if (options_.callbacks.on_map && estimate_ && estimate_->step != mapped_step_ &&
+        !worker.stepping()) {
       const bool requested = map_requested_.load();
       const bool due = options_.map_period_s > 0.0 && now - last_map_s_ >= options_.map_period_s;
       if ((requested || due) && MaybeMap(false)) {

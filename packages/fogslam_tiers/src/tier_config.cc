@@ -231,6 +231,13 @@ TierConfig LoadTierConfig(const std::string& path) {
         c.realtime = false;
       else
         errors.push_back(where + k + ": must be true or false, got '" + v + "'");
+    } else if (k == "edge_async_step") {
+      if (v == "true" || v == "1")
+        c.edge_async_step = true;
+      else if (v == "false" || v == "0")
+        c.edge_async_step = false;
+      else
+        errors.push_back(where + k + ": must be true or false, got '" + v + "'");
     } else if (k == "migrate_by_replay") {
       if (v == "true" || v == "1")
         c.migrate_by_replay = true;
@@ -357,6 +364,7 @@ std::string TierConfigToText(const TierConfig& c) {
     << "\nbroker_drift_fraction = " << c.broker_drift_fraction
     << "\nbroker_drift_min_gain = " << c.broker_drift_min_gain
     << "\nbroker_replay_insert_fraction = " << c.broker_replay_insert_fraction
+    << "\nedge_async_step = " << (c.edge_async_step ? "true" : "false")
     << "\nmigrate_by_replay = " << (c.migrate_by_replay ? "true" : "false")
     << "\nreplay_recompute = " << (c.replay_recompute ? "true" : "false") << "\n";
   return o.str();

@@ -13,6 +13,7 @@
 
 #include "fogslam/step_result_t.hpp"
 #include "fogslam_rbpf/coordination.h"
+#include "fogslam_tiers/compute_cgroup.h"
 #include "fogslam_tiers/tile_codec.h"
 
 namespace fogslam_tiers {
@@ -48,22 +49,30 @@ bool SamePose(const fogslam_io::Pose2D& a, const fogslam_io::Pose2D& b) {
 }  // namespace
 
 Worker::Worker(const TierConfig& config, const fogslam_rbpf::FilterOptions& options, SecureLcm* lcm)
-    : config_(config), options_(options), lcm_(lcm), pool_(config.threads) {
+    : config_(config), options_(options), lcm_(lcm), pool_(config.threads, [] {
+        try {
+          ComputeCgroup::Enter();
+        } catch (const std::exception& e) {  // reported by the check below
+        }
+      }) {
+  ComputeCgroup::CheckOrThrow();  // the testbed's cgroups, when it set them
   const std::string& me = config_.worker_id;
   lcm_->Subscribe<fogslam::particle_assignment_t>(
-      For(kAssignPrefix, me), [this](const auto& m) { OnAssignment(m); }, true);
+      For(kAssignPrefix, me), [this](const auto& m) { Run([this, m] { OnAssignment(m); }); }, true);
   lcm_->Subscribe<fogslam::scan_t>(
-      For(kWorkPrefix, me), [this](const auto& m) { OnScan(m); }, true);
+      For(kWorkPrefix, me), [this](const auto& m) { Run([this, m] { OnScan(m); }); }, true);
   lcm_->Subscribe<fogslam::resampling_plan_t>(
-      For(kPlanPrefix, me), [this](const auto& m) { OnPlan(m); }, true);
+      For(kPlanPrefix, me), [this](const auto& m) { Run([this, m] { OnPlan(m); }); }, true);
   lcm_->Subscribe<fogslam::particle_migration_t>(
-      For(kMigrationPrefix, me), [this](const auto& m) { OnMigration(m); }, true);
+      For(kMigrationPrefix, me), [this](const auto& m) { Run([this, m] { OnMigration(m); }); },
+      true);
   lcm_->Subscribe<fogslam::tile_request_t>(
-      For(kTileRequestPrefix, me), [this](const auto& m) { OnTileRequest(m); }, true);
+      For(kTileRequestPrefix, me), [this](const auto& m) { Run([this, m] { OnTileRequest(m); }); },
+      true);
   lcm_->Subscribe<fogslam::particle_migration_t>(
-      For(kTilesPrefix, me), [this](const auto& m) { OnTiles(m); }, true);
+      For(kTilesPrefix, me), [this](const auto& m) { Run([this, m] { OnTiles(m); }); }, true);
   lcm_->Subscribe<fogslam::control_t>(
-      For(kControlPrefix, me), [this](const auto& m) { OnControl(m); }, true);
+      For(kControlPrefix, me), [this](const auto& m) { Run([this, m] { OnControl(m); }); }, true);
 }
 
 const fogslam_rbpf::Particle* Worker::Find(uint64_t id) const {
@@ -304,6 +313,7 @@ Worker::RebuildResult Worker::Rebuild(const std::string& bytes, fogslam_rbpf::Pa
     const fogslam_rbpf::FilterOptions options = options_;
     const uint64_t seed = static_cast<uint64_t>(config_.seed);
     jobs_.emplace(rec.id, std::async(std::launch::async, [rec, in = std::move(in), options, seed] {
+                    ComputeScope compute;  // a replay is the tier's computation
                     return RunRebuild(rec, in, options, seed);
                   }));
     return RebuildResult::kWait;
@@ -411,7 +421,33 @@ void Worker::Restore(const std::vector<uint64_t>& ids, const fogslam_rbpf::Parti
   Progress();
 }
 
+void Worker::Run(std::function<void()> handler) {
+  if (stepping_) {
+    deferred_.push_back(std::move(handler));
+  } else {
+    handler();
+  }
+}
+
 void Worker::Poll() {
+  if (stepping_) {
+    if (step_job_->done.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;
+    last_step_s_ = step_job_->done.get();
+    std::unique_ptr<StepJob> job = std::move(step_job_);
+    stepping_ = false;
+    FinishStep(job->scan, job->ps, job->results);
+    // What came in meanwhile, in order (a handler may start the next step: the rest wait
+    // for that one).
+    std::deque<std::function<void()>> later;
+    later.swap(deferred_);
+    while (!later.empty()) {
+      std::function<void()> h = std::move(later.front());
+      later.pop_front();
+      Run(std::move(h));
+    }
+    if (!stepping_) Progress();  // the next queued scan, if its turn came
+    return;
+  }
   for (auto it = jobs_.begin(); it != jobs_.end();) {
     if (it->second.wait_for(std::chrono::seconds(0)) != std::future_status::ready) {
       ++it;
@@ -629,6 +665,7 @@ void Worker::OnControl(const fogslam::control_t& m) {
 }
 
 void Worker::Progress() {
+  if (stepping_) return;  // Poll() carries on once the step in flight is done
   for (auto it = expected_.begin(); it != expected_.end();) {
     auto in = incoming_.find(*it);
     if (in == incoming_.end()) {
@@ -699,35 +736,55 @@ void Worker::Progress() {
     StepScan(it->second);
     next_step_ = it->first + 1;
     it = queued_.erase(it);
+    if (stepping_) break;  // finished by Poll()
   }
 }
 
 void Worker::StepScan(const fogslam::scan_t& m) {
   const double t0 = Now();
+  auto job = std::make_unique<StepJob>();
+  job->scan = m;
   const fogslam_io::LaserScan scan = LaserScanOf(m);
-  const fogslam_rbpf::PreparedScan& prepared = *Prepared(m.step);
+  const fogslam_rbpf::PreparedScan* prepared = Prepared(m.step);
   const fogslam_io::Pose2D u{m.u_x, m.u_y, m.u_theta};
-  std::vector<fogslam_rbpf::Particle*> ps;
-  for (auto& [id, p] : held_) ps.push_back(&p);
-  std::vector<fogslam_rbpf::StepResult> results(ps.size());
-  pool_.ParallelFor(static_cast<int>(ps.size()), [&](int i) {
-    if (m.step == 0) {
-      fogslam_rbpf::InitParticle(prepared, scan.odom, scan.ipc_timestamp, ps[i]);
-      results[i].matched = true;
-    } else {
-      results[i] =
-          fogslam_rbpf::StepParticle(options_, prepared, u, static_cast<uint64_t>(config_.seed),
-                                     static_cast<uint64_t>(m.step), ps[i]);
+  for (auto& [id, p] : held_) job->ps.push_back(&p);
+  job->results.resize(job->ps.size());
+  // Reads only the particles (and the prepared scan, which the maps never drop).
+  auto work = [this, t0, scan, prepared, u, step = m.step, ps = job->ps,
+               results = job->results.data()] {
+    ComputeScope compute;  // this thread steps particles too (ThreadPool's caller)
+    pool_.ParallelFor(static_cast<int>(ps.size()), [&](int i) {
+      if (step == 0) {
+        fogslam_rbpf::InitParticle(*prepared, scan.odom, scan.ipc_timestamp, ps[i]);
+        results[i].matched = true;
+      } else {
+        results[i] =
+            fogslam_rbpf::StepParticle(options_, *prepared, u, static_cast<uint64_t>(config_.seed),
+                                       static_cast<uint64_t>(step), ps[i]);
+      }
+    });
+    // Each node records the id it was stepped with, so a receiver can recompute it.
+    for (fogslam_rbpf::Particle* p : ps) {
+      if (!p->head || p->head->particle_id == p->id) continue;
+      auto node = std::make_shared<fogslam_rbpf::TrajectoryNode>(p->head->parent, p->head->step,
+                                                                 p->head->timestamp, p->head->pose);
+      node->particle_id = p->id;
+      p->head = std::move(node);
     }
-  });
-  // Each node records the id it was stepped with, so a receiver can recompute it.
-  for (fogslam_rbpf::Particle* p : ps) {
-    if (!p->head || p->head->particle_id == p->id) continue;
-    auto node = std::make_shared<fogslam_rbpf::TrajectoryNode>(p->head->parent, p->head->step,
-                                                               p->head->timestamp, p->head->pose);
-    node->particle_id = p->id;
-    p->head = std::move(node);
+    return Now() - t0;
+  };
+  if (async_step_) {
+    job->done = std::async(std::launch::async, std::move(work));
+    step_job_ = std::move(job);
+    stepping_ = true;
+    return;
   }
+  last_step_s_ = work();
+  FinishStep(m, job->ps, job->results);
+}
+
+void Worker::FinishStep(const fogslam::scan_t& m, const std::vector<fogslam_rbpf::Particle*>& ps,
+                        const std::vector<fogslam_rbpf::StepResult>& results) {
   fogslam::step_result_t out{};
   out.step = m.step;
   for (size_t i = 0; i < ps.size(); ++i) {
@@ -741,7 +798,6 @@ void Worker::StepScan(const fogslam::scan_t& m) {
     out.results.push_back(r);
   }
   out.num_results = static_cast<int32_t>(out.results.size());
-  last_step_s_ = Now() - t0;
   out.compute_s = last_step_s_;
   last_step_ = m.step;
   int64_t sent = 0;

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <deque>
 #include <functional>
 #include <future>
 #include <map>
@@ -63,8 +64,15 @@ class Worker {
  public:
   Worker(const TierConfig& config, const fogslam_rbpf::FilterOptions& options, SecureLcm* lcm);
 
-  // Call often from the tier's loop: installs particles whose rebuilt maps are ready.
+  // Call often from the tier's loop: installs particles whose rebuilt maps are ready and
+  // finishes a step run off the loop thread.
   void Poll();
+  // (edge) Steps on a thread of its own while the loop goes on handling messages (the
+  // coordinator's, on the same thread): set before the first step. While a step is in
+  // flight (stepping()) the worker's message handlers wait (their messages are queued and
+  // handled, in order, once it is done), and the particles must not be read.
+  void SetAsyncStep(bool on) { async_step_ = on; }
+  bool stepping() const { return stepping_; }
   int num_particles() const { return static_cast<int>(held_.size()); }
   int64_t last_step() const { return last_step_; }
   double last_step_s() const { return last_step_s_; }
@@ -116,6 +124,11 @@ class Worker {
   // Installs pending migrated particles whose tiles are all here; steps queued scans.
   void Progress();
   void StepScan(const fogslam::scan_t& m);
+  // StepScan's second half: the result message, from the particles just stepped.
+  void FinishStep(const fogslam::scan_t& m, const std::vector<fogslam_rbpf::Particle*>& ps,
+                  const std::vector<fogslam_rbpf::StepResult>& results);
+  // Runs `handler` now, or after the step in flight (async steps).
+  void Run(std::function<void()> handler);
   void RebuildStore();
   struct Incoming;
   // Asks the holder for the tiles of `in` this worker lacks and has not asked for yet.
@@ -177,6 +190,17 @@ class Worker {
   int64_t next_step_ = -1;                     // step to process next (-1: no assignment yet)
   int64_t last_step_ = -1;
   double last_step_s_ = 0.0;
+  // Async steps: the step in flight (its scan, particles and results) and the handlers
+  // that came in meanwhile.
+  bool async_step_ = false, stepping_ = false;
+  struct StepJob {
+    fogslam::scan_t scan;
+    std::vector<fogslam_rbpf::Particle*> ps;
+    std::vector<fogslam_rbpf::StepResult> results;
+    std::future<double> done;  // the step's compute seconds
+  };
+  std::unique_ptr<StepJob> step_job_;
+  std::deque<std::function<void()>> deferred_;
   bool shutdown_ = false;
   int64_t migrated_bytes_ = 0, full_map_bytes_ = 0, migrations_sent_ = 0;
   int64_t request_bytes_ = 0, reply_bytes_ = 0;                     // first sends

@@ -19,7 +19,9 @@ namespace fogslam_rbpf {
 // it (every filter step is).
 class ThreadPool {
  public:
-  explicit ThreadPool(int threads);
+  explicit ThreadPool(int threads) : ThreadPool(threads, nullptr) {}
+  // on_thread_start (if set) runs first on each thread the pool starts (not the caller).
+  ThreadPool(int threads, std::function<void()> on_thread_start);
   ~ThreadPool();
   ThreadPool(const ThreadPool&) = delete;
   ThreadPool& operator=(const ThreadPool&) = delete;
@@ -37,8 +39,8 @@ struct ProcessResult {
   bool processed = false;  // false: gated out (the robot moved too little)
   uint64_t step = 0;       // step index of this scan when processed
   bool resampled = false;
-  double neff = 0.0;       // before resampling
-  int matched = 0;         // particles whose match succeeded
+  double neff = 0.0;  // before resampling
+  int matched = 0;    // particles whose match succeeded
 };
 
 // The single-process coordinator: motion gating, stepping every particle (in
@@ -71,8 +73,7 @@ class Filter {
   // child k gets parent parents[k]'s state (maps and trajectory shared, not copied)
   // and the id first_child_id + k; weights reset to 0. Exposed for the coordinator.
   static std::vector<Particle> Resample(const std::vector<Particle>& parents_in,
-                                        const std::vector<int>& parents,
-                                        uint64_t first_child_id);
+                                        const std::vector<int>& parents, uint64_t first_child_id);
 
  private:
   FilterOptions options_;

@@ -43,11 +43,14 @@ struct TierConfig {
   double edge_cloud_mbps = 15.0;     // edge_cloud_mbps
   double deadline_s = 1.0;           // deadline_s: Tres, a step slower than this is a miss
   bool measure_full_map = true;      // measure_full_map: compute full_map_bytes_equivalent
-  bool migrate_by_replay = true;     // migrate_by_replay: a migrating particle travels as
-                                     //   the trajectory nodes the receiver lacks; the receiver
-                                     //   rebuilds its map from its scans (else: tiles)
-  bool replay_recompute = true;      // replay_recompute: the receiver recomputes each step
-                                     //   (only the ids travel) instead of receiving poses
+  // edge_async_step: (edge) the edge's own worker steps on a thread of its own, so the
+  // coordinator takes the other tiers' results in (and times them) meanwhile.
+  bool edge_async_step = true;
+  bool migrate_by_replay = true;  // migrate_by_replay: a migrating particle travels as
+                                  //   the trajectory nodes the receiver lacks; the receiver
+                                  //   rebuilds its map from its scans (else: tiles)
+  bool replay_recompute = true;   // replay_recompute: the receiver recomputes each step
+                                  //   (only the ids travel) instead of receiving poses
   // (edge) The broker's model (DESIGN.md 5). The per-particle step times are priors:
   // each tier's measured time (an EWMA of its reports) replaces its prior after its
   // first step, and the measured bytes per migration replace migration_bytes_prior.
