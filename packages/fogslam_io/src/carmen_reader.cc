@@ -14,6 +14,8 @@
 // Beam geometry. FLASER stores no field of view: 180 degrees with beam 0 at -90 degrees
 // (SICK LMS), step pi/n for an even n (180 -> 1 deg, 360 -> 0.5 deg), pi/(n-1) for an
 // odd n (181, 361: both ends included). ROBOTLASER1 states start angle and resolution.
+// (mit-killian's relations fit this 1-degree geometry better than MRPT's pi/179 spacing
+// or a half-degree offset; mit-killian.ini.)
 //
 // Odometry lead. With ReaderOptions::odometry_lead_s > 0, each scan's odometry is
 // re-timed: interpolated from the odometry poses of this and the earlier scan lines (not
