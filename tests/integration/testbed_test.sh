@@ -50,6 +50,18 @@ within "$robot_q" $(( $(nproc) * p * 24 / 180 - 2 )) $(( $(nproc) * p * 24 / 180
   fail "robot quota $robot_q is not 2.4/18 of the host"
 [ "$(cat /sys/fs/cgroup/memory/$name-robot/memory.limit_in_bytes)" = $((512 << 20)) ] || fail "robot memory limit"
 "$tb" exec --name "$name" robot -- cat /proc/self/cgroup | grep -q "cpu:/$name-robot" || fail "exec did not join the cgroup"
+# The command starts in the unthrottled io group; fds 7 and 8 (named in the environment)
+# move a thread into the quota group and back.
+moves=$("$tb" exec --name "$name" robot -- bash -c '
+  grep "^[0-9]*:cpu:" /proc/self/cgroup
+  echo "$FOGSLAM_CPU_CGROUP_COMPUTE_FD $FOGSLAM_CPU_CGROUP_IO_FD"
+  echo $BASHPID >&7; grep "^[0-9]*:cpu:" /proc/self/cgroup
+  echo $BASHPID >&8; grep "^[0-9]*:cpu:" /proc/self/cgroup')
+[ "$(echo "$moves" | sed -n 1p | cut -d: -f3)" = "/$name-robot-io" ] || fail "exec did not start in the io group: $moves"
+[ "$(echo "$moves" | sed -n 2p)" = "7 8" ] || fail "exec did not pass the cgroup fds: $moves"
+[ "$(echo "$moves" | sed -n 3p | cut -d: -f3)" = "/$name-robot" ] || fail "fd 7 did not move into the quota group: $moves"
+[ "$(echo "$moves" | sed -n 4p | cut -d: -f3)" = "/$name-robot-io" ] || fail "fd 8 did not move back: $moves"
+[ "$(cat "/sys/fs/cgroup/cpu/$name-robot-io/cpu.cfs_quota_us")" = "-1" ] || fail "the io group has a quota"
 if [ -d /sys/fs/cgroup/cpuacct ] && [ ! -e /sys/fs/cgroup/cpu/cpuacct.usage ]; then
   "$tb" exec --name "$name" cloud -- cat /proc/self/cgroup | grep -q "cpuacct:/$name-cloud" ||
     fail "exec did not join the cpuacct group"
