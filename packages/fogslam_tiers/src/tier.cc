@@ -224,8 +224,8 @@ class Bridge {
 
 class LogScanSource : public ScanSourceInterface {
  public:
-  LogScanSource(const std::string& path, int64_t max_scans)
-      : reader_(fogslam_io::OpenLog(path)), max_scans_(max_scans) {}
+  LogScanSource(const std::string& path, int64_t max_scans, const fogslam_io::ReaderOptions& reader)
+      : reader_(fogslam_io::OpenLog(path, reader)), max_scans_(max_scans) {}
   Status Next(fogslam_io::LaserScan* scan) override {
     if (max_scans_ > 0 && read_ >= max_scans_) return Status::kEnd;
     if (!reader_->Next(scan)) return Status::kEnd;
@@ -357,7 +357,13 @@ void Tier::Start() {
   if (config_.role == "robot") {
     const bool from_log = options_.source == nullptr;
     std::shared_ptr<ScanSourceInterface> source = options_.source;
-    if (from_log) source = CreateLogScanSource(config_.log);
+    // The log as `fogslam slam` reads it: the filter config's [reader] section applies
+    // (e.g. mit-killian.ini's odometry_lead_s).
+    if (from_log)
+      source = CreateLogScanSource(config_.log, 0,
+                                   config_.filter_config.empty()
+                                       ? fogslam_io::ReaderOptions{}
+                                       : fogslam_rbpf::LoadReaderOptions(config_.filter_config));
     streamer_ =
         std::make_unique<Streamer>(config_, filter, lcm_.get(), std::move(source), from_log,
                                    [this](const fogslam::location_update_t& m) { OnEstimate(m); });
@@ -604,9 +610,9 @@ ScanSourceInterface::Status PushScanSource::Next(fogslam_io::LaserScan* scan) {
   return Status::kScan;
 }
 
-std::unique_ptr<ScanSourceInterface> CreateLogScanSource(const std::string& path,
-                                                         int64_t max_scans) {
-  return std::make_unique<LogScanSource>(path, max_scans);
+std::unique_ptr<ScanSourceInterface> CreateLogScanSource(const std::string& path, int64_t max_scans,
+                                                         const fogslam_io::ReaderOptions& reader) {
+  return std::make_unique<LogScanSource>(path, max_scans, reader);
 }
 
 std::vector<std::string> ValidateTierConfig(const TierConfig& config, bool has_scan_source) {

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "fogslam_io/log_reader.h"
 #include "fogslam_io/types.h"
 #include "fogslam_offload/policy.h"
 #include "fogslam_rbpf/options.h"
@@ -39,10 +40,11 @@ class ScanSourceInterface {
   virtual Status Next(fogslam_io::LaserScan* scan) = 0;
 };
 
-// The scans of a log (fogslam_io::OpenLog), ending after max_scans (0: all). Throws
+// The scans of a log (fogslam_io::OpenLog with `reader`: the filter config's [reader]
+// section, as `fogslam slam` reads it), ending after max_scans (0: all). Throws
 // fogslam_io::LogError when the log cannot be opened, and from Next() at a bad line.
-std::unique_ptr<ScanSourceInterface> CreateLogScanSource(const std::string& path,
-                                                         int64_t max_scans = 0);
+std::unique_ptr<ScanSourceInterface> CreateLogScanSource(
+    const std::string& path, int64_t max_scans = 0, const fogslam_io::ReaderOptions& reader = {});
 
 // Scans pushed by the robot's own software (e.g. a ROS subscriber), from any thread.
 // Keeps at most max_queued scans not yet taken; a push into a full queue drops the
