@@ -472,6 +472,20 @@ TEST(TiersIntel, FirstScansOfIntelAreIdentical) {
   }
 }
 
+TEST(TiersKillian, TheRobotReadsTheLogAsSlamDoes) {
+  // mit-killian.ini has a [reader] section (odometry_lead_s: its odometry runs 0.63 s
+  // ahead of its laser). The robot tier must read the log with it, as fogslam slam does,
+  // or the tiers step other odometry and the outputs differ.
+  FOGSLAM_REQUIRE_DATASET(killian, "mit-killian.reconstructed.clf.gz");
+  TempDir dir;
+  const std::string common = "--log " + killian + " --particles 10 --seed 1 --max-scans 400 --out ";
+  const auto slam = RunFogslam("slam " + common + (dir / "slam") + " --threads 1");
+  ASSERT_EQ(slam.exit_code, 0) << slam.output;
+  const auto run = RunFogslam("run " + common + (dir / "run") + " --policy ilp");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  ExpectSameOutputs(dir / "slam", dir / "run");
+}
+
 TEST(TiersIntel, CloudKilledAndRestartedOnAnIntelPrefix) {
   // The first 5000 scans of intel (about 350 processed), two clouds under static_cloud:
   // cloud-1 is SIGKILLed at step 100 and restarted once the edge declares it lost. The
