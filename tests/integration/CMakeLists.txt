@@ -39,7 +39,7 @@ add_test(NAME bench_offload_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_offload_test.sh ${CMAKE_SOURCE_DIR}
           ${FOGSLAM_BIN_DIR}/fogslam)
 set_tests_properties(bench_offload_test PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
-# tools/bench-faults rate (root): a 15 -> 1 Mbit/s drop on edge-cloud is a broker drift
+# tools/bench-faults rate (root): a 15 -> 0.25 Mbit/s drop on edge-cloud is a broker drift
 # re-decision, no scan lost.
 add_test(NAME bench_offload_test_rate
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_offload_test_rate.sh ${CMAKE_SOURCE_DIR}

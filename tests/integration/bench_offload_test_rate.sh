@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # tools/bench-faults "rate" on the testbed (root): the edge-cloud link drops from 15 to
-# 1 Mbit/s for 3 s in the middle of a broker run on the simulated world. The broker must
+# 0.25 Mbit/s for 3 s in the middle of a broker run on the simulated world. The broker must
 # notice it from its own measurements (a re-decision on drift of the cloud's link, not a
 # resampling's) and lose no scan; the fault-free baseline must have the same scans.
-# Behaviour only, no timing thresholds: a fixed seed, a 15x slower link.
+# Behaviour only, no timing thresholds: a fixed seed, a 60x slower link. (At 1 Mbit/s this
+# run's messages, ~1-2 KB per step, each fit within tbf's burst and are hardly delayed:
+# there was nothing to detect, and the test passed or failed by chance.)
 # usage: bench_offload_test_rate.sh SOURCE_DIR FOGSLAM
 set -euo pipefail
 src="$1"; fogslam="$2"
@@ -14,7 +16,7 @@ fail() { echo "FAIL: $*"; exit 1; }
 
 "$fogslam" simulate --out "$work/world" --seed 3 >/dev/null
 "$src/tools/bench-faults" --dataset "$work/world/sim.clf" --particles 30 --max-scans 60 \
-  --fault-list rate --fault-duration-s 3 --stall-timeout-s 30 --name "$name" \
+  --fault-list rate --low-mbit 0.25 --fault-duration-s 3 --stall-timeout-s 30 --name "$name" \
   --fogslam "$fogslam" --out "$work/out" >"$work/stdout" 2>"$work/stderr" ||
   { cat "$work/stderr"; fail "bench-faults failed"; }
 cat "$work/stdout"
@@ -37,7 +39,8 @@ assert float(rate["detect_s"]) >= 0
 assert any("cloud" in e.split("):")[0] for e in drift), "no drift of the cloud: %s" % drift
 assert int(summ["drift_decisions"]) >= 1
 assert summ["broker_model"] == "per_step"
-print("rate ok: detected %.2f s after the drop, %d drift decisions" % (
-    float(rate["detect_s"]), int(summ["drift_decisions"])))
+print("rate ok: detected %.2f s after the drop, %d drift decisions (react_s %s: also a "
+      "resampling's decision may be the first to give the cloud fewer particles)" % (
+          float(rate["detect_s"]), int(summ["drift_decisions"]), rate["react_s"]))
 PY
 echo "PASS: bench-faults rate"
