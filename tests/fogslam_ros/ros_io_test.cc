@@ -330,6 +330,56 @@ TEST(ScanInput, CountsScansThatNeverArrived) {
   EXPECT_EQ(input.scans_dropped(), 0);
 }
 
+// At the end of a run (the robot tier's end_after_idle_s), a scan still waiting for its
+// odometry is settled: dropped and counted, not left behind; one whose odometry came is
+// delivered, and later scans go on as before.
+TEST(ScanInput, FlushSettlesScansStillWaiting) {
+  NodeOptions o;
+  o.tf_wait_s = 1000.0;  // only Flush settles the waiting scan
+  std::vector<fogslam_io::LaserScan> got;
+  ScanInput input(ros::NodeHandle("flush"), o,
+                  [&](const fogslam_io::LaserScan& s) { got.push_back(s); });
+  ros::NodeHandle nh("flush");
+  ros::NodeHandle root;
+  ros::Publisher scan = nh.advertise<sensor_msgs::LaserScan>("scan", 100);
+  ros::Publisher tf = root.advertise<tf2_msgs::TFMessage>("/tf", 100);
+  ASSERT_TRUE(WaitForSubscribers(scan));
+  ASSERT_TRUE(WaitForSubscribers(tf));
+  auto scan_at = [&](double t) {
+    sensor_msgs::LaserScan m;
+    m.header.stamp = ros::Time(t);
+    m.header.frame_id = o.base_frame;
+    m.angle_min = -0.5f;
+    m.angle_increment = 0.5f;
+    m.angle_max = 0.5f;
+    m.range_max = 10.0f;
+    m.ranges = {2.0f, 2.5f, 3.0f};
+    scan.publish(m);
+  };
+  auto tf_at = [&](double t, double x) {
+    tf2_msgs::TFMessage msg;
+    msg.transforms.push_back(ToTransform({x, 0.0, 0.0}, o.odom_frame, o.base_frame, ros::Time(t)));
+    tf.publish(msg);
+  };
+  tf_at(70.0, 0.5);
+  scan_at(70.0);
+  ASSERT_TRUE(SpinUntil([&] { return got.size() == 1; }));
+  EXPECT_NEAR(got[0].odom.x, 0.5, 1e-12);
+  scan_at(71.0);  // its odometry never comes
+  ros::WallDuration(0.3).sleep();
+  for (int k = 0; k < 20; ++k) ros::spinOnce();
+  EXPECT_EQ(got.size(), 1u);
+  EXPECT_EQ(input.scans_dropped(), 0);
+  input.Flush();
+  EXPECT_EQ(got.size(), 1u);
+  EXPECT_EQ(input.scans_dropped(), 1);
+  tf_at(72.0, 0.7);
+  scan_at(72.0);
+  ASSERT_TRUE(SpinUntil([&] { return got.size() == 2; }));
+  EXPECT_NEAR(got[1].odom.x, 0.7, 1e-12);
+  EXPECT_EQ(input.scans_delivered(), 2);
+}
+
 mrpt::maps::COccupancyGridMap2D Grid() {
   mrpt::maps::COccupancyGridMap2D grid(-1.0f, 2.0f, -0.5f, 1.5f, 0.05f);
   for (unsigned x = 0; x < grid.getSizeX(); ++x) grid.setCell(x, 3, 0.05f);

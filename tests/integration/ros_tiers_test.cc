@@ -239,6 +239,24 @@ Pgm ReadPgmAsGrid(const std::string& path) {
   return p;
 }
 
+// The lines of a launch's output that explain a failed run (warnings, errors, the
+// robot's scan counts), put first in a failure message: CI logs keep only the start of a
+// long one.
+std::string Diagnosis(const std::string& output) {
+  std::istringstream in(output);
+  std::string line, out = "--- warnings, errors and scan counts ---\n";
+  while (std::getline(in, line)) {
+    if (line.find("WARN") != std::string::npos || line.find("ERROR") != std::string::npos ||
+        line.find("FATAL") != std::string::npos || line.find("has died") != std::string::npos ||
+        line.find("ending the run") != std::string::npos ||
+        line.find("scans received") != std::string::npos ||
+        line.find("dropped") != std::string::npos) {
+      out += line + "\n";
+    }
+  }
+  return out + "--- the whole output ---\n";
+}
+
 // What one all_tiers.launch run gave.
 struct LaunchResult {
   nav_msgs::OccupancyGrid map;
@@ -283,13 +301,15 @@ void RunAllTiers(const std::string& mode_args, const std::string& out_dir, Launc
   const bool running_at_end = launch.running();
   const bool stopped = launch.Interrupt();
   const std::string output = launch.output();
-  ASSERT_TRUE(finished) << "no outputs in " << out_dir << " within the deadline:\n" << output;
-  ASSERT_TRUE(running_at_end) << "roslaunch ended before Ctrl-C:\n" << output;
-  EXPECT_TRUE(stopped) << "roslaunch did not stop on SIGINT:\n" << output;
-  EXPECT_EQ(output.find("has died"), std::string::npos) << output;
+  const std::string why = Diagnosis(output);
+  ASSERT_TRUE(finished) << "no outputs in " << out_dir << " within the deadline:\n"
+                        << why << output;
+  ASSERT_TRUE(running_at_end) << "roslaunch ended before Ctrl-C:\n" << why << output;
+  EXPECT_TRUE(stopped) << "roslaunch did not stop on SIGINT:\n" << why << output;
+  EXPECT_EQ(output.find("has died"), std::string::npos) << why << output;
   EXPECT_NE(output.find("ending the run after the " + std::to_string(kScans) + " scans"),
             std::string::npos)
-      << output;
+      << why << output;
   ASSERT_TRUE(map) << "no /map";
   ASSERT_TRUE(edge_pose && robot_pose) << "no /pose or /robot/pose";
   result->map = *map;

@@ -30,8 +30,8 @@ ScanInput::ScanInput(ros::NodeHandle nh, const NodeOptions& options, Callback ca
   } else {
     tf_sub_ = nh.subscribe("/tf", kQueue * 4, &ScanInput::OnTf, this);
   }
-  retry_timer_ =
-      nh.createTimer(ros::Duration(0.02), [this](const ros::TimerEvent&) { ReleasePending(); });
+  retry_timer_ = nh.createWallTimer(ros::WallDuration(0.02),
+                                    [this](const ros::WallTimerEvent&) { ReleasePending(); });
 }
 
 void ScanInput::Deliver(const sensor_msgs::LaserScan& msg, const fogslam_io::Pose2D& odom,
@@ -113,6 +113,9 @@ void ScanInput::OnOdometry(const nav_msgs::Odometry::ConstPtr& msg) {
 
 std::optional<fogslam_io::Pose2D> ScanInput::OdomAt(const ros::Time& stamp) {
   if (options_.odom_source == "tf") {
+    // A sample at exactly the stamp, as this node's own /tf subscription saw it: the tf2
+    // listener fills the buffer on its own thread and may not have it yet.
+    if (auto exact = ExactOdomAt(stamp)) return exact;
     if (!buffer_.canTransform(options_.odom_frame, options_.base_frame, stamp)) return std::nullopt;
     return ToPose2D(
         buffer_.lookupTransform(options_.odom_frame, options_.base_frame, stamp).transform);
@@ -131,7 +134,9 @@ std::optional<fogslam_io::Pose2D> ScanInput::OdomAt(const ros::Time& stamp) {
                                  f * fogslam_io::NormalizeAngle(b->pose.theta - a.pose.theta))};
 }
 
-void ScanInput::ReleasePending() {
+void ScanInput::Flush() { ReleasePending(/*force_expiry=*/true); }
+
+void ScanInput::ReleasePending(bool force_expiry) {
   while (!pending_.empty()) {
     const sensor_msgs::LaserScan::ConstPtr msg = pending_.front().msg;
     const std::string frame = StripSlash(msg->header.frame_id);
@@ -142,8 +147,8 @@ void ScanInput::ReleasePending() {
       offset = ToPose2D(
           buffer_.lookupTransform(options_.base_frame, frame, msg->header.stamp).transform);
     }
-    const bool expired =
-        (ros::WallTime::now() - pending_.front().arrived).toSec() > options_.tf_wait_s;
+    const bool expired = force_expiry || (ros::WallTime::now() - pending_.front().arrived).toSec() >
+                                             options_.tf_wait_s;
     std::optional<fogslam_io::Pose2D> odom;
     if (offset && pending_.front().went_back) {
       odom = ExactOdomAt(msg->header.stamp);
@@ -168,11 +173,13 @@ void ScanInput::ReleasePending() {
     if (!odom) {
       if (!expired && pending_.size() < kQueue) return;
       ++dropped_;
-      ROS_WARN_THROTTLE(5.0, "fogslam: scan at %.6f dropped: no %s at its stamp within %.3f s",
+      const std::string wait = force_expiry ? "by the end of the input"
+                                            : "within " + std::to_string(options_.tf_wait_s) + " s";
+      ROS_WARN_THROTTLE(5.0, "fogslam: scan at %.6f dropped: no %s at its stamp %s",
                         msg->header.stamp.toSec(),
                         offset ? (options_.odom_frame + " -> " + options_.base_frame).c_str()
                                : (options_.base_frame + " -> " + frame).c_str(),
-                        options_.tf_wait_s);
+                        wait.c_str());
       pending_.pop_front();
       continue;
     }

@@ -160,6 +160,10 @@ void TierNode::OnIdleTimer(const ros::WallTimerEvent&) {
   const double last = last_scan_wall_s_.load();
   if (closed_.load() || last == 0.0) return;
   if (ros::WallTime::now().toSec() - last < options_.end_after_idle_s) return;
+  // Scans still waiting for their transforms are delivered or dropped (counted) now, not
+  // left behind.
+  input_->Flush();
+  if (last_scan_wall_s_.load() != last) return;  // one came: the run goes on
   closed_.store(true);
   source_->Close();
   ROS_INFO("%s: no scan for %.1f s: ending the run after the %lld scans received", name_.c_str(),

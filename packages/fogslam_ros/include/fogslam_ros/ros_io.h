@@ -57,12 +57,15 @@ class ScanInput {
   // leaves seq at 0 counts none), i.e. dropped by the publisher, the network or a full
   // subscriber queue, which ROS does silently.
   int64_t scans_missed() const { return missed_; }
+  // Settles every scan still waiting for its transforms now, as if tf_wait_s had passed:
+  // delivered if they can be, else dropped and counted. For the end of a run.
+  void Flush();
 
  private:
   void OnScan(const sensor_msgs::LaserScan::ConstPtr& msg);
   void OnOdometry(const nav_msgs::Odometry::ConstPtr& msg);
   void OnTf(const tf2_msgs::TFMessage::ConstPtr& msg);
-  void ReleasePending();
+  void ReleasePending(bool force_expiry = false);
   // The base pose in the odom frame at `t`, when already known.
   std::optional<fogslam_io::Pose2D> OdomAt(const ros::Time& t);
   // The odometry sample stamped exactly `t`, when one has come.
@@ -75,7 +78,9 @@ class ScanInput {
   tf2_ros::Buffer buffer_;
   tf2_ros::TransformListener listener_;
   ros::Subscriber scan_sub_, odom_sub_, tf_sub_;
-  ros::Timer retry_timer_;
+  // Wall time, as tf_wait_s is: a bag's /clock stops with its last message, and the
+  // scans still waiting then must be settled all the same.
+  ros::WallTimer retry_timer_;
   struct Sample {
     double t = 0.0;
     fogslam_io::Pose2D pose;
