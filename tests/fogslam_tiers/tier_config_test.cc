@@ -127,23 +127,28 @@ TEST(TierConfig, MigrationChargeKeys) {
   const TierConfig d;
   EXPECT_EQ(d.broker_drift_min_gain, 0.05);
   EXPECT_EQ(d.broker_replay_insert_fraction, 0.15);
+  EXPECT_EQ(d.broker_split_min_gain, 0.1);
   EXPECT_TRUE(d.edge_async_step);
   fogslam_test::TempDir dir;
   std::ofstream(dir / "edge.conf") << TierConfigToText(Valid()) << "broker_drift_min_gain = 0.1\n"
                                    << "broker_replay_insert_fraction = 0.3\n"
+                                   << "broker_split_min_gain = 0.25\n"
                                    << "edge_async_step = false\n";
   const TierConfig c = LoadTierConfig(dir / "edge.conf");
   EXPECT_FALSE(c.edge_async_step);
   EXPECT_EQ(c.broker_drift_min_gain, 0.1);
   EXPECT_EQ(c.broker_replay_insert_fraction, 0.3);
+  EXPECT_EQ(c.broker_split_min_gain, 0.25);
   EXPECT_EQ(TierConfigToText(LoadTierConfig(dir / "edge.conf")), TierConfigToText(c));
   TierConfig bad = Valid();
   bad.broker_drift_min_gain = 1.0;
   bad.broker_replay_insert_fraction = -0.1;
+  bad.broker_split_min_gain = -0.5;
   const auto e = bad.Validate();
-  ASSERT_EQ(e.size(), 2u);
+  ASSERT_EQ(e.size(), 3u);
   EXPECT_EQ(e[0].rfind("broker_drift_min_gain: must be in [0, 1)", 0), 0u) << e[0];
-  EXPECT_EQ(e[1].rfind("broker_replay_insert_fraction: must be in [0, 10]", 0), 0u) << e[1];
+  EXPECT_EQ(e[1].rfind("broker_split_min_gain: must be in [0, 1)", 0), 0u) << e[1];
+  EXPECT_EQ(e[2].rfind("broker_replay_insert_fraction: must be in [0, 10]", 0), 0u) << e[2];
 }
 
 }  // namespace

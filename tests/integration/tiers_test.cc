@@ -213,6 +213,45 @@ TEST_F(TiersTest, TwoCloudWorkersMigrateByReplay) {
   EXPECT_LT(per_replay, 0.5 * per_tiles) << summary;
 }
 
+// The start split comes from the priors alone (deterministic): at 10 particles they model
+// cloud 8 / robot 2 about 2 % faster than the cloud alone. broker_split_min_gain decides
+// whether that is worth a split.
+TEST_F(TiersTest, ASplitNeedsAClearModelledGain) {
+  auto start_tiers = [](const std::string& summary) {
+    std::smatch m;
+    const std::regex re("step -1: decision \\(start, ilp\\): ([^\\[]*)\\[");
+    if (!std::regex_search(summary, m, re)) {
+      ADD_FAILURE() << "no start decision in " << summary;
+      return -1;
+    }
+    int used = 0;
+    std::istringstream in(m[1].str());
+    for (std::string kv; in >> kv;) used += kv.substr(kv.find('=') + 1) != "0" ? 1 : 0;
+    return used;
+  };
+  for (const double gain : {0.0, 0.5}) {
+    const std::string name = "split-gain-" + std::to_string(gain);
+    std::ofstream(Out(name + ".links")) << "broker_split_min_gain = " << gain << "\n";
+    const auto r = Run(name, "ilp", "--links " + Out(name + ".links"));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    ExpectSameOutputs(Slam(), Out(name));
+    const std::string summary = ReadFile(Out(name) + "/summary.json");
+    const bool taken = summary.find(
+                           "step -1: decision (start, ilp): cloud=10 edge=0 robot=0 "
+                           "[model") != std::string::npos;
+    if (gain == 0.0) {
+      EXPECT_GE(start_tiers(summary), 2) << summary;
+      EXPECT_EQ(JsonNumber(summary, "one_tier_kept"), 0) << summary;
+    } else {
+      EXPECT_TRUE(taken) << summary;
+      EXPECT_EQ(start_tiers(summary), 1) << summary;
+      EXPECT_NE(summary.find("one tier taken (a split's modelled gain"), std::string::npos)
+          << summary;
+      EXPECT_GE(JsonNumber(summary, "one_tier_kept"), 1) << summary;
+    }
+  }
+}
+
 TEST_F(TiersTest, NoCloudModel) {
   // static_cloud without a cloud falls back to the broker over the tiers there are.
   const auto r = Run("no-cloud", "static_cloud", "--clouds 0");

@@ -75,20 +75,36 @@ void ApplyLinks(const std::string& path, fogslam_tiers::TierConfig* base,
       }
       throw std::runtime_error(where + k + ": not a number: '" + v + "'");
     };
-    if (k == "url") base->url = v;
-    else if (k == "edge_cloud_url") base->cloud_url = v;
-    else if (k == "robot_edge_mbps") base->robot_edge_mbps = num();
-    else if (k == "edge_cloud_mbps") base->edge_cloud_mbps = num();
-    else if (k == "drop_probability") base->drop_probability = num();
-    else if (k == "cloud_drop_probability") (*cloud_drop)["cloud"] = num();
-    else if (k == "heartbeat_period_s") base->heartbeat_period_s = num();
-    else if (k == "loss_timeout_s") base->loss_timeout_s = num();
-    else if (k == "retransmit_after_s") base->retransmit_after_s = num();
-    else if (k == "join_wait_s") base->join_wait_s = num();
-    else if (k == "deadline_s") base->deadline_s = num();
-    else if (k == "migrate_by_replay") base->migrate_by_replay = num() != 0.0;
-    else if (k == "replay_recompute") base->replay_recompute = num() != 0.0;
-    else throw std::runtime_error(where + "unknown key '" + k + "'");
+    if (k == "url")
+      base->url = v;
+    else if (k == "edge_cloud_url")
+      base->cloud_url = v;
+    else if (k == "robot_edge_mbps")
+      base->robot_edge_mbps = num();
+    else if (k == "edge_cloud_mbps")
+      base->edge_cloud_mbps = num();
+    else if (k == "drop_probability")
+      base->drop_probability = num();
+    else if (k == "cloud_drop_probability")
+      (*cloud_drop)["cloud"] = num();
+    else if (k == "heartbeat_period_s")
+      base->heartbeat_period_s = num();
+    else if (k == "loss_timeout_s")
+      base->loss_timeout_s = num();
+    else if (k == "retransmit_after_s")
+      base->retransmit_after_s = num();
+    else if (k == "join_wait_s")
+      base->join_wait_s = num();
+    else if (k == "deadline_s")
+      base->deadline_s = num();
+    else if (k == "migrate_by_replay")
+      base->migrate_by_replay = num() != 0.0;
+    else if (k == "replay_recompute")
+      base->replay_recompute = num() != 0.0;
+    else if (k == "broker_split_min_gain")
+      base->broker_split_min_gain = num();
+    else
+      throw std::runtime_error(where + "unknown key '" + k + "'");
   }
 }
 
@@ -138,13 +154,14 @@ int RunRun(int argc, char** argv, int first) {
   flags.AddString("policy", &policy, "static_robot | static_edge | static_cloud | ilp");
   flags.AddString("out", &out_dir, "output directory (created)", true);
   flags.AddInt("max-scans", &max_scans, "stop after this many scans read (0: whole log)");
-  flags.AddString("links", &links_path,
-                  "link settings, 'key = value' lines: url (robot-edge link), edge_cloud_url "
-                  "(the same as url: one bus), robot_edge_mbps, edge_cloud_mbps, "
-                  "drop_probability, cloud_drop_probability, heartbeat_period_s, "
-                  "loss_timeout_s, retransmit_after_s, join_wait_s, deadline_s, migrate_by_replay (1: "
-                  "migrations as trajectories rebuilt from scans), replay_recompute (1: the receiver "
-                  "recomputes the steps, only ids travel)");
+  flags.AddString(
+      "links", &links_path,
+      "link settings, 'key = value' lines: url (robot-edge link), edge_cloud_url "
+      "(the same as url: one bus), robot_edge_mbps, edge_cloud_mbps, "
+      "drop_probability, cloud_drop_probability, heartbeat_period_s, "
+      "loss_timeout_s, retransmit_after_s, join_wait_s, deadline_s, migrate_by_replay (1: "
+      "migrations as trajectories rebuilt from scans), replay_recompute (1: the receiver "
+      "recomputes the steps, only ids travel)");
   flags.AddString("config", &config_path, "filter .ini (default: chosen as `fogslam slam` does)");
   flags.AddInt("clouds", &clouds, "cloud workers to start (0: the no-cloud model)");
   flags.AddInt("threads", &threads, "threads per tier stepping particles");
@@ -154,7 +171,8 @@ int RunRun(int argc, char** argv, int first) {
                 "pipeline allows); a step slower than deadline_s counts as a miss");
   if (auto code = ParseOrExit(flags, argc, argv, first)) return *code;
   if (particles < 1 || particles > 100000) {
-    std::cerr << "fogslam run: error: --particles must be in [1, 100000], got " << particles << "\n";
+    std::cerr << "fogslam run: error: --particles must be in [1, 100000], got " << particles
+              << "\n";
     return 2;
   }
   if (seed < 0 || max_scans < 0 || clouds < 0 || clouds > 16 || threads < 1) {
@@ -165,7 +183,8 @@ int RunRun(int argc, char** argv, int first) {
   if (policy != "static_robot" && policy != "static_edge" && policy != "static_cloud" &&
       policy != "ilp") {
     std::cerr << "fogslam run: error: --policy must be static_robot, static_edge, static_cloud "
-                 "or ilp, got '" << policy << "'\n";
+                 "or ilp, got '"
+              << policy << "'\n";
     return 2;
   }
   {
@@ -261,9 +280,10 @@ int RunRun(int argc, char** argv, int first) {
     }
     if (role == "edge") edge_pid = pid;
   }
-  std::printf("fogslam run: %zu tiers on %s (key in %s/tiers/key); watch with: fogslam monitor "
-              "--lcm-url '%s' --key-file %s/tiers/key\n",
-              tiers.size(), base.url.c_str(), out_dir.c_str(), base.url.c_str(), out_dir.c_str());
+  std::printf(
+      "fogslam run: %zu tiers on %s (key in %s/tiers/key); watch with: fogslam monitor "
+      "--lcm-url '%s' --key-file %s/tiers/key\n",
+      tiers.size(), base.url.c_str(), out_dir.c_str(), base.url.c_str(), out_dir.c_str());
   std::fflush(stdout);
   int edge_status = -1;
   bool robot_failed = false;

@@ -286,6 +286,51 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
       ++infeasible_decisions_;
     }
   }
+  // A split over several tiers only for a clear modelled gain over the best one-tier
+  // split (broker_split_min_gain): it waits each step for the slowest of its tiers.
+  std::string one_tier_note;
+  if (config_.policy == "ilp" && config_.broker_split_min_gain > 0.0 && !r.x.empty() &&
+      r.particles == config_.particles) {
+    int used_tiers = 0;
+    for (const int64_t v : r.x) used_tiers += v > 0 ? 1 : 0;
+    fogslam_offload::Model within = model;
+    if (infeasible) within.deadline_s = 1e6;
+    const double rho = model.rho;
+    fogslam_offload::SolveResult best_one;
+    for (size_t k = 0; used_tiers >= 2 && k < names.size(); ++k) {
+      if (names[k].empty() ||
+          fogslam_offload::TierCapacity(within, static_cast<int>(k)) < config_.particles) {
+        continue;
+      }
+      std::vector<int64_t> x(names.size(), 0);
+      x[k] = config_.particles;
+      fogslam_offload::SolveResult one = r;
+      one.x = x;
+      one.makespan_s = fogslam_offload::SplitMakespan(model, x);
+      one.cost = fogslam_offload::SplitCost(model, x);
+      one.migration_s = 0.0;
+      if (after_resampling) {
+        for (size_t j = 0; j < names.size(); ++j) {
+          const int64_t d = x[j] - mig.current[j];
+          const double per = d > 0 ? mig.migrate_s[j] : mig.migrate_out_s[j];
+          one.migration_s = std::max(one.migration_s, std::abs(static_cast<double>(d)) * per);
+        }
+      }
+      one.objective = one.cost + rho * (one.makespan_s + one.migration_s);
+      if (best_one.x.empty() || one.objective < best_one.objective) best_one = one;
+    }
+    const double one_s = best_one.makespan_s + best_one.migration_s;
+    const double gain = one_s - (r.makespan_s + r.migration_s);
+    if (!best_one.x.empty() && gain < config_.broker_split_min_gain * one_s) {
+      ++one_tier_kept_;
+      char buf[200];
+      std::snprintf(buf, sizeof(buf),
+                    "; one tier taken (a split's modelled gain %.2f ms of %.1f ms, below %.0f %%)",
+                    1000.0 * gain, 1000.0 * one_s, 100.0 * config_.broker_split_min_gain);
+      one_tier_note = buf;
+      r = best_one;
+    }
+  }
   for (const auto& [id, w] : workers_)
     if (w.measured) w.measured->MarkDecided();
   decided_from_s_ = from_x.empty() ? 0.0 : fogslam_offload::SplitMakespan(model, from_x);
@@ -328,7 +373,7 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
   std::snprintf(model_ms, sizeof(model_ms), " [model %.1f ms%s]", 1000.0 * r.makespan_s,
                 infeasible ? ", infeasible under the deadline" : "");
   events_.push_back("step " + std::to_string(step_) + ": decision (" + reason + ", " + used +
-                    "): " + text + model_ms);
+                    "): " + text + model_ms + one_tier_note);
   return split;
 }
 
@@ -980,6 +1025,7 @@ void Coordinator::WriteOutputs() {
       .Add("broker_deadline_s", config_.broker_deadline_s)
       .Add("drift_decisions", drift_decisions_)
       .Add("drift_splits_kept", drift_kept_)
+      .Add("one_tier_kept", one_tier_kept_)
       .Add("infeasible_decisions", infeasible_decisions_)
       .Add("tiers_lost", tiers_lost_)
       .Add("retransmissions", lcm_->retransmissions())

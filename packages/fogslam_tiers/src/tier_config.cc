@@ -127,6 +127,9 @@ std::vector<std::string> TierConfig::Validate() const {
   if (!(broker_drift_min_gain >= 0.0 && broker_drift_min_gain < 1.0))
     e.push_back("broker_drift_min_gain: must be in [0, 1), got " +
                 std::to_string(broker_drift_min_gain));
+  if (!(broker_split_min_gain >= 0.0 && broker_split_min_gain < 1.0))
+    e.push_back("broker_split_min_gain: must be in [0, 1), got " +
+                std::to_string(broker_split_min_gain));
   if (!(broker_replay_insert_fraction >= 0.0 && broker_replay_insert_fraction <= 10.0))
     e.push_back("broker_replay_insert_fraction: must be in [0, 10], got " +
                 std::to_string(broker_replay_insert_fraction));
@@ -311,6 +314,8 @@ TierConfig LoadTierConfig(const std::string& path) {
       dbl(&c.broker_drift_fraction);
     else if (k == "broker_drift_min_gain")
       dbl(&c.broker_drift_min_gain);
+    else if (k == "broker_split_min_gain")
+      dbl(&c.broker_split_min_gain);
     else if (k == "broker_replay_insert_fraction")
       dbl(&c.broker_replay_insert_fraction);
     else
@@ -363,6 +368,7 @@ std::string TierConfigToText(const TierConfig& c) {
     << "\nbroker_idle_decay = " << c.broker_idle_decay
     << "\nbroker_drift_fraction = " << c.broker_drift_fraction
     << "\nbroker_drift_min_gain = " << c.broker_drift_min_gain
+    << "\nbroker_split_min_gain = " << c.broker_split_min_gain
     << "\nbroker_replay_insert_fraction = " << c.broker_replay_insert_fraction
     << "\nedge_async_step = " << (c.edge_async_step ? "true" : "false")
     << "\nmigrate_by_replay = " << (c.migrate_by_replay ? "true" : "false")

@@ -88,6 +88,12 @@ struct TierConfig {
   // broker_drift_min_gain: a drift re-decision moves particles only when the modelled
   // makespan falls by at least this fraction, the moves' amortised cost included.
   double broker_drift_min_gain = 0.05;
+  // broker_split_min_gain: the dynamic policy spreads particles over several tiers only
+  // when that beats the best one-tier split's modelled time (moves included) by at least
+  // this fraction. A split waits every step for the slowest of its tiers, whose step
+  // times jitter independently, and coordinates them; one tier does neither, and the
+  // model prices neither.
+  double broker_split_min_gain = 0.1;
   // broker_replay_insert_fraction: inserting one scan into a map, as a fraction of one
   // particle step (the broker's charge for a migration rebuilt by replay; the filter's
   // profile has insertion at 13-15 % of a step).
