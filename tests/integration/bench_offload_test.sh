@@ -80,6 +80,37 @@ assert int(by[("static_cloud", 12)]["bytes_edge_cloud"]) > int(by[("static_edge"
 print("csv ok: %d rows" % len(rows))
 EOF
 
+# --repeat: every strategy twice, the order rotated; each row pools its two runs.
+"$bench" --dataset "$work/world/sim.clf" --particles 4 --max-scans 10 --out "$work/rep" \
+  --policies static_cloud,ilp --repeat 2 --name "$name" --fogslam "$fogslam" \
+  >"$work/rep.stdout" 2>"$work/rep.stderr" || { cat "$work/rep.stderr"; fail "--repeat failed"; }
+for d in static_cloud-4-r1 static_cloud-4-r2 ilp-4-r1 ilp-4-r2; do
+  [ -s "$work/rep/runs/sim/$d/steps.jsonl" ] || fail "--repeat: no run $d"
+done
+order=$(grep -o "4 particles, [a-z_]* (run [12] of 2)" "$work/rep.stderr" | tr '\n' ';')
+[ "$order" = "4 particles, static_cloud (run 1 of 2);4 particles, ilp (run 1 of 2);4 particles, ilp (run 2 of 2);4 particles, static_cloud (run 2 of 2);" ] ||
+  fail "--repeat: runs not rotated: $order"
+python3 - "$work/rep/sim.csv" "$work/rep/runs/sim" <<'EOF'
+import csv, json, statistics, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert [r["policy"] for r in rows] == ["static_cloud", "ilp"], rows
+for r in rows:
+    assert r["repeats"] == "2", r
+    runs = []
+    for k in (1, 2):
+        steps = [json.loads(l) for l in open("%s/%s-4-r%d/steps.jsonl" % (sys.argv[2], r["policy"], k))]
+        runs.append([1000.0 * s["parallel_block_s"] for s in steps])
+    assert int(r["processed_scans"]) == sum(len(x) for x in runs) == 20, r
+    pooled = statistics.mean(runs[0] + runs[1])
+    assert abs(float(r["mean_block_ms"]) - pooled) < 1e-3, (r["mean_block_ms"], pooled)
+    want = " ".join("%.1f" % statistics.mean(x) for x in runs)
+    assert r["run_means_ms"] == want, (r["run_means_ms"], want)
+print("repeat ok")
+EOF
+out=$("$bench" --dataset "$work/world/sim.clf" --particles 4 --repeat 0 --out "$work/bad" \
+  --name "$name" --fogslam "$fogslam" 2>&1 || true)
+grep -q -- "--repeat must be >= 1" <<<"$out" || fail "bad --repeat not named: $out"
+
 # Bad input: a clear error, no testbed made.
 out=$("$bench" --dataset "$work/world/sim.clf" --particles 4,x --out "$work/bad" --name "$name" \
   --fogslam "$fogslam" 2>&1 || true)
