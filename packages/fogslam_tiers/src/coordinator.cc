@@ -224,8 +224,10 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
     }
     const double per =
         moved > 0 ? static_cast<double>(bytes) / moved : config_.migration_bytes_prior;
-    const double horizon =
-        std::max(1.0, static_cast<double>(step_ + 1) / std::max(1, resamplings_));
+    // A split holds until particles are placed again, at a resampling or a drift
+    // re-decision that moved some: the mean interval between those so far.
+    const double horizon = std::max(
+        1.0, static_cast<double>(step_ + 1) / std::max(1, resamplings_ + drift_moves_));
     HeldNodes held;
     for (size_t k = 0; k < names.size(); ++k) {
       // "Current" is where the children are if none moves: on their parents' tiers.
@@ -260,8 +262,8 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
         move_s += units / static_cast<double>(count) * Measured(names[k]).ProcessS() *
                   (sc == replay_scale_.end() ? 1.0 : sc->second);
       }
-      // A split holds until the next resampling: the moves are paid once for that many
-      // steps (the mean interval so far), the makespan every step.
+      // The moves are paid once for the steps the split holds (horizon), the makespan
+      // every step.
       if (per_step) {
         move_s /= horizon;
         mig.migrate_out_s.push_back(link_s / horizon);
@@ -949,6 +951,7 @@ void Coordinator::CompleteStep() {
       next = split_;
     }
     if (want != now) {
+      ++drift_moves_;
       std::vector<int> identity(n);
       for (int k = 0; k < n; ++k) identity[k] = k;
       const std::vector<std::string> dests = Place(identity, next);
