@@ -226,8 +226,8 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
         moved > 0 ? static_cast<double>(bytes) / moved : config_.migration_bytes_prior;
     // A split holds until particles are placed again, at a resampling or a drift
     // re-decision that moved some: the mean interval between those so far.
-    const double horizon = std::max(
-        1.0, static_cast<double>(step_ + 1) / std::max(1, resamplings_ + drift_moves_));
+    const double horizon =
+        std::max(1.0, static_cast<double>(step_ + 1) / std::max(1, resamplings_ + drift_moves_));
     HeldNodes held;
     for (size_t k = 0; k < names.size(); ++k) {
       // "Current" is where the children are if none moves: on their parents' tiers.
@@ -952,6 +952,11 @@ void Coordinator::CompleteStep() {
     }
     if (want != now) {
       ++drift_moves_;
+      char buf[160];
+      std::snprintf(buf, sizeof(buf),
+                    "step %lld: particles moved (modelled gain %.2f ms of %.1f ms)",
+                    static_cast<long long>(step_), 1000.0 * gain, 1000.0 * decided_from_s_);
+      events_.push_back(buf);
       std::vector<int> identity(n);
       for (int k = 0; k < n; ++k) identity[k] = k;
       const std::vector<std::string> dests = Place(identity, next);
