@@ -125,18 +125,18 @@ TEST(TierConfig, BrokerInputsAreKeysWithTheOldDefaults) {
 
 TEST(TierConfig, MigrationChargeKeys) {
   const TierConfig d;
-  EXPECT_EQ(d.broker_drift_min_gain, 0.05);
+  EXPECT_EQ(d.broker_drift_min_gain, 0.1);
   EXPECT_EQ(d.broker_replay_insert_fraction, 0.15);
   EXPECT_EQ(d.broker_split_min_gain, 0.1);
   EXPECT_TRUE(d.edge_async_step);
   fogslam_test::TempDir dir;
-  std::ofstream(dir / "edge.conf") << TierConfigToText(Valid()) << "broker_drift_min_gain = 0.1\n"
+  std::ofstream(dir / "edge.conf") << TierConfigToText(Valid()) << "broker_drift_min_gain = 0.2\n"
                                    << "broker_replay_insert_fraction = 0.3\n"
                                    << "broker_split_min_gain = 0.25\n"
                                    << "edge_async_step = false\n";
   const TierConfig c = LoadTierConfig(dir / "edge.conf");
   EXPECT_FALSE(c.edge_async_step);
-  EXPECT_EQ(c.broker_drift_min_gain, 0.1);
+  EXPECT_EQ(c.broker_drift_min_gain, 0.2);
   EXPECT_EQ(c.broker_replay_insert_fraction, 0.3);
   EXPECT_EQ(c.broker_split_min_gain, 0.25);
   EXPECT_EQ(TierConfigToText(LoadTierConfig(dir / "edge.conf")), TierConfigToText(c));

@@ -87,7 +87,7 @@ struct TierConfig {
   double broker_drift_fraction = 0.2;     // broker_drift_fraction: re-decide on this drift
   // broker_drift_min_gain: a drift re-decision moves particles only when the modelled
   // makespan falls by at least this fraction, the moves' amortised cost included.
-  double broker_drift_min_gain = 0.05;
+  double broker_drift_min_gain = 0.1;
   // broker_split_min_gain: the dynamic policy spreads particles over several tiers only
   // when that beats the best one-tier split's modelled time (moves included) by at least
   // this fraction. A split waits every step for the slowest of its tiers, whose step
