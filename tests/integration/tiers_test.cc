@@ -236,6 +236,9 @@ TEST_F(TiersTest, ASplitNeedsAClearModelledGain) {
     ASSERT_EQ(r.exit_code, 0) << r.output;
     ExpectSameOutputs(Slam(), Out(name));
     const std::string summary = ReadFile(Out(name) + "/summary.json");
+    // The replay charge's insert fraction was measured (step 5), never below the prior.
+    EXPECT_NE(summary.find("step 5: replay insert fraction"), std::string::npos) << summary;
+    EXPECT_GE(JsonNumber(summary, "replay_insert_fraction"), 0.15) << summary;
     const bool taken = summary.find(
                            "step -1: decision (start, ilp): cloud=10 edge=0 robot=0 "
                            "[model") != std::string::npos;

@@ -132,7 +132,8 @@ void Coordinator::OnEnd(const fogslam::control_t& m) { end_step_ = m.step; }
 double Coordinator::ReplayUnits(const fogslam_rbpf::TrajectoryNode* head, const std::string& dest,
                                 HeldNodes* cache) const {
   if (head == nullptr) return 0.0;
-  const double insert = config_.broker_replay_insert_fraction;
+  const double insert =
+      insert_fraction_ > 0.0 ? insert_fraction_ : config_.broker_replay_insert_fraction;
   const double t = static_cast<double>(head->step);
   // The edge has every lineage: it inserts the scans along it, no step is recomputed.
   if (dest == config_.edge_id) return insert * (t + 1.0);
@@ -696,6 +697,28 @@ void Coordinator::SendPlan(int64_t step, const std::vector<uint64_t>& child_ids,
 
 void Coordinator::CompleteStep() {
   const int n = static_cast<int>(slots_.size());
+  // The replay charge's insert fraction, measured once for this log and config (one that
+  // scores every fifth beam makes a step far cheaper than an insertion): an insertion
+  // timed on the edge against the edge's own last step per particle (a scratch step when
+  // it held none; a step on a one-scan map is slower than on a grown one). Only ever
+  // raises broker_replay_insert_fraction: a charge too low costs stalls, one too high
+  // only moves forgone.
+  if (insert_fraction_ <= 0.0 && step_ >= 5 && config_.broker_model == "per_step") {
+    double insert_s = 0.0, step_s = 0.0;
+    if (local_->MeasureInsertCost(step_, &insert_s, &step_s)) {
+      if (local_->num_particles() > 0 && local_->last_step() == step_ &&
+          local_->last_step_s() > 0.0)
+        step_s = local_->last_step_s() / local_->num_particles();
+      insert_fraction_ = std::clamp(insert_s / step_s, config_.broker_replay_insert_fraction, 5.0);
+      char buf[160];
+      std::snprintf(buf, sizeof(buf),
+                    "step %lld: replay insert fraction %.3f (measured %.3f: insert %.3f ms, "
+                    "particle step %.3f ms)",
+                    static_cast<long long>(step_), insert_fraction_, insert_s / step_s,
+                    1000.0 * insert_s, 1000.0 * step_s);
+      events_.push_back(buf);
+    }
+  }
   std::map<uint64_t, const fogslam::particle_result_t*> by_id;
   for (const auto& [w, r] : results_)
     for (const auto& pr : r.results) by_id[static_cast<uint64_t>(pr.particle_id)] = &pr;
@@ -1034,6 +1057,8 @@ void Coordinator::WriteOutputs() {
       .Add("drift_decisions", drift_decisions_)
       .Add("drift_splits_kept", drift_kept_)
       .Add("one_tier_kept", one_tier_kept_)
+      .Add("replay_insert_fraction",
+           insert_fraction_ > 0.0 ? insert_fraction_ : config_.broker_replay_insert_fraction)
       .Add("infeasible_decisions", infeasible_decisions_)
       .Add("tiers_lost", tiers_lost_)
       .Add("retransmissions", lcm_->retransmissions())

@@ -158,7 +158,9 @@ class Coordinator {
   std::map<std::string, double> link_s_;     // this step's link times (steps.jsonl)
   int drift_decisions_ = 0, infeasible_decisions_ = 0, drift_kept_ = 0;
   int one_tier_kept_ = 0;
-  int drift_moves_ = 0;  // drift re-decisions that moved particles  // decisions where broker_split_min_gain kept one tier
+  int drift_moves_ = 0;           // drift re-decisions that moved particles
+  double insert_fraction_ = 0.0;  // measured (Worker::MeasureInsertCost); 0: not yet  // decisions
+                                  // where broker_split_min_gain kept one tier
   // The last Decide's model makespan of the split it started from (`natural`), of its own
   // split, and its (amortised) migration time: a drift re-decision needs a real gain.
   double decided_from_s_ = 0.0, decided_makespan_s_ = 0.0, decided_migration_s_ = 0.0;

@@ -247,6 +247,37 @@ const fogslam_rbpf::PreparedScan* Worker::Prepared(int64_t step) {
   return prepared_.emplace(step, std::move(p)).first->second.get();
 }
 
+bool Worker::MeasureInsertCost(int64_t step, double* insert_s, double* step_s) {
+  if (stepping_ || step < 1) return false;
+  const fogslam_rbpf::PreparedScan* first = Prepared(0);
+  const fogslam_rbpf::PreparedScan* scan = Prepared(step);
+  auto s0 = scans_.find(0), s = scans_.find(step);
+  if (first == nullptr || scan == nullptr || s0 == scans_.end() || s == scans_.end()) return false;
+  ComputeScope compute;  // at this tier's rate, as its steps and replays run
+  fogslam_rbpf::Particle base;
+  const fogslam_io::LaserScan scan0 = LaserScanOf(s0->second);
+  fogslam_rbpf::InitParticle(*first, scan0.odom, scan0.ipc_timestamp, &base);
+  const fogslam_io::Pose2D u{s->second.u_x, s->second.u_y, s->second.u_theta};
+  std::vector<double> inserts, steps;
+  for (int k = 0; k < 5; ++k) {
+    fogslam_rbpf::Particle a = base;
+    a.id = static_cast<uint64_t>(k);
+    double t0 = Now();
+    fogslam_rbpf::StepParticle(options_, *scan, u, static_cast<uint64_t>(config_.seed),
+                               static_cast<uint64_t>(step), &a);
+    steps.push_back(Now() - t0);
+    fogslam_rbpf::Particle b = base;
+    t0 = Now();
+    fogslam_rbpf::InsertScan(*scan, a.pose, &b.map);
+    inserts.push_back(Now() - t0);
+  }
+  std::sort(inserts.begin(), inserts.end());
+  std::sort(steps.begin(), steps.end());
+  *insert_s = inserts[2];
+  *step_s = steps[2];
+  return *step_s > 0.0;
+}
+
 fogslam_rbpf::OdometryLookup Worker::Odometry() const {
   return [this](uint64_t step, fogslam_io::Pose2D* u) {
     auto it = scans_.find(static_cast<int64_t>(step));

@@ -109,6 +109,11 @@ class Worker {
                       fogslam_rbpf::Particle* out);
   void Restore(const std::vector<uint64_t>& ids, const fogslam_rbpf::Particle& p, int64_t next_step,
                int64_t plan_step);
+  // (edge) What inserting a scan into a map costs against a whole particle step, both
+  // timed here on scratch particles (the first scan's map; `step`'s scan) on this tier's
+  // compute quota: the median of 5 each. The held particles are not touched. False when
+  // a scan is not cached or a step is in flight.
+  bool MeasureInsertCost(int64_t step, double* insert_s, double* step_s);
   void ProvideLineage(uint64_t child_id, std::shared_ptr<const fogslam_rbpf::TrajectoryNode> head) {
     provided_[child_id] = std::move(head);
   }
