@@ -699,16 +699,14 @@ void Coordinator::CompleteStep() {
   const int n = static_cast<int>(slots_.size());
   // The replay charge's insert fraction, measured once for this log and config (one that
   // scores every fifth beam makes a step far cheaper than an insertion): an insertion
-  // timed on the edge against the edge's own last step per particle (a scratch step when
-  // it held none; a step on a one-scan map is slower than on a grown one). Only ever
-  // raises broker_replay_insert_fraction: a charge too low costs stalls, one too high
-  // only moves forgone.
+  // and a particle step timed the same way on the edge (scratch particles on its compute
+  // quota; against its own steps' wall time per particle the ratio came out 0.11-0.25 on
+  // fr079 where its replays took 0.44 of a step per insertion). Only ever raises
+  // broker_replay_insert_fraction: a charge too low costs stalls, one too high only
+  // moves forgone.
   if (insert_fraction_ <= 0.0 && step_ >= 5 && config_.broker_model == "per_step") {
     double insert_s = 0.0, step_s = 0.0;
     if (local_->MeasureInsertCost(step_, &insert_s, &step_s)) {
-      if (local_->num_particles() > 0 && local_->last_step() == step_ &&
-          local_->last_step_s() > 0.0)
-        step_s = local_->last_step_s() / local_->num_particles();
       insert_fraction_ = std::clamp(insert_s / step_s, config_.broker_replay_insert_fraction, 5.0);
       char buf[160];
       std::snprintf(buf, sizeof(buf),
