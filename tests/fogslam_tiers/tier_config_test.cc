@@ -129,6 +129,7 @@ TEST(TierConfig, MigrationChargeKeys) {
   EXPECT_EQ(d.broker_replay_insert_fraction, 0.15);
   EXPECT_EQ(d.broker_split_min_gain, 0.1);
   EXPECT_TRUE(d.edge_async_step);
+  EXPECT_FALSE(d.replay_recompute);
   fogslam_test::TempDir dir;
   std::ofstream(dir / "edge.conf") << TierConfigToText(Valid()) << "broker_drift_min_gain = 0.2\n"
                                    << "broker_replay_insert_fraction = 0.3\n"

@@ -213,6 +213,29 @@ TEST_F(TiersTest, TwoCloudWorkersMigrateByReplay) {
   EXPECT_LT(per_replay, 0.5 * per_tiles) << summary;
 }
 
+TEST_F(TiersTest, TwoCloudWorkersMigrateByReplayRecomputed) {
+  // replay_recompute = 1: only the ids of the steps after the anchor travel and the
+  // receiver recomputes them (the default sends their poses). Same outputs, fewer bytes
+  // than with the poses.
+  {
+    std::ofstream links(Out("recompute.links"));
+    links << "migrate_by_replay = 1\nreplay_recompute = 1\n";
+  }
+  const auto r = Run("two-clouds-recompute", "static_cloud",
+                     "--clouds 2 --links " + Out("recompute.links"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ExpectSameOutputs(Slam(), Out("two-clouds-recompute"));
+  const std::string summary = ReadFile(Out("two-clouds-recompute") + "/summary.json");
+  EXPECT_GT(JsonNumber(summary, "migrations_rebuilt"), 0) << summary;
+  EXPECT_EQ(JsonNumber(summary, "migrations_fallback"), 0) << summary;
+  const std::string poses = ReadFile(Out("two-clouds-replay") + "/summary.json");
+  const double per_recompute =
+      JsonNumber(summary, "migrated_bytes") / JsonNumber(summary, "migrations");
+  const double per_poses = JsonNumber(poses, "migrated_bytes") / JsonNumber(poses, "migrations");
+  std::printf("bytes per migration: poses %.0f, recomputed %.0f\n", per_poses, per_recompute);
+  EXPECT_LT(per_recompute, per_poses) << summary;
+}
+
 // The start split comes from the priors alone (deterministic): at 10 particles they model
 // cloud 8 / robot 2 about 2 % faster than the cloud alone. broker_split_min_gain decides
 // whether that is worth a split.

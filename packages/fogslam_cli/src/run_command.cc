@@ -161,7 +161,8 @@ int RunRun(int argc, char** argv, int first) {
       "drop_probability, cloud_drop_probability, heartbeat_period_s, "
       "loss_timeout_s, retransmit_after_s, join_wait_s, deadline_s, migrate_by_replay (1: "
       "migrations as trajectories rebuilt from scans), replay_recompute (1: the receiver "
-      "recomputes the steps, only ids travel)");
+      "recomputes the steps, only ids travel; 0, the default: the poses travel), "
+      "broker_split_min_gain");
   flags.AddString("config", &config_path, "filter .ini (default: chosen as `fogslam slam` does)");
   flags.AddInt("clouds", &clouds, "cloud workers to start (0: the no-cloud model)");
   flags.AddInt("threads", &threads, "threads per tier stepping particles");

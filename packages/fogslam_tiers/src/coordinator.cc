@@ -136,7 +136,8 @@ double Coordinator::ReplayUnits(const fogslam_rbpf::TrajectoryNode* head, const 
       insert_fraction_ > 0.0 ? insert_fraction_ : config_.broker_replay_insert_fraction;
   const double t = static_cast<double>(head->step);
   // The edge has every lineage: it inserts the scans along it, no step is recomputed.
-  if (dest == config_.edge_id) return insert * (t + 1.0);
+  // With the poses sent (replay_recompute = 0) every receiver only inserts.
+  if (dest == config_.edge_id || !config_.replay_recompute) return insert * (t + 1.0);
   auto it = cache->find(dest);
   if (it == cache->end()) {
     auto& set = (*cache)[dest];

@@ -49,8 +49,11 @@ struct TierConfig {
   bool migrate_by_replay = true;  // migrate_by_replay: a migrating particle travels as
                                   //   the trajectory nodes the receiver lacks; the receiver
                                   //   rebuilds its map from its scans (else: tiles)
-  bool replay_recompute = true;   // replay_recompute: the receiver recomputes each step
-                                  //   (only the ids travel) instead of receiving poses
+  // replay_recompute: the receiver recomputes each step (only the ids travel) instead of
+  //   receiving the poses. Off by default: the poses cost a few bytes per step, and a
+  //   recomputed step costs the receiver (the robot, after a resampling) a whole
+  //   particle-step where an insertion costs 0.04-0.4 of one.
+  bool replay_recompute = false;
   // (edge) The broker's model (DESIGN.md 5). The per-particle step times are priors:
   // each tier's measured time (an EWMA of its reports) replaces its prior after its
   // first step, and the measured bytes per migration replace migration_bytes_prior.
