@@ -107,6 +107,26 @@ for r in rows:
     assert r["run_means_ms"] == want, (r["run_means_ms"], want)
 print("repeat ok")
 EOF
+# offload-tables pools the repeats and says when a slower broker placed every scan exactly as
+# the best static strategy (here cloud-only is the only static one).
+"$src/tools/offload-tables" "$work/rep" --logs sim >"$work/tables.md" || fail "offload-tables failed"
+python3 - "$work/tables.md" "$work/rep/runs/sim" "$work/rep/sim.csv" <<'EOF' || fail "offload-tables: wrong speed-up row"
+import csv, json, re, sys
+text = open(sys.argv[1]).read()
+means = {r["policy"]: float(r["mean_block_ms"]) for r in csv.DictReader(open(sys.argv[3]))}
+row = re.search(r"^\| 4 \| cloud ([0-9.]+) / \*\*([0-9.]+)\*\* = ([0-9.]+)×(.*) \|$", text, re.M)
+assert row, text
+cloud_only = True
+for k in (1, 2):
+    for line in open("%s/ilp-4-r%d/steps.jsonl" % (sys.argv[2], k)):
+        parts = json.loads(line)["particles"]
+        cloud_only &= parts.get("cloud", 0) == 4 and sum(parts.values()) == 4
+slower = means["static_cloud"] / means["ilp"] < 1.0
+mark = row.group(4)
+assert ("(slower" in mark) == slower, (row.group(0), slower)
+assert ("every scan placed as cloud-only" in mark) == (slower and cloud_only), (row.group(0), cloud_only)
+print("tables ok:", row.group(0).strip(), "cloud-only placement:", cloud_only)
+EOF
 out=$("$bench" --dataset "$work/world/sim.clf" --particles 4 --repeat 0 --out "$work/bad" \
   --name "$name" --fogslam "$fogslam" 2>&1 || true)
 grep -q -- "--repeat must be >= 1" <<<"$out" || fail "bad --repeat not named: $out"
