@@ -7,6 +7,7 @@ fogslam_add_gtest(rbpf_ancestry_test SOURCES ancestry_test.cc LIBS fogslam_rbpf)
 fogslam_add_gtest(rbpf_options_test SOURCES options_test.cc LIBS fogslam_rbpf)
 fogslam_add_gtest(rbpf_filter_test SOURCES filter_test.cc LIBS fogslam_rbpf)
 fogslam_add_gtest(rbpf_serialization_test SOURCES serialization_test.cc LIBS fogslam_rbpf)
+fogslam_add_gtest(rbpf_loop_search_test SOURCES loop_search_test.cc LIBS fogslam_rbpf)
 # Whole runs through the CLI: the simulated world and the intel log.
 fogslam_add_gtest(rbpf_slam_run_test SOURCES slam_run_test.cc LIBS fogslam_rbpf TIMEOUT 900)
 add_dependencies(rbpf_slam_run_test fogslam)

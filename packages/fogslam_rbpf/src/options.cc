@@ -105,6 +105,20 @@ std::vector<std::string> FilterOptions::Validate() const {
         "must be in [0, 10]", &e);
   Check(wide_match_climbs >= 1 && wide_match_climbs <= 10, "wide_match_climbs",
         "must be in [1, 10]", &e);
+  Check(loop_search_linear_m >= 0.0 && loop_search_linear_m <= 20.0, "loop_search_linear_m",
+        "must be in [0, 20]", &e);
+  Check(loop_search_angular_rad >= 0.0 && loop_search_angular_rad <= 0.5, "loop_search_angular_rad",
+        "must be in [0, 0.5]", &e);
+  Check(loop_search_coarse_m >= resolution_m && loop_search_coarse_m <= 1.0, "loop_search_coarse_m",
+        "must be in [resolution_m, 1]", &e);
+  Check(loop_search_max_range_m > 0.0, "loop_search_max_range_m", "must be > 0", &e);
+  Check(loop_search_candidates >= 1 && loop_search_candidates <= 20, "loop_search_candidates",
+        "must be in [1, 20]", &e);
+  Check(loop_search_score_margin >= 0.0, "loop_search_score_margin", "must be >= 0", &e);
+  Check(loop_search_radius_m > 0.0, "loop_search_radius_m", "must be > 0", &e);
+  Check(loop_search_min_age_steps >= 1, "loop_search_min_age_steps", "must be >= 1", &e);
+  Check(loop_search_window_steps >= 1 && loop_search_window_steps <= 100,
+        "loop_search_window_steps", "must be in [1, 100]", &e);
   Check(gmapping_motion_scale >= 0.0 && gmapping_motion_scale <= 1.0, "gmapping_motion_scale",
         "must be in [0, 1]", &e);
   Check(proposal_half_steps >= 1 && proposal_half_steps <= 4, "proposal_half_steps",
@@ -172,6 +186,15 @@ FilterOptions LoadOptions(const std::string& path) {
       {"wide_match_angular_rad", dbl(&o.wide_match_angular_rad)},
       {"wide_match_angular_steps", integer(&o.wide_match_angular_steps)},
       {"wide_match_climbs", integer(&o.wide_match_climbs)},
+      {"loop_search_linear_m", dbl(&o.loop_search_linear_m)},
+      {"loop_search_angular_rad", dbl(&o.loop_search_angular_rad)},
+      {"loop_search_coarse_m", dbl(&o.loop_search_coarse_m)},
+      {"loop_search_max_range_m", dbl(&o.loop_search_max_range_m)},
+      {"loop_search_candidates", integer(&o.loop_search_candidates)},
+      {"loop_search_score_margin", dbl(&o.loop_search_score_margin)},
+      {"loop_search_radius_m", dbl(&o.loop_search_radius_m)},
+      {"loop_search_min_age_steps", integer(&o.loop_search_min_age_steps)},
+      {"loop_search_window_steps", integer(&o.loop_search_window_steps)},
       {"proposal", Setter([&o](const std::string& s) {
          if (s == "paper") return o.proposal = ProposalMode::kPaper, true;
          if (s == "gmapping") return o.proposal = ProposalMode::kGmapping, true;

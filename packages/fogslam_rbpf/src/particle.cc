@@ -119,6 +119,43 @@ Proposal ComputeProposal(const TiledGrid& map, const PreparedScan& scan, const P
   return prop;
 }
 
+bool ReenteringOldTrajectory(const TrajectoryNode* head, const Pose2D& pose, uint64_t step,
+                             const FilterOptions& o) {
+  const uint64_t age = static_cast<uint64_t>(o.loop_search_min_age_steps);
+  if (head == nullptr || step < age) return false;
+  const double r2 = o.loop_search_radius_m * o.loop_search_radius_m;
+  // The newest nodes, and for each (and for `pose`) whether an old enough node is near.
+  struct Probe {
+    double x, y;
+    uint64_t step;
+    bool near;
+  };
+  Probe probes[101];
+  int n = 0;
+  probes[n++] = {pose.x, pose.y, step, false};
+  const TrajectoryNode* node = head;
+  for (; node && n <= o.loop_search_window_steps; node = node->parent.get())
+    probes[n++] = {node->pose.x, node->pose.y, node->step, false};
+  // Walk the whole lineage, unless every window node is found near first (then the
+  // answer is no, whatever the pose).
+  int open = n - 1;
+  for (node = head; node && open > 0; node = node->parent.get()) {
+    for (int q = 0; q < n; ++q) {
+      Probe& p = probes[q];
+      if (p.near || node->step + age > p.step) continue;
+      const double dx = node->pose.x - p.x, dy = node->pose.y - p.y;
+      if (dx * dx + dy * dy < r2) {
+        p.near = true;
+        if (q > 0) --open;
+      }
+    }
+  }
+  if (!probes[0].near) return false;
+  for (int q = 1; q < n; ++q)
+    if (!probes[q].near) return true;
+  return false;
+}
+
 StepResult StepParticle(const FilterOptions& o, const PreparedScan& scan, const Pose2D& u,
                         uint64_t seed, uint64_t step, Particle* particle) {
   StepResult r;
@@ -137,13 +174,29 @@ StepResult StepParticle(const FilterOptions& o, const PreparedScan& scan, const 
   }
   // 2. Match.
   ScanFit fit;
-  const Pose2D match = MatchScanWide(particle->map, scan, predicted, o, &fit);
+  Pose2D match = MatchScanWide(particle->map, scan, predicted, o, &fit);
+  // 2b. Loop-closure search on re-entering old map: a taken closure moves `from` by the
+  // correction too, so the proposal's motion term sees this step's motion only.
+  Pose2D from_used = from;
+  if (o.loop_search_linear_m > 0.0 && fit.matched_beams > 0 &&
+      ReenteringOldTrajectory(particle->head.get(), match, step, o)) {
+    const double local = ScoreScan(particle->map, scan, match, o);
+    ScanFit lc_fit;
+    double lc_score = 0.0;
+    const Pose2D lc = SearchLoopClosure(particle->map, scan, match, o, &lc_fit, &lc_score);
+    if (lc_score > (1.0 + o.loop_search_score_margin) * local) {
+      from_used = fogslam_io::Compose(lc, fogslam_io::Between(match, from));
+      match = lc;
+      fit = lc_fit;
+      r.loop_closed = true;
+    }
+  }
   r.score = fit.score;
   Pose2D x;
   if (fit.score <= o.min_score || fit.matched_beams == 0) {
     // 3. The match failed: motion model and likelihood weighting.
     CounterRng rng(seed, particle->id, step, kRngMotion);
-    x = SampleMotion(from, u, o, &rng);
+    x = SampleMotion(from_used, u, o, &rng);
     r.log_increment = ScanLogLikelihood(particle->map, scan, x, o);
   } else if (o.proposal == ProposalMode::kGmapping) {
     r.matched = true;
@@ -152,7 +205,7 @@ StepResult StepParticle(const FilterOptions& o, const PreparedScan& scan, const 
   } else {
     // 4. Improved proposal.
     r.matched = true;
-    const Proposal prop = ComputeProposal(particle->map, scan, from, u, match, o);
+    const Proposal prop = ComputeProposal(particle->map, scan, from_used, u, match, o);
     Eigen::Matrix3d cov = prop.cov;
     const double ml = o.proposal_min_sigma_m * o.proposal_min_sigma_m;
     const double ma = o.proposal_min_sigma_rad * o.proposal_min_sigma_rad;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 
@@ -324,6 +325,173 @@ Pose2D MatchScanWide(const TiledGrid& map, const PreparedScan& scan, const Pose2
     }
   }
   if (fit_out) *fit_out = fit;
+  return best;
+}
+
+namespace {
+
+inline int FloorDiv(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+
+}  // namespace
+
+Pose2D SearchLoopClosure(const TiledGrid& map, const PreparedScan& scan, const Pose2D& center,
+                         const FilterOptions& o, ScanFit* fit_out, double* score_out) {
+  // The hits the coarse stage uses, base frame, and the farthest of them.
+  std::vector<double> pts;
+  double rmax = 0.0;
+  for (const auto& b : scan.beams) {
+    if (!b.use_in_match) continue;
+    const double r = std::hypot(b.ex, b.ey);
+    if (r > o.loop_search_max_range_m) continue;
+    pts.push_back(b.ex);
+    pts.push_back(b.ey);
+    rmax = std::max(rmax, r);
+  }
+  if (pts.empty()) {
+    if (fit_out) *fit_out = EvaluateScan(map, scan, center, o);
+    if (score_out) *score_out = ScoreScan(map, scan, center, o);
+    return center;
+  }
+  const int npts = static_cast<int>(pts.size() / 2);
+  const int f =
+      std::max(1, static_cast<int>(std::lround(o.loop_search_coarse_m / map.resolution())));
+  const double cell = f * map.resolution();
+  const int nl = static_cast<int>(std::floor(o.loop_search_linear_m / cell + 1e-9));
+  int na = 0;
+  double da = 0.0;
+  if (o.loop_search_angular_rad > 0.0 && rmax > 0.0) {
+    na = static_cast<int>(std::ceil(o.loop_search_angular_rad * rmax / cell - 1e-9));
+    da = o.loop_search_angular_rad / na;
+  }
+  // The coarse grid: every cell the endpoints can reach at any searched pose.
+  double bx0 = center.x, bx1 = center.x, by0 = center.y, by1 = center.y;
+  {
+    const double c = std::cos(center.theta), s = std::sin(center.theta);
+    for (int q = 0; q < npts; ++q) {
+      const double wx = center.x + c * pts[2 * q] - s * pts[2 * q + 1];
+      const double wy = center.y + s * pts[2 * q] + c * pts[2 * q + 1];
+      bx0 = std::min(bx0, wx);
+      bx1 = std::max(bx1, wx);
+      by0 = std::min(by0, wy);
+      by1 = std::max(by1, wy);
+    }
+  }
+  const double grow = nl * cell + rmax * o.loop_search_angular_rad + 3.0 * cell;
+  const int gx0 = FloorDiv(map.WorldToCell(bx0 - grow), f);
+  const int gy0 = FloorDiv(map.WorldToCell(by0 - grow), f);
+  const int gw = FloorDiv(map.WorldToCell(bx1 + grow), f) - gx0 + 1;
+  const int gh = FloorDiv(map.WorldToCell(by1 + grow), f) - gy0 + 1;
+  std::vector<uint8_t> occ(static_cast<size_t>(gw) * gh, 0);
+  const int thr = static_cast<int>(std::lround(o.occupancy_threshold * 1024.0));
+  {
+    const int fx0 = gx0 * f, fy0 = gy0 * f, fx1 = (gx0 + gw) * f - 1, fy1 = (gy0 + gh) * f - 1;
+    const int tx0 = std::max(fx0 >> kTileShift, map.tile_x0());
+    const int ty0 = std::max(fy0 >> kTileShift, map.tile_y0());
+    const int tx1 = std::min(fx1 >> kTileShift, map.tile_x0() + map.tiles_w() - 1);
+    const int ty1 = std::min(fy1 >> kTileShift, map.tile_y0() + map.tiles_h() - 1);
+    for (int ty = ty0; ty <= ty1; ++ty) {
+      for (int tx = tx0; tx <= tx1; ++tx) {
+        const Tile* t = map.tile_slot(tx - map.tile_x0(), ty - map.tile_y0()).get();
+        if (!t) continue;
+        for (int ly = 0; ly < kTileSize; ++ly) {
+          const int iy = (ty << kTileShift) + ly;
+          if (iy < fy0 || iy > fy1) continue;
+          uint8_t* row = &occ[static_cast<size_t>(FloorDiv(iy, f) - gy0) * gw];
+          const Cell* cells = t->cells() + ly * kTileSize;
+          for (int lx = 0; lx < kTileSize; ++lx) {
+            const int ix = (tx << kTileShift) + lx;
+            if (ix < fx0 || ix > fx1 || !cells[lx].OccupiedQ(thr)) continue;
+            row[FloorDiv(ix, f) - gx0] = 1;
+          }
+        }
+      }
+    }
+  }
+  // 2 on an occupied coarse cell, 1 next to one.
+  std::vector<uint8_t> g(occ.size(), 0);
+  for (int y = 1; y + 1 < gh; ++y) {
+    for (int x = 1; x + 1 < gw; ++x) {
+      if (!occ[static_cast<size_t>(y) * gw + x]) continue;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          uint8_t& v = g[static_cast<size_t>(y + dy) * gw + x + dx];
+          v = std::max<uint8_t>(v, 1);
+        }
+    }
+  }
+  for (size_t q = 0; q < occ.size(); ++q)
+    if (occ[q]) g[q] = 2;
+  // Coarse scores, [k][j][i] for heading k - na, translation (i - nl, j - nl) cells.
+  const int side = 2 * nl + 1, nk = 2 * na + 1;
+  std::vector<int32_t> scores(static_cast<size_t>(nk) * side * side, 0);
+  for (int k = 0; k < nk; ++k) {
+    const double th = center.theta + (k - na) * da;
+    const double c = std::cos(th), s = std::sin(th);
+    int32_t* acc = &scores[static_cast<size_t>(k) * side * side];
+    for (int q = 0; q < npts; ++q) {
+      const double wx = center.x + c * pts[2 * q] - s * pts[2 * q + 1];
+      const double wy = center.y + s * pts[2 * q] + c * pts[2 * q + 1];
+      const int bx = FloorDiv(map.WorldToCell(wx), f) - gx0 - nl;
+      const int by = FloorDiv(map.WorldToCell(wy), f) - gy0 - nl;
+      if (bx < 0 || by < 0 || bx + side > gw || by + side > gh) continue;  // not reached
+      for (int j = 0; j < side; ++j) {
+        const uint8_t* row = &g[static_cast<size_t>(by + j) * gw + bx];
+        int32_t* a = acc + j * side;
+        for (int i = 0; i < side; ++i) a[i] += row[i];
+      }
+    }
+  }
+  // The best distinct coarse poses (first in index order on ties), each refined on a
+  // finer grid, then climbed.
+  Pose2D best = center;
+  double best_score = -1.0;
+  ScanFit best_fit;
+  for (int cand = 0; cand < o.loop_search_candidates; ++cand) {
+    size_t arg = 0;
+    int32_t top = -1;
+    for (size_t q = 0; q < scores.size(); ++q) {
+      if (scores[q] > top) {
+        top = scores[q];
+        arg = q;
+      }
+    }
+    if (top <= 0) break;
+    const int k = static_cast<int>(arg / (side * side));
+    const int j = static_cast<int>((arg / side) % side), i = static_cast<int>(arg % side);
+    for (int kk = std::max(0, k - 2); kk <= std::min(nk - 1, k + 2); ++kk)
+      for (int jj = std::max(0, j - 2); jj <= std::min(side - 1, j + 2); ++jj)
+        for (int ii = std::max(0, i - 2); ii <= std::min(side - 1, i + 2); ++ii)
+          scores[(static_cast<size_t>(kk) * side + jj) * side + ii] = -1;
+    const Pose2D coarse{center.x + (i - nl) * cell, center.y + (j - nl) * cell,
+                        center.theta + (k - na) * da};
+    Pose2D start = coarse;
+    double start_score = -1.0;
+    const double fine = 0.25 * cell;
+    for (int dk = -1; dk <= 1; ++dk)
+      for (int dj = -2; dj <= 2; ++dj)
+        for (int di = -2; di <= 2; ++di) {
+          const Pose2D p{coarse.x + di * fine, coarse.y + dj * fine, coarse.theta + dk * 0.5 * da};
+          const double sc = ScoreScan(map, scan, p, o);
+          if (sc > start_score) {
+            start_score = sc;
+            start = p;
+          }
+        }
+    ScanFit f_fit;
+    const Pose2D m = MatchScan(map, scan, start, o, &f_fit);
+    const double sc = ScoreScan(map, scan, m, o);
+    if (sc > best_score) {
+      best_score = sc;
+      best = m;
+      best_fit = f_fit;
+    }
+  }
+  if (best_score < 0.0) {
+    best_fit = EvaluateScan(map, scan, center, o);
+    best_score = ScoreScan(map, scan, center, o);
+  }
+  if (fit_out) *fit_out = best_fit;
+  if (score_out) *score_out = best_score;
   return best;
 }
 

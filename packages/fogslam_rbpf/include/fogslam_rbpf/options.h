@@ -54,6 +54,29 @@ struct FilterOptions {
   double wide_match_angular_rad = 0.05;
   int wide_match_angular_steps = 3;
   int wide_match_climbs = 3;
+  // Loop-closure search on re-entering old map (fogslam's, off by default). A particle
+  // whose match lies within loop_search_radius_m of a node of its own trajectory at
+  // least loop_search_min_age_steps steps older, while one of its last
+  // loop_search_window_steps nodes did not (it has just come back to a place it mapped
+  // long ago), scores the scan on a coarse grid (cells of loop_search_coarse_m, each
+  // marked when a cell of the map in it is occupied, its neighbours half) at every
+  // translation within +-loop_search_linear_m of the match in steps of one coarse cell
+  // and every heading within +-loop_search_angular_rad (steps that move the farthest
+  // hit used by one coarse cell; hits within loop_search_max_range_m), climbs from the
+  // loop_search_candidates best (distinct) poses, and takes the best climb when its score
+  // exceeds (1 + loop_search_score_margin) times the local match's. A taken closure
+  // moves the particle's previous pose by the same correction, so the motion model
+  // weighs this step's motion, not the drift it corrects. All of it is a function of the
+  // particle's state and the scan.
+  double loop_search_linear_m = 0.0;  // 0: off
+  double loop_search_angular_rad = 0.07;
+  double loop_search_coarse_m = 0.2;
+  double loop_search_max_range_m = 30.0;
+  int loop_search_candidates = 4;
+  double loop_search_score_margin = 0.2;
+  double loop_search_radius_m = 5.0;
+  int loop_search_min_age_steps = 200;
+  int loop_search_window_steps = 3;
   // Proposal.
   ProposalMode proposal = ProposalMode::kPaper;
   // Where hill climbing starts in the paper mode: false = the odometry prediction x ⊕ u
@@ -91,8 +114,8 @@ struct FilterOptions {
 FilterOptions LoadOptions(const std::string& path);
 
 // The [reader] section of the same file over fogslam_io's defaults: how the log is read
-// (keys: odometry_lead_s, max_range_m, fogslam_io::ReaderOptions). Throws std::runtime_error naming the
-// file and every unknown key or bad value. LoadOptions checks this section too.
+// (keys: odometry_lead_s, max_range_m, fogslam_io::ReaderOptions). Throws std::runtime_error naming
+// the file and every unknown key or bad value. LoadOptions checks this section too.
 fogslam_io::ReaderOptions LoadReaderOptions(const std::string& path);
 
 // The shipped config for a log: by --config when given, else by the log's header or

@@ -68,6 +68,15 @@ Pose2D MatchScan(const TiledGrid& map, const PreparedScan& scan, const Pose2D& s
 Pose2D MatchScanWide(const TiledGrid& map, const PreparedScan& scan, const Pose2D& start,
                      const FilterOptions& options, ScanFit* fit);
 
+// The loop-closure search of FilterOptions (loop_search_*) around `center`, whatever
+// loop_search_linear_m is: the coarse-grid search, a finer grid (steps of a quarter coarse
+// cell and half a heading step) around each of the best loop_search_candidates distinct
+// coarse poses, hill climbing from the best of each, and the best climb by ScoreScan.
+// Returns that pose, its fit in *fit and its ScoreScan in *score (center itself when no
+// hit is within loop_search_max_range_m). Deterministic: a function of its arguments.
+Pose2D SearchLoopClosure(const TiledGrid& map, const PreparedScan& scan, const Pose2D& center,
+                         const FilterOptions& options, ScanFit* fit, double* score);
+
 // Inserts the scan seen from `pose` into the map (GMapping's counting model: cells
 // along each beam are visited, the endpoint cell of a hit is hit).
 void InsertScan(const PreparedScan& scan, const Pose2D& pose, TiledGrid* map);
