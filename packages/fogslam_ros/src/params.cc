@@ -62,6 +62,15 @@ ParamTable FilterTable(fogslam_rbpf::FilterOptions* o) {
   t.AddDouble("wide_match_angular_rad", &o->wide_match_angular_rad);
   t.AddInt("wide_match_angular_steps", &o->wide_match_angular_steps);
   t.AddInt("wide_match_climbs", &o->wide_match_climbs);
+  t.AddDouble("loop_search_linear_m", &o->loop_search_linear_m);
+  t.AddDouble("loop_search_angular_rad", &o->loop_search_angular_rad);
+  t.AddDouble("loop_search_coarse_m", &o->loop_search_coarse_m);
+  t.AddDouble("loop_search_max_range_m", &o->loop_search_max_range_m);
+  t.AddInt("loop_search_candidates", &o->loop_search_candidates);
+  t.AddDouble("loop_search_score_margin", &o->loop_search_score_margin);
+  t.AddDouble("loop_search_radius_m", &o->loop_search_radius_m);
+  t.AddInt("loop_search_min_age_steps", &o->loop_search_min_age_steps);
+  t.AddInt("loop_search_window_steps", &o->loop_search_window_steps);
   t.AddChoice(
       "proposal", {"paper", "gmapping"},
       [o](const std::string& s) {
