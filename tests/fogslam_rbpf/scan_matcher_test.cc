@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "fogslam_io/geometry.h"
+#include "fogslam_rbpf/random.h"
 #include "test_world.h"
 
 namespace fogslam_rbpf {
@@ -115,6 +116,53 @@ TEST(ScanMatcherTest, ScoreAndLikelihoodPeakAtTheTruth) {
   int used = 0;
   for (const auto& b : scan.beams) used += b.use_in_likelihood;
   EXPECT_NEAR(empty.log_likelihood, used * o.null_likelihood / o.likelihood_sigma_m2, 1e-9);
+}
+
+// The windows are a memo: through them every score, likelihood and match is the same
+// double as without, for poses that keep the windows, move them (far jumps, 0.3 rad
+// turns) and read off the map's edge, kernels of 1 to 3 cells and every beam skip.
+TEST(ScanMatcherTest, WindowsGiveTheSameValuesBitForBit) {
+  const auto world = RoomWorld();
+  for (int k : {1, 2, 3}) {
+    for (int skip : {0, 3}) {
+      FilterOptions o;
+      o.kernel_size = k;
+      o.beam_skip = skip;
+      o.likelihood_beam_skip = skip == 0 ? 2 : 0;
+      const TiledGrid map = KnownMap(o);
+      const Pose2D truth{0.3, -0.2, 0.1};
+      const PreparedScan scan = PrepareScan(CastScan(world, truth), o);
+      MatchWindows windows;
+      windows.Reset(scan);
+      CounterRng rng(7, k, skip);
+      int matched = 0;
+      for (int q = 0; q < 300; ++q) {
+        // Mostly small steps around the truth, some far (beyond the map: 12 m), some turns.
+        const double spread = q % 10 == 0 ? 12.0 : (q % 3 == 0 ? 0.5 : 0.06);
+        const Pose2D p{truth.x + spread * (rng.Uniform() - 0.5),
+                       truth.y + spread * (rng.Uniform() - 0.5),
+                       truth.theta + (q % 7 == 0 ? 0.6 : 0.05) * (rng.Uniform() - 0.5)};
+        const ScanFit a = EvaluateScan(map, scan, p, o),
+                      b = EvaluateScan(map, scan, p, o, &windows);
+        EXPECT_EQ(a.score, b.score) << "k " << k << " pose " << q;
+        EXPECT_EQ(a.log_likelihood, b.log_likelihood) << "k " << k << " pose " << q;
+        EXPECT_EQ(a.matched_beams, b.matched_beams) << "k " << k << " pose " << q;
+        EXPECT_EQ(ScoreScan(map, scan, p, o), ScoreScan(map, scan, p, o, &windows));
+        EXPECT_EQ(ScanLogLikelihood(map, scan, p, o), ScanLogLikelihood(map, scan, p, o, &windows));
+        matched += a.matched_beams > 0;
+      }
+      EXPECT_GT(matched, 200) << "most poses must see the map";
+      ScanFit fa, fb;
+      const Pose2D start{truth.x + 0.12, truth.y - 0.08, truth.theta + 0.04};
+      windows.Reset(scan);
+      const Pose2D ma = MatchScan(map, scan, start, o, &fa);
+      const Pose2D mb = MatchScan(map, scan, start, o, &fb, &windows);
+      EXPECT_EQ(ma.x, mb.x);
+      EXPECT_EQ(ma.y, mb.y);
+      EXPECT_EQ(ma.theta, mb.theta);
+      EXPECT_EQ(fa.log_likelihood, fb.log_likelihood);
+    }
+  }
 }
 
 TEST(ScanMatcherTest, InsertMarksEndpointsOccupiedAndRaysFree) {

@@ -76,7 +76,8 @@ double MotionLogDensity(const Pose2D& from, const Pose2D& u, const Pose2D& x,
 }
 
 Proposal ComputeProposal(const TiledGrid& map, const PreparedScan& scan, const Pose2D& from,
-                         const Pose2D& u, const Pose2D& match, const FilterOptions& o) {
+                         const Pose2D& u, const Pose2D& match, const FilterOptions& o,
+                         MatchWindows* windows) {
   const int h = o.proposal_half_steps;
   const int n = (2 * h + 1) * (2 * h + 1) * (2 * h + 1);
   std::vector<double> log_tau;
@@ -90,7 +91,8 @@ Proposal ComputeProposal(const TiledGrid& map, const PreparedScan& scan, const P
         const Eigen::Vector3d off(i * o.proposal_linear_step_m, j * o.proposal_linear_step_m,
                                   k * o.proposal_angular_step_rad);
         Pose2D p{match.x + off.x(), match.y + off.y(), match.theta + off.z()};
-        const double lt = ScanLogLikelihood(map, scan, p, o) + MotionLogDensity(from, u, p, o);
+        const double lt =
+            ScanLogLikelihood(map, scan, p, o, windows) + MotionLogDensity(from, u, p, o);
         log_tau.push_back(lt);
         offsets.push_back(off);
         max_lt = std::max(max_lt, lt);
@@ -172,9 +174,11 @@ StepResult StepParticle(const FilterOptions& o, const PreparedScan& scan, const 
     scaled.motion_stt *= o.gmapping_motion_scale;
     predicted = SampleMotion(from, u, scaled, &rng);
   }
-  // 2. Match.
+  // 2. Match. Every read of the map until the insertion goes through one set of windows.
+  thread_local MatchWindows windows;
+  windows.Reset(scan);
   ScanFit fit;
-  Pose2D match = MatchScanWide(particle->map, scan, predicted, o, &fit);
+  Pose2D match = MatchScanWide(particle->map, scan, predicted, o, &fit, &windows);
   // 2b. Loop-closure search on re-entering old map: a taken closure moves `from` by the
   // correction too, so the proposal's motion term sees this step's motion only.
   Pose2D from_used = from;
@@ -197,7 +201,7 @@ StepResult StepParticle(const FilterOptions& o, const PreparedScan& scan, const 
     // 3. The match failed: motion model and likelihood weighting.
     CounterRng rng(seed, particle->id, step, kRngMotion);
     x = SampleMotion(from_used, u, o, &rng);
-    r.log_increment = ScanLogLikelihood(particle->map, scan, x, o);
+    r.log_increment = ScanLogLikelihood(particle->map, scan, x, o, &windows);
   } else if (o.proposal == ProposalMode::kGmapping) {
     r.matched = true;
     x = match;
@@ -205,7 +209,7 @@ StepResult StepParticle(const FilterOptions& o, const PreparedScan& scan, const 
   } else {
     // 4. Improved proposal.
     r.matched = true;
-    const Proposal prop = ComputeProposal(particle->map, scan, from_used, u, match, o);
+    const Proposal prop = ComputeProposal(particle->map, scan, from_used, u, match, o, &windows);
     Eigen::Matrix3d cov = prop.cov;
     const double ml = o.proposal_min_sigma_m * o.proposal_min_sigma_m;
     const double ma = o.proposal_min_sigma_rad * o.proposal_min_sigma_rad;

@@ -103,16 +103,25 @@ inline double NearestMeanD2(const TiledGrid& map, double hx, double hy, int dfx,
     }
     const Tile* t = map.tile_slot(tx, ty).get();
     if (!t) return -1.0;
+    // Branch-free: whether a kernel cell is occupied follows the walls irregularly, so
+    // a branch on it mispredicts. Every cell's distance is computed and the free ones
+    // are masked to +inf; the minimum is the same value the branching loop finds.
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    double m = kInf;
     for (int cy = y0; cy <= y1; ++cy) {
       const Cell* row = t->cells() + (cy & kTileMask) * kTileSize;
+      const double ry = cy + 0.5 - uy;
       for (int cx = x0; cx <= x1; ++cx) {
         const Cell& cell = row[cx & kTileMask];
-        if (!cell.OccupiedQ(thr)) continue;
         const double mx = cx + 0.5 + cell.MeanX() - ux, my = cy + 0.5 + cell.MeanY() - uy;
         const double d2 = mx * mx + my * my;
-        if (best < 0.0 || d2 < best) best = d2;
+        const double cand = cell.OccupiedQ(thr) ? d2 : kInf;
+        m = cand < m ? cand : m;
       }
+      (void)ry;
     }
+    if (m == kInf) return -1.0;
+    best = m;
   } else {
     for (int cy = y0; cy <= y1; ++cy) {
       for (int cx = x0; cx <= x1; ++cx) {
@@ -128,9 +137,63 @@ inline double NearestMeanD2(const TiledGrid& map, double hx, double hy, int dfx,
   return best < 0.0 ? -1.0 : best * map.resolution() * map.resolution();
 }
 
+constexpr int kWindowSize = 8;  // MatchWindows' windows: kWindowSize^2 cells, one bit each
+
+// NearestMeanD2 through the beam's window (kernels up to kWindowSize cells wide): the
+// same value, from cells prepared once per step. `shape` is the kernel's mask at offset 0.
+inline double WindowNearestMeanD2(MatchWindows::Window* w, const TiledGrid& map, double hx,
+                                  double hy, int k, int thr, uint64_t shape) {
+  const double inv_res = 1.0 / map.resolution();
+  const double ux = hx * inv_res, uy = hy * inv_res;
+  const int ihx = static_cast<int>(std::floor(ux)), ihy = static_cast<int>(std::floor(uy));
+  const int span = 2 * k + 1, slack = kWindowSize - span;
+  int ox = ihx - k - w->x0, oy = ihy - k - w->y0;
+  if (w->valid == 0 || static_cast<unsigned>(ox) > static_cast<unsigned>(slack) ||
+      static_cast<unsigned>(oy) > static_cast<unsigned>(slack)) {
+    // Move the window so that the kernel sits in its middle.
+    w->x0 = ihx - k - slack / 2;
+    w->y0 = ihy - k - slack / 2;
+    w->valid = 0;
+    ox = oy = slack / 2;
+  }
+  const uint64_t need = shape << (oy * kWindowSize + ox);
+  for (uint64_t missing = need & ~w->valid; missing != 0; missing &= missing - 1) {
+    const int bit = __builtin_ctzll(missing);
+    const int cx = w->x0 + (bit % kWindowSize), cy = w->y0 + (bit / kWindowSize);
+    const Cell& cell = map.At(cx, cy);
+    if (cell.OccupiedQ(thr)) {
+      // The same operations, in the same order, as NearestMeanD2's "cx + 0.5 + MeanX".
+      w->p[bit][0] = cx + 0.5 + cell.MeanX();
+      w->p[bit][1] = cy + 0.5 + cell.MeanY();
+    } else {
+      w->p[bit][0] = std::numeric_limits<double>::infinity();  // d2 = +inf: never the nearest
+      w->p[bit][1] = 0.0;
+    }
+  }
+  w->valid |= need;
+  double m = std::numeric_limits<double>::infinity();
+  for (int r = 0; r < span; ++r) {
+    const double(*p)[2] = w->p + (oy + r) * kWindowSize + ox;
+    for (int c = 0; c < span; ++c) {
+      const double mx = p[c][0] - ux, my = p[c][1] - uy;
+      const double d2 = mx * mx + my * my;
+      m = d2 < m ? d2 : m;
+    }
+  }
+  return m == std::numeric_limits<double>::infinity() ? -1.0
+                                                      : m * map.resolution() * map.resolution();
+}
+
+inline uint64_t KernelShape(int k) {
+  uint64_t shape = 0;
+  for (int r = 0; r <= 2 * k; ++r)
+    for (int c = 0; c <= 2 * k; ++c) shape |= uint64_t{1} << (r * kWindowSize + c);
+  return shape;
+}
+
 template <bool kCheckFree, bool kScore, bool kLikelihood>
 ScanFit Evaluate(const TiledGrid& map, const PreparedScan& scan, const Pose2D& pose,
-                 const FilterOptions& o) {
+                 const FilterOptions& o, MatchWindows* windows) {
   ScanFit fit;
   const double c = std::cos(pose.theta), s = std::sin(pose.theta);
   const double inv_score_sigma = 1.0 / o.score_sigma_m2;
@@ -138,7 +201,11 @@ ScanFit Evaluate(const TiledGrid& map, const PreparedScan& scan, const Pose2D& p
   const double no_hit = o.null_likelihood * inv_lik_sigma;
   const int k = o.kernel_size;
   const int thr = static_cast<int>(std::lround(o.occupancy_threshold * 1024.0));
-  for (const auto& b : scan.beams) {
+  // Windows serve kernels that fit them; the free-cell check reads outside the kernel.
+  if (kCheckFree || 2 * k + 1 > kWindowSize) windows = nullptr;
+  const uint64_t shape = windows ? KernelShape(k) : 0;
+  for (size_t i = 0; i < scan.beams.size(); ++i) {
+    const auto& b = scan.beams[i];
     if (kLikelihood ? !b.use_in_likelihood : !b.use_in_match) continue;
     const double hx = pose.x + c * b.ex - s * b.ey, hy = pose.y + s * b.ex + c * b.ey;
     int dfx = 0, dfy = 0;
@@ -147,7 +214,9 @@ ScanFit Evaluate(const TiledGrid& map, const PreparedScan& scan, const Pose2D& p
       dfx = map.WorldToCell(fx) - map.WorldToCell(hx);
       dfy = map.WorldToCell(fy) - map.WorldToCell(hy);
     }
-    const double d2 = NearestMeanD2<kCheckFree>(map, hx, hy, dfx, dfy, k, thr);
+    MatchWindows::Window* w = windows ? windows->ForBeam(i) : nullptr;
+    const double d2 = w ? WindowNearestMeanD2(w, map, hx, hy, k, thr, shape)
+                        : NearestMeanD2<kCheckFree>(map, hx, hy, dfx, dfy, k, thr);
     if (d2 >= 0.0) {
       if (kScore) fit.score += FastExpNeg(d2 * inv_score_sigma);
       if (kLikelihood) fit.log_likelihood += -d2 * inv_lik_sigma;
@@ -161,26 +230,37 @@ ScanFit Evaluate(const TiledGrid& map, const PreparedScan& scan, const Pose2D& p
 
 template <bool kScore, bool kLikelihood>
 ScanFit Dispatch(const TiledGrid& map, const PreparedScan& scan, const Pose2D& pose,
-                 const FilterOptions& o) {
-  return o.free_cell_check ? Evaluate<true, kScore, kLikelihood>(map, scan, pose, o)
-                           : Evaluate<false, kScore, kLikelihood>(map, scan, pose, o);
+                 const FilterOptions& o, MatchWindows* w) {
+  return o.free_cell_check ? Evaluate<true, kScore, kLikelihood>(map, scan, pose, o, w)
+                           : Evaluate<false, kScore, kLikelihood>(map, scan, pose, o, w);
 }
 
 }  // namespace
 
+void MatchWindows::Reset(const PreparedScan& scan) {
+  slot_.assign(scan.beams.size(), -1);
+  size_t n = 0;
+  for (size_t i = 0; i < scan.beams.size(); ++i) {
+    if (scan.beams[i].use_in_match || scan.beams[i].use_in_likelihood)
+      slot_[i] = static_cast<int>(n++);
+  }
+  if (windows_.size() < n) windows_.resize(n);
+  for (size_t i = 0; i < n; ++i) windows_[i].valid = 0;
+}
+
 ScanFit EvaluateScan(const TiledGrid& map, const PreparedScan& scan, const Pose2D& pose,
-                     const FilterOptions& o) {
-  return Dispatch<true, true>(map, scan, pose, o);
+                     const FilterOptions& o, MatchWindows* w) {
+  return Dispatch<true, true>(map, scan, pose, o, w);
 }
 
 double ScoreScan(const TiledGrid& map, const PreparedScan& scan, const Pose2D& pose,
-                 const FilterOptions& o) {
-  return Dispatch<true, false>(map, scan, pose, o).score;
+                 const FilterOptions& o, MatchWindows* w) {
+  return Dispatch<true, false>(map, scan, pose, o, w).score;
 }
 
 double ScanLogLikelihood(const TiledGrid& map, const PreparedScan& scan, const Pose2D& pose,
-                         const FilterOptions& o) {
-  return Dispatch<false, true>(map, scan, pose, o).log_likelihood;
+                         const FilterOptions& o, MatchWindows* w) {
+  return Dispatch<false, true>(map, scan, pose, o, w).log_likelihood;
 }
 
 namespace {
@@ -192,11 +272,11 @@ class ScoreCache {
  public:
   ScoreCache() { entries_.reserve(64); }
   double Score(const TiledGrid& map, const PreparedScan& scan, const Pose2D& p,
-               const FilterOptions& o) {
+               const FilterOptions& o, MatchWindows* w) {
     for (const Entry& e : entries_) {
       if (std::memcmp(&e.pose, &p, sizeof(Pose2D)) == 0) return e.score;
     }
-    const double sc = ScoreScan(map, scan, p, o);
+    const double sc = ScoreScan(map, scan, p, o, w);
     if (entries_.size() < kMaxEntries) entries_.push_back({p, sc});
     return sc;
   }
@@ -213,10 +293,10 @@ class ScoreCache {
 }  // namespace
 
 Pose2D MatchScan(const TiledGrid& map, const PreparedScan& scan, const Pose2D& start,
-                 const FilterOptions& o, ScanFit* fit_out) {
+                 const FilterOptions& o, ScanFit* fit_out, MatchWindows* w) {
   ScoreCache cache;
   Pose2D current = start;
-  double current_score = cache.Score(map, scan, current, o);
+  double current_score = cache.Score(map, scan, current, o, w);
   double ldelta = o.match_linear_step_m, adelta = o.match_angular_step_rad;
   int refinement = 0;
   double best_score = -1.0;
@@ -265,7 +345,9 @@ Pose2D MatchScan(const TiledGrid& map, const PreparedScan& scan, const Pose2D& s
           break;
         }
       }
-      const double sc = cache.Score(map, scan, p, o);
+      // The translations stay within a cell or so of the current pose, whose cells the
+      // windows hold; the rotations move far endpoints far, once: read those directly.
+      const double sc = cache.Score(map, scan, p, o, move < 4 ? w : nullptr);
       if (sc > best_local_score) {
         best_local_score = sc;
         best_local = p;
@@ -276,14 +358,14 @@ Pose2D MatchScan(const TiledGrid& map, const PreparedScan& scan, const Pose2D& s
   } while ((current_score > best_score || refinement < o.match_refinements) &&
            ++iterations < o.match_max_iterations);
   current.theta = std::atan2(std::sin(current.theta), std::cos(current.theta));
-  if (fit_out) *fit_out = EvaluateScan(map, scan, current, o);
+  if (fit_out) *fit_out = EvaluateScan(map, scan, current, o, w);
   return current;
 }
 
 Pose2D MatchScanWide(const TiledGrid& map, const PreparedScan& scan, const Pose2D& start,
-                     const FilterOptions& o, ScanFit* fit_out) {
+                     const FilterOptions& o, ScanFit* fit_out, MatchWindows* w) {
   ScanFit fit;
-  Pose2D best = MatchScan(map, scan, start, o, &fit);
+  Pose2D best = MatchScan(map, scan, start, o, &fit, w);
   if (o.wide_match_score_fraction <= 0.0) {
     if (fit_out) *fit_out = fit;
     return best;
@@ -291,7 +373,7 @@ Pose2D MatchScanWide(const TiledGrid& map, const PreparedScan& scan, const Pose2
   int match_beams = 0;
   for (const auto& b : scan.beams) match_beams += b.use_in_match;
   // The plain match's score on the same footing as the candidates' (ScoreScan).
-  double best_score = ScoreScan(map, scan, best, o);
+  double best_score = ScoreScan(map, scan, best, o, w);
   if (match_beams == 0 || best_score >= o.wide_match_score_fraction * match_beams) {
     if (fit_out) *fit_out = fit;
     return best;
@@ -316,8 +398,8 @@ Pose2D MatchScanWide(const TiledGrid& map, const PreparedScan& scan, const Pose2
   const int climbs = std::min<int>(o.wide_match_climbs, static_cast<int>(starts.size()));
   for (int c = 0; c < climbs; ++c) {
     ScanFit f;
-    const Pose2D m = MatchScan(map, scan, starts[c].pose, o, &f);
-    const double sc = ScoreScan(map, scan, m, o);
+    const Pose2D m = MatchScan(map, scan, starts[c].pose, o, &f, w);
+    const double sc = ScoreScan(map, scan, m, o, w);
     if (sc > best_score) {
       best_score = sc;
       best = m;

@@ -77,7 +77,8 @@ struct Proposal {
   double log_eta = 0.0;  // log sum_j tau_j
 };
 Proposal ComputeProposal(const TiledGrid& map, const PreparedScan& scan, const Pose2D& from,
-                         const Pose2D& u, const Pose2D& match, const FilterOptions& o);
+                         const Pose2D& u, const Pose2D& match, const FilterOptions& o,
+                         MatchWindows* windows = nullptr);
 
 // Whether a particle whose lineage ends at `head` has just come back to a place it
 // mapped long ago (the loop-closure search's trigger, FilterOptions loop_search_*):

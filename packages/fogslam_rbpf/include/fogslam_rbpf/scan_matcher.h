@@ -1,6 +1,7 @@
 #ifndef FOGSLAM_RBPF_SCAN_MATCHER_H_
 #define FOGSLAM_RBPF_SCAN_MATCHER_H_
 
+#include <cstdint>
 #include <vector>
 
 #include "fogslam_io/types.h"
@@ -32,6 +33,33 @@ struct PreparedScan {
 // Builds a PreparedScan (drops beams that are neither hits nor clearing beams).
 PreparedScan PrepareScan(const fogslam_io::LaserScan& scan, const FilterOptions& options);
 
+// A memo of the matcher's map reads for one particle's step: one scan against one map
+// that does not change meanwhile (hill climbing, the proposal's poses and the weight read
+// the same cells dozens of times). For every beam it keeps an 8 x 8-cell window of the map
+// around the beam's latest endpoint, each cell's occupied-mean position prepared on first
+// use; an endpoint whose kernel leaves the window moves the window there. The functions
+// below give the same values, bit for bit, with or without it. Reset() it before each use
+// with another scan or after the map was written. Not thread-safe: one per thread.
+class MatchWindows {
+ public:
+  // Forgets every window and sizes itself for `scan`'s beams.
+  void Reset(const PreparedScan& scan);
+
+  // Internal to the matcher.
+  struct Window {
+    int x0 = 0, y0 = 0;  // the window's lowest cell; valid == 0: not placed yet
+    uint64_t valid = 0;  // bit (8 * row + column): px/py of that cell prepared
+    double p[64][2];     // occupied: (cell + 0.5) + mean offset, cells; free: (+inf, 0)
+  };
+  Window* ForBeam(size_t beam) {
+    return beam < slot_.size() && slot_[beam] >= 0 ? &windows_[slot_[beam]] : nullptr;
+  }
+
+ private:
+  std::vector<int> slot_;  // beam index -> window (or -1: the beam is never read)
+  std::vector<Window> windows_;
+};
+
 // GMapping's score and likelihood of a scan at `pose` in `map` (the likelihood over
 // the use_in_likelihood beams, the score over the use_in_match beams; EvaluateScan,
 // which gives both, uses the likelihood's beams for both): for every such beam, the nearest
@@ -44,21 +72,21 @@ struct ScanFit {
   int matched_beams = 0;
 };
 ScanFit EvaluateScan(const TiledGrid& map, const PreparedScan& scan, const Pose2D& pose,
-                     const FilterOptions& options);
+                     const FilterOptions& options, MatchWindows* windows = nullptr);
 
 // The score alone (what hill climbing maximises) and the log-likelihood alone (what the
 // proposal and the weights use); each equals the matching field of EvaluateScan.
 double ScoreScan(const TiledGrid& map, const PreparedScan& scan, const Pose2D& pose,
-                 const FilterOptions& options);
+                 const FilterOptions& options, MatchWindows* windows = nullptr);
 double ScanLogLikelihood(const TiledGrid& map, const PreparedScan& scan, const Pose2D& pose,
-                         const FilterOptions& options);
+                         const FilterOptions& options, MatchWindows* windows = nullptr);
 
 // Hill climbing from `start` (GMapping's optimiser: six moves, step halving after
 // each non-improving round, match_refinements halvings), plus two rotations about the
 // scan centroid, which follow the valley where heading and lateral offset trade off. Returns the
 // best pose and its fit in *fit.
 Pose2D MatchScan(const TiledGrid& map, const PreparedScan& scan, const Pose2D& start,
-                 const FilterOptions& options, ScanFit* fit);
+                 const FilterOptions& options, ScanFit* fit, MatchWindows* windows = nullptr);
 
 // MatchScan from `start`; when its score is below wide_match_score_fraction times the
 // number of matching beams, also the wide search of FilterOptions (a grid of starts
@@ -66,7 +94,7 @@ Pose2D MatchScan(const TiledGrid& map, const PreparedScan& scan, const Pose2D& s
 // (ties: the plain match, then the earlier start). Deterministic: a function of its
 // arguments only.
 Pose2D MatchScanWide(const TiledGrid& map, const PreparedScan& scan, const Pose2D& start,
-                     const FilterOptions& options, ScanFit* fit);
+                     const FilterOptions& options, ScanFit* fit, MatchWindows* windows = nullptr);
 
 // The loop-closure search of FilterOptions (loop_search_*) around `center`, whatever
 // loop_search_linear_m is: the coarse-grid search, a finer grid (steps of a quarter coarse
