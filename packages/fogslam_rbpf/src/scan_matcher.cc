@@ -141,8 +141,11 @@ constexpr int kWindowSize = 8;  // MatchWindows' windows: kWindowSize^2 cells, o
 
 // NearestMeanD2 through the beam's window (kernels up to kWindowSize cells wide): the
 // same value, from cells prepared once per step. `shape` is the kernel's mask at offset 0.
+constexpr double kOutsideWindow = -2.0;
+
+// Returns kOutsideWindow when `hold` keeps the window from moving to a kernel outside it.
 inline double WindowNearestMeanD2(MatchWindows::Window* w, const TiledGrid& map, double hx,
-                                  double hy, int k, int thr, uint64_t shape) {
+                                  double hy, int k, int thr, uint64_t shape, bool hold) {
   const double inv_res = 1.0 / map.resolution();
   const double ux = hx * inv_res, uy = hy * inv_res;
   const int ihx = static_cast<int>(std::floor(ux)), ihy = static_cast<int>(std::floor(uy));
@@ -150,6 +153,7 @@ inline double WindowNearestMeanD2(MatchWindows::Window* w, const TiledGrid& map,
   int ox = ihx - k - w->x0, oy = ihy - k - w->y0;
   if (w->valid == 0 || static_cast<unsigned>(ox) > static_cast<unsigned>(slack) ||
       static_cast<unsigned>(oy) > static_cast<unsigned>(slack)) {
+    if (hold) return kOutsideWindow;
     // Move the window so that the kernel sits in its middle.
     w->x0 = ihx - k - slack / 2;
     w->y0 = ihy - k - slack / 2;
@@ -215,8 +219,9 @@ ScanFit Evaluate(const TiledGrid& map, const PreparedScan& scan, const Pose2D& p
       dfy = map.WorldToCell(fy) - map.WorldToCell(hy);
     }
     MatchWindows::Window* w = windows ? windows->ForBeam(i) : nullptr;
-    const double d2 = w ? WindowNearestMeanD2(w, map, hx, hy, k, thr, shape)
-                        : NearestMeanD2<kCheckFree>(map, hx, hy, dfx, dfy, k, thr);
+    double d2 =
+        w ? WindowNearestMeanD2(w, map, hx, hy, k, thr, shape, windows->hold) : kOutsideWindow;
+    if (d2 == kOutsideWindow) d2 = NearestMeanD2<kCheckFree>(map, hx, hy, dfx, dfy, k, thr);
     if (d2 >= 0.0) {
       if (kScore) fit.score += FastExpNeg(d2 * inv_score_sigma);
       if (kLikelihood) fit.log_likelihood += -d2 * inv_lik_sigma;
@@ -238,6 +243,7 @@ ScanFit Dispatch(const TiledGrid& map, const PreparedScan& scan, const Pose2D& p
 }  // namespace
 
 void MatchWindows::Reset(const PreparedScan& scan) {
+  hold = false;
   slot_.assign(scan.beams.size(), -1);
   size_t n = 0;
   for (size_t i = 0; i < scan.beams.size(); ++i) {
@@ -346,8 +352,11 @@ Pose2D MatchScan(const TiledGrid& map, const PreparedScan& scan, const Pose2D& s
         }
       }
       // The translations stay within a cell or so of the current pose, whose cells the
-      // windows hold; the rotations move far endpoints far, once: read those directly.
-      const double sc = cache.Score(map, scan, p, o, move < 4 ? w : nullptr);
+      // windows hold; the rotations move far endpoints far, once: those that leave their
+      // window are read from the map.
+      if (w) w->hold = move >= 4;
+      const double sc = cache.Score(map, scan, p, o, w);
+      if (w) w->hold = false;
       if (sc > best_local_score) {
         best_local_score = sc;
         best_local = p;
@@ -616,15 +625,22 @@ void InsertScan(const PreparedScan& scan, const Pose2D& pose, TiledGrid* map) {
         cur_tx = tx;
         cur_ty = ty;
       }
-      cells[(y & kTileMask) * kTileSize + (x & kTileMask)].Visit();
-      // The same steps as "if (e2 >= dy) {err += dy; x += sx;} if (e2 <= dx) {err += dx;
-      // y += sy;}", written so the compiler selects instead of branching (the two tests
-      // alternate irregularly along a slanted beam and mispredict).
-      const int e2 = 2 * err;
-      const bool step_x = e2 >= dy, step_y = e2 <= dx;
-      err += (step_x ? dy : 0) + (step_y ? dx : 0);
-      x += step_x ? sx : 0;
-      y += step_y ? sy : 0;
+      // Each step moves x and y by at most one cell, so the next `room` + 1 cells lie in
+      // this tile: visit them without looking the tile up.
+      const int lx = x & kTileMask, ly = y & kTileMask;
+      const int room = std::min(sx > 0 ? kTileMask - lx : lx, sy > 0 ? kTileMask - ly : ly);
+      for (int q = 0; q <= room && (x != ex || y != ey); ++q) {
+        cells[(y & kTileMask) * kTileSize + (x & kTileMask)].Visit();
+        // The same steps as "if (e2 >= dy) {err += dy; x += sx;} if (e2 <= dx) {err +=
+        // dx; y += sy;}", with masks instead of branches (the two tests alternate
+        // irregularly along a slanted beam and mispredict; GCC turns selects back into
+        // branches here).
+        const int e2 = 2 * err;
+        const int mask_x = -static_cast<int>(e2 >= dy), mask_y = -static_cast<int>(e2 <= dx);
+        err += (dy & mask_x) + (dx & mask_y);
+        x += sx & mask_x;
+        y += sy & mask_y;
+      }
     }
     Cell& cell = map->MutableAt(ex, ey);
     if (scan.beams[i].hit) {

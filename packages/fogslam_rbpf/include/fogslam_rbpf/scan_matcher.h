@@ -45,6 +45,11 @@ class MatchWindows {
   // Forgets every window and sizes itself for `scan`'s beams.
   void Reset(const PreparedScan& scan);
 
+  // While set, the windows stay where they are and a read outside one goes to the map
+  // (hill climbing's rotations: far endpoints move far, once, and would only evict cells
+  // the next translations read again).
+  bool hold = false;
+
   // Internal to the matcher.
   struct Window {
     int x0 = 0, y0 = 0;  // the window's lowest cell; valid == 0: not placed yet
