@@ -150,6 +150,7 @@ TEST(LoopSearchTest, FilterWithTheSearchOnIsBitIdenticalForOneAndTwoThreads) {
     f2.Process(s);
   }
   ASSERT_GT(f1.steps(), 20u);
+  EXPECT_EQ(f1.loop_closures(), f2.loop_closures());
   ASSERT_EQ(f1.particles().size(), f2.particles().size());
   for (size_t i = 0; i < f1.particles().size(); ++i) {
     const Particle& p = f1.particles()[i];

@@ -154,6 +154,7 @@ int RunSlam(int argc, char** argv, int first) {
   // and hand the memory back before the exports, so their buffers reuse it.
   const fogslam_rbpf::Particle best = filter->particles()[filter->BestIndex()];
   const int resamplings = filter->resamplings();
+  const int64_t loop_closures = filter->loop_closures();
   const double final_neff = filter->last_neff();
   filter.reset();
   malloc_trim(0);
@@ -173,6 +174,7 @@ int RunSlam(int argc, char** argv, int first) {
       .Add("filter_cpu_s", filter_cpu_s)
       .Add("cpu_s", CpuSeconds())
       .Add("resamplings", resamplings)
+      .Add("loop_closures", loop_closures)
       .Add("final_neff", final_neff)
       .Add("particles", particles)
       .Add("threads", threads)

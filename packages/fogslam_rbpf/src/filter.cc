@@ -132,7 +132,11 @@ ProcessResult Filter::Process(const fogslam_io::LaserScan& scan) {
   pool_.ParallelFor(static_cast<int>(particles_.size()), [&](int i) {
     results[i] = StepParticle(options_, prepared, u, seed_, step, &particles_[i]);
   });
-  for (const auto& r : results) res.matched += r.matched;
+  for (const auto& r : results) {
+    res.matched += r.matched;
+    res.loop_closed += r.loop_closed;
+  }
+  loop_closures_ += res.loop_closed;
   std::vector<double> lw(particles_.size());
   for (size_t i = 0; i < particles_.size(); ++i) lw[i] = particles_[i].log_weight;
   const ResampleDecision d = DecideResampling(lw, options_, seed_, step);

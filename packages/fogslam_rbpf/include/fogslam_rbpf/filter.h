@@ -39,8 +39,9 @@ struct ProcessResult {
   bool processed = false;  // false: gated out (the robot moved too little)
   uint64_t step = 0;       // step index of this scan when processed
   bool resampled = false;
-  double neff = 0.0;  // before resampling
-  int matched = 0;    // particles whose match succeeded
+  double neff = 0.0;    // before resampling
+  int matched = 0;      // particles whose match succeeded
+  int loop_closed = 0;  // particles that took the loop-closure search's pose
 };
 
 // The single-process coordinator: motion gating, stepping every particle (in
@@ -67,6 +68,8 @@ class Filter {
   std::vector<const TrajectoryNode*> BestTrajectory() const;
   uint64_t steps() const { return step_; }
   int resamplings() const { return resamplings_; }
+  // Particle steps that took the loop-closure search's pose (loop_search_*), all scans.
+  int64_t loop_closures() const { return loop_closures_; }
   double last_neff() const { return last_neff_; }
 
   // Resampling given normalised weights and the offset draw: children in slot order,
@@ -84,6 +87,7 @@ class Filter {
   uint64_t step_ = 0;
   uint64_t next_id_ = 0;
   int resamplings_ = 0;
+  int64_t loop_closures_ = 0;
   int best_index_ = 0;
   double last_neff_ = 0.0;
 };
