@@ -80,7 +80,7 @@ assert int(by[("static_cloud", 12)]["bytes_edge_cloud"]) > int(by[("static_edge"
 print("csv ok: %d rows" % len(rows))
 EOF
 
-# --repeat: every strategy twice, the order rotated; each row pools its two runs.
+# --repeat: every strategy twice, forward then reversed; each row pools its two runs.
 "$bench" --dataset "$work/world/sim.clf" --particles 4 --max-scans 10 --out "$work/rep" \
   --policies static_cloud,ilp --repeat 2 --name "$name" --fogslam "$fogslam" \
   >"$work/rep.stdout" 2>"$work/rep.stderr" || { cat "$work/rep.stderr"; fail "--repeat failed"; }
@@ -89,7 +89,7 @@ for d in static_cloud-4-r1 static_cloud-4-r2 ilp-4-r1 ilp-4-r2; do
 done
 order=$(grep -o "4 particles, [a-z_]* (run [12] of 2)" "$work/rep.stderr" | tr '\n' ';')
 [ "$order" = "4 particles, static_cloud (run 1 of 2);4 particles, ilp (run 1 of 2);4 particles, ilp (run 2 of 2);4 particles, static_cloud (run 2 of 2);" ] ||
-  fail "--repeat: runs not rotated: $order"
+  fail "--repeat: runs not forward then reversed: $order"
 python3 - "$work/rep/sim.csv" "$work/rep/runs/sim" <<'EOF'
 import csv, json, statistics, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
