@@ -1,7 +1,8 @@
 # fogslam_ros: the ROS wrapper's plain functions (no roscore) and its plugins.
 fogslam_add_gtest(bag_writer_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/bag_writer_test.cc
   LIBS fogslam_ros fogslam_io)
-fogslam_add_gtest(convert_command_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/convert_command_test.cc)
+fogslam_add_gtest(convert_command_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/convert_command_test.cc
+  LIBS fogslam_io)
 add_dependencies(convert_command_test fogslam)
 fogslam_add_gtest(policy_plugin_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/policy_plugin_test.cc
   LIBS fogslam_ros fogslam_offload)

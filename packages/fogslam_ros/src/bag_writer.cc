@@ -92,7 +92,7 @@ ConvertStats ConvertLogToBag(const ConvertOptions& options) {
   if (const std::string e = options.Validate(); !e.empty()) {
     throw std::invalid_argument("convert options: " + e);
   }
-  auto log = fogslam_io::OpenLog(options.log_path);
+  auto log = fogslam_io::OpenLog(options.log_path, options.reader);
 
   std::string pattern = options.bag_path + ".partial-XXXXXX";
   std::vector<char> name(pattern.begin(), pattern.end());

@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <string>
 
+#include "fogslam_io/log_reader.h"
+
 namespace fogslam_ros {
 
 // What `fogslam convert` writes. Topics and frames follow REP-105.
@@ -19,6 +21,9 @@ struct ConvertOptions {
   // whose laser pose is not odometry + the stated offset) gets one frame per distinct
   // offset: laser_frame, laser_frame_1, laser_frame_2, ...
   std::string laser_frame = "laser";
+  // How the log is read (a config's [reader]: no-return range, odometry lead), so that
+  // the bag carries what `fogslam slam` sees.
+  fogslam_io::ReaderOptions reader;
 
   // "" when valid, else the first bad field and its value.
   std::string Validate() const;
