@@ -130,6 +130,9 @@ EOF
 out=$("$bench" --dataset "$work/world/sim.clf" --particles 4 --repeat 0 --out "$work/bad" \
   --name "$name" --fogslam "$fogslam" 2>&1 || true)
 grep -q -- "--repeat must be >= 1" <<<"$out" || fail "bad --repeat not named: $out"
+out=$("$bench" --dataset "$work/world/sim.clf" --particles 4 --threads 2,0,4 --out "$work/bad" \
+  --name "$name" --fogslam "$fogslam" 2>&1 || true)
+grep -q -- "--threads: expected three counts" <<<"$out" || fail "bad --threads not named: $out"
 
 # Bad input: a clear error, no testbed made.
 out=$("$bench" --dataset "$work/world/sim.clf" --particles 4,x --out "$work/bad" --name "$name" \

@@ -144,6 +144,19 @@ class TiersTest : public ::testing::Test {
     EXPECT_TRUE(lost_seen);
     EXPECT_TRUE(cloud_back) << failure;
   }
+
+  // The run in `out` resent scans that a returning cloud (its log: `cloud_log` under
+  // `out`) had never seen, and every particle migrated in the run was rebuilt by replay:
+  // none needed its whole state and tiles.
+  static void ExpectRebuiltFromResentScans(const std::string& out, const std::string& cloud_log) {
+    const std::string summary = ReadFile(out + "/summary.json");
+    const std::string log = ReadFile(out + cloud_log);
+    EXPECT_GT(JsonNumber(summary, "history_scans_resent"), 0) << summary;
+    EXPECT_EQ(JsonNumber(summary, "history_scans_unavailable"), 0) << summary;
+    EXPECT_NE(log.find("asked the edge for"), std::string::npos) << log;
+    EXPECT_GT(JsonNumber(summary, "migrations_rebuilt"), 0) << summary;
+    EXPECT_EQ(JsonNumber(summary, "migrations_fallback"), 0) << summary << log;
+  }
 };
 TempDir* TiersTest::dir_ = nullptr;
 
@@ -453,6 +466,9 @@ TEST_F(TiersTest, CloudKilledMidRunIsReplacedAndRejoins) {
   EXPECT_NE(summary.find("cloud-1 joined"), std::string::npos) << summary;
   // After rejoining, the cloud held particles again.
   ExpectCloudSteppedAfterLoss(out, "the restarted cloud never stepped particles");
+  // The restarted cloud had no scans: it asked the edge for them and rebuilt the
+  // particles it was given from their poses, none from its whole state and tiles.
+  ExpectRebuiltFromResentScans(out, "/tiers/cloud-restarted.log");
   ExpectErrorNearFaultFree(out, "cloud killed");
 }
 
@@ -495,6 +511,8 @@ TEST_F(TiersTest, CloudSilencedPastTheLossTimeoutResyncsWhenHeardAgain) {
   // It was told it had been declared lost, and dropped the state it kept.
   const std::string cloud_log = ReadFile(out + "/tiers/cloud-1.log");
   EXPECT_NE(cloud_log.find("the edge had declared this tier lost"), std::string::npos) << cloud_log;
+  // The scans that went by while it was silent came again from the edge.
+  ExpectRebuiltFromResentScans(out, "/tiers/cloud-1.log");
   ExpectErrorNearFaultFree(out, "cloud silenced");
 }
 

@@ -44,6 +44,8 @@ Coordinator::Coordinator(const TierConfig& config, const fogslam_rbpf::FilterOpt
       kResultChannel, [this](const auto& m) { OnResult(m); }, true);
   lcm_->Subscribe<fogslam::control_t>(
       kEndChannel, [this](const auto& m) { OnEnd(m); }, true);
+  lcm_->Subscribe<fogslam::control_t>(
+      kScanRequestChannel, [this](const auto& m) { OnScanRequest(m); }, true);
   steps_.open(config_.out_dir + "/steps.jsonl");
   if (!steps_) throw std::runtime_error(config_.out_dir + "/steps.jsonl: cannot write");
 }
@@ -128,6 +130,70 @@ void Coordinator::OnResult(const fogslam::step_result_t& m) {
 }
 
 void Coordinator::OnEnd(const fogslam::control_t& m) { end_step_ = m.step; }
+
+void Coordinator::OnScanRequest(const fogslam::control_t& m) {
+  if (m.command != "scans" || !workers_.count(m.sender) || m.sender == config_.edge_id) return;
+  if (m.num_ids % 2 != 0) {
+    std::fprintf(stderr, "edge: scan request from %s with %d step bounds (not pairs); ignored\n",
+                 m.sender.c_str(), m.num_ids);
+    return;
+  }
+  std::set<int64_t>& queue = history_queue_[m.sender];
+  int64_t unavailable = 0;
+  for (int32_t i = 0; i + 1 < m.num_ids; i += 2) {
+    const int64_t first = m.particle_ids[i], last = m.particle_ids[i + 1];
+    if (first < 0 || last < first || last - first > 1000000) {
+      std::fprintf(stderr, "edge: scan request from %s for steps %lld-%lld; ignored\n",
+                   m.sender.c_str(), static_cast<long long>(first), static_cast<long long>(last));
+      continue;
+    }
+    for (int64_t s = first; s <= last; ++s) {
+      if (local_->CachedScan(s) != nullptr)
+        queue.insert(s);
+      else
+        ++unavailable;  // the worker falls back to the whole state
+    }
+  }
+  history_unavailable_ += unavailable;
+  std::fprintf(stderr, "edge: %s asked for %zu scans it never saw; resending%s\n", m.sender.c_str(),
+               queue.size(),
+               unavailable > 0 ? (" (" + std::to_string(unavailable) + " not here)").c_str() : "");
+}
+
+void Coordinator::SendHistory(double now) {
+  const double dt = history_last_s_ > 0.0 ? now - history_last_s_ : 0.0;
+  history_last_s_ = now;
+  for (auto it = history_queue_.begin(); it != history_queue_.end();) {
+    const std::string& w = it->first;
+    auto ws = workers_.find(w);
+    if (it->second.empty() || ws == workers_.end() || !ws->second.alive) {
+      history_tokens_.erase(w);
+      it = history_queue_.erase(it);
+      continue;
+    }
+    // Half the link's rate, in bursts below tbf's (the testbed's) 10 ms of the link: the
+    // resend must not crowd out the step traffic on the same link.
+    const double mbps =
+        ws->second.role == "cloud" ? config_.edge_cloud_mbps : config_.robot_edge_mbps;
+    const double rate = 0.5 * mbps * 1e6 / 8.0, cap = std::max(3000.0, 0.005 * rate);
+    double& tokens = history_tokens_.emplace(w, cap).first->second;
+    tokens = std::min(cap, tokens + dt * rate);
+    while (!it->second.empty() && tokens > 0.0) {
+      const int64_t step = *it->second.begin();
+      it->second.erase(it->second.begin());
+      const fogslam::scan_t* cached = local_->CachedScan(step);
+      if (cached == nullptr) continue;
+      fogslam::scan_t copy = *cached;
+      copy.plan_step = kHistoryPlanStep;
+      const int64_t bytes = lcm_->PublishReliable(
+          For(kWorkPrefix, w), &copy, w, LogGiveUp(config_.worker_id, For(kWorkPrefix, w)));
+      tokens -= static_cast<double>(bytes);
+      ++history_sent_;
+      history_bytes_ += bytes;
+    }
+    ++it;
+  }
+}
 
 double Coordinator::ReplayUnits(const fogslam_rbpf::TrajectoryNode* head, const std::string& dest,
                                 HeldNodes* cache) const {
@@ -1049,6 +1115,9 @@ void Coordinator::WriteOutputs() {
       .Add("full_map_to_migrated_ratio", migrated > 0 ? static_cast<double>(full) / migrated : 0.0)
       .Add("migrations_rebuilt", rebuilt)
       .Add("migrations_fallback", fallbacks)
+      .Add("history_scans_resent", history_sent_)
+      .Add("history_bytes_resent", history_bytes_)
+      .Add("history_scans_unavailable", history_unavailable_)
       .Add("deadline_s", config_.deadline_s)
       .Add("deadline_misses", deadline_misses_)
       .Add("broker_model", config_.broker_model)
@@ -1138,6 +1207,7 @@ void Coordinator::Poll() {
       return;
     }
   }
+  SendHistory(now);
   if (!started_) {
     bool robot = false, edge = false, all = true;
     for (const auto& id : config_.workers) {

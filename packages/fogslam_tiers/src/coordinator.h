@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <unordered_set>
 #include <vector>
@@ -71,6 +72,10 @@ class Coordinator {
   void OnScan(const fogslam::scan_t& m);
   void OnResult(const fogslam::step_result_t& m);
   void OnEnd(const fogslam::control_t& m);
+  // A worker's request for scans it never saw (kScanRequestChannel): queued, then resent
+  // from the edge's cache by SendHistory at half the worker's link rate.
+  void OnScanRequest(const fogslam::control_t& m);
+  void SendHistory(double now);
   void Start();
   void ForwardNext();
   void CompleteStep();
@@ -117,6 +122,11 @@ class Coordinator {
   fogslam_rbpf::FilterOptions options_;
   SecureLcm* lcm_;
   Worker* local_;
+  // Scans to resend, by worker, and each one's send budget (bytes; a token bucket).
+  std::map<std::string, std::set<int64_t>> history_queue_;
+  std::map<std::string, double> history_tokens_;
+  double history_last_s_ = 0.0;
+  int64_t history_sent_ = 0, history_bytes_ = 0, history_unavailable_ = 0;
   std::unique_ptr<fogslam_offload::PolicyInterface> policy_, fallback_;
   LivenessTracker liveness_;                  // without a watcher
   std::unique_ptr<LivenessWatcher> watcher_;  // with one

@@ -126,6 +126,15 @@ void Worker::OnAssignment(const fogslam::particle_assignment_t& m) {
 }
 
 void Worker::OnScan(const fogslam::scan_t& m) {
+  if (m.plan_step == kHistoryPlanStep) {  // a scan this worker asked for: never stepped
+    scans_.emplace(m.step, m);
+    if (history_wanted_.erase(m.step) > 0) {
+      ++history_received_;
+      history_activity_s_ = Now();
+      Progress();  // a rebuild that waited for it
+    }
+    return;
+  }
   scans_.emplace(m.step, m);
   if (m.step < next_step_ && next_step_ >= 0) return;  // already stepped (a late resend)
   queued_[m.step] = m;
@@ -287,7 +296,8 @@ fogslam_rbpf::OdometryLookup Worker::Odometry() const {
   };
 }
 
-Worker::RebuildResult Worker::Rebuild(const std::string& bytes, fogslam_rbpf::Particle* out) {
+Worker::RebuildResult Worker::Rebuild(const std::string& bytes, fogslam_rbpf::Particle* out,
+                                      std::vector<int64_t>* missing) {
   using fogslam_rbpf::TrajectoryNode;
   const fogslam_rbpf::ReplayRecord rec = fogslam_rbpf::ParseReplay(bytes);
   auto job = jobs_.find(rec.id);
@@ -317,6 +327,12 @@ Worker::RebuildResult Worker::Rebuild(const std::string& bytes, fogslam_rbpf::Pa
     RebuildJob in;
     in.anchor = head;
     const auto lineage = fogslam_rbpf::LineageOf(head.get());
+    // Scans this tier never saw (it was cut off or restarted while they went by): the
+    // edge has them all.
+    missing->clear();
+    for (int64_t step = 0; step <= rec.head_step; ++step)
+      if (!scans_.count(step)) missing->push_back(step);
+    if (!missing->empty()) return RebuildResult::kNeedScans;
     for (int64_t step = 0; step <= rec.head_step; ++step) {
       if (step < static_cast<int64_t>(lineage.size()) &&
           static_cast<int64_t>(lineage[step]->step) != step)
@@ -365,6 +381,45 @@ Worker::RebuildResult Worker::Rebuild(const std::string& bytes, fogslam_rbpf::Pa
   out->map = std::move(p.map);
   out->head = std::move(p.head);
   return RebuildResult::kDone;
+}
+
+bool Worker::AwaitScans(const std::vector<int64_t>& steps) {
+  const double now = Now();
+  std::vector<int64_t> ask;
+  bool waiting = false;
+  for (int64_t s : steps) {
+    if (history_wanted_.count(s))
+      waiting = true;
+    else
+      ask.push_back(s);
+  }
+  if (history_given_up_) return false;
+  if (waiting && now - history_activity_s_ > kHistoryWaitS) {
+    history_wanted_.clear();  // the edge does not answer: whole states from now on
+    history_given_up_ = true;
+    return false;
+  }
+  if (ask.empty()) return true;
+  fogslam::control_t c{};
+  c.command = "scans";
+  c.step = ask.back();
+  for (size_t i = 0; i < ask.size();) {  // runs of consecutive steps, as [first, last] pairs
+    size_t j = i;
+    while (j + 1 < ask.size() && ask[j + 1] == ask[j] + 1) ++j;
+    c.particle_ids.push_back(static_cast<int32_t>(ask[i]));
+    c.particle_ids.push_back(static_cast<int32_t>(ask[j]));
+    i = j + 1;
+  }
+  c.num_ids = static_cast<int32_t>(c.particle_ids.size());
+  lcm_->PublishReliable(kScanRequestChannel, &c, config_.edge_id,
+                        LogGiveUp(config_.worker_id, kScanRequestChannel));
+  history_wanted_.insert(ask.begin(), ask.end());
+  history_requested_ += static_cast<int64_t>(ask.size());
+  history_activity_s_ = now;
+  std::fprintf(stderr, "%s: asked the edge for %zu scans this tier never saw (steps %lld-%lld)\n",
+               config_.worker_id.c_str(), ask.size(), static_cast<long long>(ask.front()),
+               static_cast<long long>(ask.back()));
+  return true;
 }
 
 fogslam_rbpf::Particle Worker::RunRebuild(const fogslam_rbpf::ReplayRecord& rec,
@@ -477,6 +532,11 @@ void Worker::Poll() {
       Run(std::move(h));
     }
     if (!stepping_) Progress();  // the next queued scan, if its turn came
+    return;
+  }
+  // Rebuilds waiting for scans from the edge: once the wait is over they fall back.
+  if (!history_wanted_.empty() && Now() - history_activity_s_ > kHistoryWaitS) {
+    Progress();
     return;
   }
   for (auto it = jobs_.begin(); it != jobs_.end();) {
@@ -677,6 +737,7 @@ void Worker::OnControl(const fogslam::control_t& m) {
                  static_cast<long long>(m.step));
     held_.clear();
     expected_.clear();
+    history_given_up_ = false;  // the edge is back: it can resend what this tier missed
     // Migrations and scans of plans after m.step (they can overtake this message) stay.
     for (auto it = incoming_.begin(); it != incoming_.end();)
       it = it->second.step <= m.step ? incoming_.erase(it) : std::next(it);
@@ -709,10 +770,23 @@ void Worker::Progress() {
         ++it;
         continue;
       }
-      const RebuildResult r = Rebuild(in->second.state, &p);
+      std::vector<int64_t> missing;
+      RebuildResult r = Rebuild(in->second.state, &p, &missing);
       if (r == RebuildResult::kWait) {  // its anchor, a sibling, is not installed yet
         ++it;
         continue;
+      }
+      if (r == RebuildResult::kNeedScans) {
+        if (AwaitScans(missing)) {  // asked the edge for them: they are on their way
+          ++it;
+          continue;
+        }
+        std::fprintf(stderr,
+                     "%s: %zu scans particle %llu needs did not come from the edge within "
+                     "%.1f s; asking for its whole state instead\n",
+                     config_.worker_id.c_str(), missing.size(),
+                     static_cast<unsigned long long>(*it), kHistoryWaitS);
+        r = RebuildResult::kFailed;
       }
       if (r == RebuildResult::kFailed) {
         // Something the rebuild needs is not here (a scan this tier never saw, say):

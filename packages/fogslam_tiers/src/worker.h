@@ -42,6 +42,12 @@ constexpr const char* kHeartbeatChannel = "FOGSLAM_HEARTBEAT";
 constexpr const char* kTierStatsChannel = "FOGSLAM_TIER_STATS";
 constexpr const char* kLinkStatsChannel = "FOGSLAM_LINK_STATS";
 constexpr const char* kDecisionChannel = "FOGSLAM_DECISION";
+// worker -> edge, control_t "scans": the scans a migrated particle's rebuild needs and this
+// worker never saw (it was cut off or restarted); the edge resends them on the worker's
+// work channel with plan_step = kHistoryPlanStep.
+constexpr const char* kScanRequestChannel = "FOGSLAM_SCAN_REQUEST";
+// scan_t.plan_step of a resent scan: stored for rebuilds, never stepped.
+constexpr int64_t kHistoryPlanStep = -2;
 
 // on_give_up for PublishReliable: a message that was never acknowledged is reported
 // (the run will then stall or fail; the log says why).
@@ -98,9 +104,17 @@ class Worker {
   // that needed their whole state and tiles instead.
   int64_t rebuilt() const { return rebuilt_; }
   int64_t fallbacks() const { return fallbacks_; }
+  // Scans this worker missed, asked for from the edge and received (for rebuilds).
+  int64_t history_requested() const { return history_requested_; }
+  int64_t history_received() const { return history_received_; }
   // (edge) The coordinator hands its local worker every scan (so it can rebuild any
   // particle) and, before a plan goes out, the lineage of each child migrating here.
   void CacheScan(const fogslam::scan_t& m) { scans_.emplace(m.step, m); }
+  // (edge) The cached scan of `step`, or null.
+  const fogslam::scan_t* CachedScan(int64_t step) const {
+    auto it = scans_.find(step);
+    return it == scans_.end() ? nullptr : &it->second;
+  }
   // (edge) Rebuilds the particle at the end of a lineage (pose, trajectory, map) from
   // the cached scans; false when a scan is missing. And replaces whatever this worker
   // holds with copies of it under `ids`, stepping again from `next_step`: the edge's
@@ -154,8 +168,16 @@ class Worker {
   };
   // Rebuilds a replay-record particle from its anchor and the cached scans; false when
   // something it needs is missing here or the map's digest differs.
-  enum class RebuildResult { kDone, kWait, kFailed };
-  RebuildResult Rebuild(const std::string& record, fogslam_rbpf::Particle* out);
+  // kNeedScans: only scans this worker never saw are missing (their steps in `missing`).
+  enum class RebuildResult { kDone, kWait, kFailed, kNeedScans };
+  RebuildResult Rebuild(const std::string& record, fogslam_rbpf::Particle* out,
+                        std::vector<int64_t>* missing);
+  // Asks the edge for the scans of these steps not asked for yet (control_t "scans",
+  // ranges as pairs of steps); true while the ones asked for are still coming (some
+  // arrived or were asked for within kHistoryWaitS), false when the wait is over and the
+  // rebuild should fall back to the whole state.
+  bool AwaitScans(const std::vector<int64_t>& steps);
+  static constexpr double kHistoryWaitS = 2.0;
   // What a rebuild reads, per step 0 .. head step: prepared scan, odometry increment,
   // odometry, time; and the anchor node (null: the whole lineage travels).
   struct RebuildJob {
@@ -183,6 +205,10 @@ class Worker {
   std::map<uint64_t, fogslam_rbpf::TiledGrid> rebuilt_maps_;      // by digest, this plan
   std::map<uint64_t, std::future<fogslam_rbpf::Particle>> jobs_;  // particles being rebuilt
   int64_t rebuilt_ = 0, fallbacks_ = 0;
+  std::set<int64_t> history_wanted_;  // steps asked for from the edge, not yet here
+  double history_activity_s_ = 0.0;   // last request sent or resent scan received
+  int64_t history_requested_ = 0, history_received_ = 0;
+  bool history_given_up_ = false;           // the edge did not answer: whole states until a rejoin
   std::map<uint64_t, Incoming> incoming_;   // migrated particles not yet installed
   fogslam_rbpf::TileStore received_tiles_;  // tiles that arrived for incoming particles
   fogslam_rbpf::TileStore store_;           // every tile held: particles' + received
