@@ -439,9 +439,20 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
   std::string text;
   for (const auto& [id, n] : split)
     text += (text.empty() ? "" : " ") + id + "=" + std::to_string(n);
-  char model_ms[96];
-  std::snprintf(model_ms, sizeof(model_ms), " [model %.1f ms%s]", 1000.0 * r.makespan_s,
-                infeasible ? ", infeasible under the deadline" : "");
+  // Each used tier's modelled step (F_k + x_k T_k), to set against steps.jsonl.
+  std::string per_tier;
+  for (size_t k = 0; k < names.size() && k < r.x.size() && k < model.tiers.size(); ++k) {
+    if (r.x[k] <= 0) continue;
+    char buf[64];
+    std::snprintf(
+        buf, sizeof(buf), "%s%s %.1f", per_tier.empty() ? ": " : ", ",
+        names[k].empty() ? "robot" : names[k].c_str(),
+        1000.0 * (model.tiers[k].fixed_s + static_cast<double>(r.x[k]) * model.tiers[k].time_s));
+    per_tier += buf;
+  }
+  char model_ms[320];
+  std::snprintf(model_ms, sizeof(model_ms), " [model %.1f ms%s%s]", 1000.0 * r.makespan_s,
+                per_tier.c_str(), infeasible ? ", infeasible under the deadline" : "");
   events_.push_back("step " + std::to_string(step_) + ": decision (" + reason + ", " + used +
                     "): " + text + model_ms + one_tier_note);
   return split;

@@ -3,8 +3,11 @@
 #include <openssl/crypto.h>
 #include <openssl/evp.h>
 #include <openssl/hmac.h>
+#include <poll.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <stdexcept>
 
@@ -149,6 +152,17 @@ void SecureLcm::ServiceRetransmissions() {
     ++retransmissions_;
     ++it;
   }
+}
+
+int SecureLcm::Handle(int timeout_ms, int wake_fd) {
+  if (wake_fd < 0) return Handle(timeout_ms);
+  struct pollfd fds[2] = {{lcm_.getFileno(), POLLIN, 0}, {wake_fd, POLLIN, 0}};
+  if (poll(fds, 2, timeout_ms) < 0 && errno != EINTR) return -1;
+  if (fds[1].revents & POLLIN) {
+    uint64_t count = 0;
+    if (::read(wake_fd, &count, sizeof(count)) < 0 && errno != EAGAIN) return -1;
+  }
+  return Handle(0);  // drains what came in on the LCM socket
 }
 
 int SecureLcm::Handle(int timeout_ms) {

@@ -490,8 +490,8 @@ int Tier::Loop() {
   SecureLcm& lcm = *lcm_;
   Worker& worker = *worker_;
   while (!stop_.load()) {
-    // While the edge's own worker steps off this thread, look for its end more often.
-    if (lcm.Handle(worker.stepping() ? 1 : 2) < 0) {
+    // While the edge's own worker steps off this thread, its end wakes this loop.
+    if (lcm.Handle(2, worker.stepping() ? worker.wake_fd() : -1) < 0) {
       std::fprintf(stderr, "%s: LCM error\n", config_.worker_id.c_str());
       return 1;
     }

@@ -3,12 +3,15 @@
 #include <mrpt/io/CMemoryStream.h>
 #include <mrpt/maps/COccupancyGridMap2D.h>
 #include <mrpt/serialization/CArchive.h>
+#include <sys/eventfd.h>
+#include <unistd.h>
 #include <zlib.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <future>
+#include <optional>
 #include <stdexcept>
 
 #include "fogslam/step_result_t.hpp"
@@ -55,7 +58,8 @@ Worker::Worker(const TierConfig& config, const fogslam_rbpf::FilterOptions& opti
         } catch (const std::exception& e) {  // reported by the check below
         }
       }) {
-  ComputeCgroup::CheckOrThrow();  // the testbed's cgroups, when it set them
+  ComputeCgroup::CheckOrThrow();                      // the testbed's cgroups, when it set them
+  wake_fd_ = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);  // -1: the loop polls instead
   const std::string& me = config_.worker_id;
   lcm_->Subscribe<fogslam::particle_assignment_t>(
       For(kAssignPrefix, me), [this](const auto& m) { Run([this, m] { OnAssignment(m); }); }, true);
@@ -73,6 +77,11 @@ Worker::Worker(const TierConfig& config, const fogslam_rbpf::FilterOptions& opti
       For(kTilesPrefix, me), [this](const auto& m) { Run([this, m] { OnTiles(m); }); }, true);
   lcm_->Subscribe<fogslam::control_t>(
       For(kControlPrefix, me), [this](const auto& m) { Run([this, m] { OnControl(m); }); }, true);
+}
+
+Worker::~Worker() {
+  if (step_job_ && step_job_->done.valid()) step_job_->done.wait();  // it reads the particles
+  if (wake_fd_ >= 0) ::close(wake_fd_);
 }
 
 const fogslam_rbpf::Particle* Worker::Find(uint64_t id) const {
@@ -517,7 +526,10 @@ void Worker::Run(std::function<void()> handler) {
 
 void Worker::Poll() {
   if (stepping_) {
-    if (step_job_->done.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;
+    // Once the step's thread said it is done, only its return is left: wait for that.
+    if (!step_job_->finished.load() &&
+        step_job_->done.wait_for(std::chrono::seconds(0)) != std::future_status::ready)
+      return;
     last_step_s_ = step_job_->done.get();
     std::unique_ptr<StepJob> job = std::move(step_job_);
     stepping_ = false;
@@ -857,7 +869,7 @@ void Worker::StepScan(const fogslam::scan_t& m) {
   // Reads only the particles (and the prepared scan, which the maps never drop).
   auto work = [this, t0, scan, prepared, u, step = m.step, ps = job->ps,
                results = job->results.data()] {
-    ComputeScope compute;  // this thread steps particles too (ThreadPool's caller)
+    std::optional<ComputeScope> compute(std::in_place);  // this thread steps particles too
     pool_.ParallelFor(static_cast<int>(ps.size()), [&](int i) {
       if (step == 0) {
         fogslam_rbpf::InitParticle(*prepared, scan.odom, scan.ipc_timestamp, ps[i]);
@@ -876,10 +888,22 @@ void Worker::StepScan(const fogslam::scan_t& m) {
       node->particle_id = p->id;
       p->head = std::move(node);
     }
-    return Now() - t0;
+    const double s = Now() - t0;
+    compute.reset();  // back to the io group before the loop is woken
+    return s;
   };
   if (async_step_) {
-    job->done = std::async(std::launch::async, std::move(work));
+    StepJob* j = job.get();
+    job->done = std::async(std::launch::async, [work = std::move(work), j, fd = wake_fd_] {
+      const double s = work();
+      j->finished.store(true);
+      if (fd >= 0) {
+        const uint64_t one = 1;
+        if (::write(fd, &one, sizeof(one)) < 0) {
+        }  // the loop's poll times out instead
+      }
+      return s;
+    });
     step_job_ = std::move(job);
     stepping_ = true;
     return;

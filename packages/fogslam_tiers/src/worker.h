@@ -1,6 +1,7 @@
 #ifndef FOGSLAM_TIERS_WORKER_H_
 #define FOGSLAM_TIERS_WORKER_H_
 
+#include <atomic>
 #include <cstdint>
 #include <cstdio>
 #include <deque>
@@ -69,6 +70,9 @@ inline std::string For(const char* prefix, const std::string& worker) {
 class Worker {
  public:
   Worker(const TierConfig& config, const fogslam_rbpf::FilterOptions& options, SecureLcm* lcm);
+  ~Worker();
+  Worker(const Worker&) = delete;
+  Worker& operator=(const Worker&) = delete;
 
   // Call often from the tier's loop: installs particles whose rebuilt maps are ready and
   // finishes a step run off the loop thread.
@@ -79,6 +83,9 @@ class Worker {
   // handled, in order, once it is done), and the particles must not be read.
   void SetAsyncStep(bool on) { async_step_ = on; }
   bool stepping() const { return stepping_; }
+  // An eventfd that becomes readable when a step run off the loop thread is done (for the
+  // loop's poll: SecureLcm::Handle(timeout, wake_fd)); -1 if none could be made.
+  int wake_fd() const { return wake_fd_; }
   int num_particles() const { return static_cast<int>(held_.size()); }
   int64_t last_step() const { return last_step_; }
   double last_step_s() const { return last_step_s_; }
@@ -229,7 +236,10 @@ class Worker {
     std::vector<fogslam_rbpf::Particle*> ps;
     std::vector<fogslam_rbpf::StepResult> results;
     std::future<double> done;  // the step's compute seconds
+    // Set by the step's thread just before it returns (and wake_fd_ written).
+    std::atomic<bool> finished{false};
   };
+  int wake_fd_ = -1;
   std::unique_ptr<StepJob> step_job_;
   std::deque<std::function<void()>> deferred_;
   bool shutdown_ = false;

@@ -1,13 +1,12 @@
 #ifndef FOGSLAM_TIERS_SECURE_LCM_H_
 #define FOGSLAM_TIERS_SECURE_LCM_H_
 
-#include <lcm/lcm-cpp.hpp>
-
 #include <array>
 #include <chrono>
 #include <cstdint>
 #include <cstring>
 #include <functional>
+#include <lcm/lcm-cpp.hpp>
 #include <map>
 #include <memory>
 #include <random>
@@ -67,9 +66,9 @@ class MessageAuthenticator {
 
 // Why incoming messages were refused, counted, never acted upon.
 struct RejectionCounters {
-  int64_t undecodable = 0;  // truncated, garbage, or the wrong type on a channel
-  int64_t bad_hmac = 0;     // forged, foreign key, or altered in flight
-  int64_t replayed = 0;     // a sequence number already seen from that sender on that channel
+  int64_t undecodable = 0;     // truncated, garbage, or the wrong type on a channel
+  int64_t bad_hmac = 0;        // forged, foreign key, or altered in flight
+  int64_t replayed = 0;        // a sequence number already seen from that sender on that channel
   int64_t injected_drops = 0;  // dropped on purpose by the loss injector (tests, testbed)
   int64_t Total() const { return undecodable + bad_hmac + replayed; }
 };
@@ -134,9 +133,8 @@ class SecureLcm {
     auto sub = std::make_unique<Subscription>();
     sub->owner = this;
     sub->acknowledge = acknowledge;
-    sub->dispatch = [this, handler = std::move(handler)](Subscription* s,
-                                                         const lcm::ReceiveBuffer* rbuf,
-                                                         const std::string& ch) {
+    sub->dispatch = [this, handler = std::move(handler)](
+                        Subscription* s, const lcm::ReceiveBuffer* rbuf, const std::string& ch) {
       T msg;
       const int used = msg.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size));
       if (used < 0 || static_cast<uint32_t>(used) != rbuf->data_size) {
@@ -161,6 +159,9 @@ class SecureLcm {
   // reliable messages that are due. Returns the number of LCM messages handled (>= 0),
   // or -1 on an LCM error.
   int Handle(int timeout_ms);
+  // As Handle, and also returns early when `wake_fd` (an eventfd, or -1 for none) becomes
+  // readable; its counter is then reset.
+  int Handle(int timeout_ms, int wake_fd);
 
   // Resends due reliable messages and expires those past max_attempts.
   void ServiceRetransmissions();
@@ -191,8 +192,7 @@ class SecureLcm {
     std::function<void()> on_give_up;
   };
 
-  static void OnRaw(const lcm::ReceiveBuffer* rbuf, const std::string& channel,
-                    Subscription* sub);
+  static void OnRaw(const lcm::ReceiveBuffer* rbuf, const std::string& channel, Subscription* sub);
   template <typename T>
   void Stamp(const std::string& channel, T* msg) {
     msg->utime = std::chrono::duration_cast<std::chrono::microseconds>(
@@ -217,8 +217,8 @@ class SecureLcm {
   // Highest sequence number admitted, and the recent ones above a window floor, per
   // (channel, sender): resends within the window are recognised as duplicates.
   struct SeenWindow {
-    int64_t floor = 0;                 // every seq <= floor counts as seen
-    std::map<int64_t, bool> recent;    // seen seqs above floor
+    int64_t floor = 0;               // every seq <= floor counts as seen
+    std::map<int64_t, bool> recent;  // seen seqs above floor
   };
   std::map<std::pair<std::string, std::string>, SeenWindow> seen_;
   std::map<int64_t, Pending> pending_;
