@@ -548,6 +548,8 @@ void Worker::Poll() {
   }
   // Rebuilds waiting for scans from the edge: once the wait is over they fall back.
   if (!history_wanted_.empty() && Now() - history_activity_s_ > kHistoryWaitS) {
+    history_wanted_.clear();  // (also when the rebuilds that wanted them were abandoned)
+    history_given_up_ = true;
     Progress();
     return;
   }
