@@ -158,6 +158,51 @@ TEST(SecureLcmReliable, GivesUpOnASilentReceiver) {
   EXPECT_EQ(edge.retransmissions(), 2);
 }
 
+// The edge's coordinator and its own worker share one instance: a reliable message to
+// this instance's own id is handed over in-process, once, through the same checks, and
+// nothing of it reaches the bus (another instance on the same URL never sees it).
+TEST(SecureLcmReliable, ToItselfIsHandedOverInProcess) {
+  SecureLcm edge(Options("edge"));
+  SecureLcm spy(Options("spy"));
+  std::vector<int64_t> got, spied;
+  edge.Subscribe<fogslam::step_result_t>(
+      "WORK_edge", [&](const fogslam::step_result_t& m) {
+        got.push_back(m.step);
+        if (m.step == 1) {  // a handler's own message to itself comes in the same Handle()
+          fogslam::step_result_t next{};
+          next.step = 2;
+          edge.PublishReliable("WORK_edge", &next, "edge");
+        }
+      },
+      /*acknowledge=*/true);
+  spy.Subscribe<fogslam::step_result_t>(
+      "WORK_edge", [&](const fogslam::step_result_t& m) { spied.push_back(m.step); });
+  fogslam::step_result_t m{};
+  m.step = 1;
+  edge.PublishReliable("WORK_edge", &m, "edge");
+  EXPECT_EQ(edge.pending_reliable(), 0u);  // nothing to acknowledge
+  EXPECT_TRUE(got.empty());                // not from inside PublishReliable
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(edge.Handle(1000), 2);
+  // Not waited on LCM for the timeout: the messages were already here.
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 0.5);
+  EXPECT_EQ(got, (std::vector<int64_t>{1, 2}));
+  EXPECT_EQ(edge.local_deliveries(), 2);
+  EXPECT_EQ(edge.bytes_sent().count("WORK_edge"), 0u);
+  EXPECT_EQ(edge.bytes_sent().count(kAckChannel), 0u);
+  EXPECT_EQ(edge.rejected().Total(), 0);
+  PumpUntil(edge, spy, [] { return false; }, 0.3);
+  EXPECT_TRUE(spied.empty());
+  EXPECT_EQ(got.size(), 2u);
+  // To its own id on a channel it does not subscribe to: published as before (another
+  // instance with that id may be the one listening), and resent until acknowledged.
+  fogslam::step_result_t other{};
+  edge.PublishReliable("WORK_other", &other, "edge");
+  EXPECT_EQ(edge.local_deliveries(), 2);
+  EXPECT_EQ(edge.pending_reliable(), 1u);
+  EXPECT_GT(edge.bytes_sent().at("WORK_other"), 0);
+}
+
 TEST(SecureLcmOptions, ValidateNamesTheField) {
   SecureLcmOptions o = Options("edge");
   o.key = "";

@@ -179,6 +179,12 @@ TEST_F(TiersTest, EveryPolicyGivesTheSingleProcessResult) {
   const std::string robot = ReadFile(Out("run-static_robot") + "/summary.json");
   EXPECT_NE(robot.find("\"robot\":10"), std::string::npos) << robot;
   EXPECT_EQ(JsonNumber(robot, "migrations"), 0);
+  // The edge's coordinator and its own worker hand over scans, plans and results
+  // in-process: one scan and one result per processed scan at least, when the edge holds
+  // every particle.
+  const std::string edge = ReadFile(Out("run-static_edge") + "/summary.json");
+  EXPECT_GE(JsonNumber(edge, "in_process_messages"), 2 * JsonNumber(edge, "processed_scans"))
+      << edge;
 }
 
 TEST_F(TiersTest, TwoCloudWorkers) {

@@ -1141,6 +1141,7 @@ void Coordinator::WriteOutputs() {
       .Add("infeasible_decisions", infeasible_decisions_)
       .Add("tiers_lost", tiers_lost_)
       .Add("retransmissions", lcm_->retransmissions())
+      .Add("in_process_messages", lcm_->local_deliveries())
       .Add("rejected_messages", lcm_->rejected().Total())
       .Add("rejected_bad_hmac", lcm_->rejected().bad_hmac)
       .Add("rejected_undecodable", lcm_->rejected().undecodable)

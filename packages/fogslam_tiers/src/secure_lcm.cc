@@ -92,7 +92,34 @@ void SecureLcm::OnRaw(const lcm::ReceiveBuffer* rbuf, const std::string& channel
     ++self->rejected_.injected_drops;
     return;
   }
-  sub->dispatch(sub, rbuf, channel);
+  sub->dispatch(sub, rbuf, channel, false);
+}
+
+bool SecureLcm::SubscribedHere(const std::string& channel) const {
+  for (const auto& sub : subscriptions_)
+    if (sub->channel == channel) return true;
+  return false;
+}
+
+int SecureLcm::DispatchLocal() {
+  int handled = 0;
+  while (!local_.empty()) {
+    const std::pair<std::string, std::vector<uint8_t>> m = std::move(local_.front());
+    local_.pop_front();
+    lcm::ReceiveBuffer rbuf{};
+    rbuf.data = const_cast<uint8_t*>(m.second.data());
+    rbuf.data_size = static_cast<uint32_t>(m.second.size());
+    rbuf.recv_utime = std::chrono::duration_cast<std::chrono::microseconds>(
+                          std::chrono::system_clock::now().time_since_epoch())
+                          .count();
+    // By index: a handler may subscribe (and so grow the vector).
+    for (size_t i = 0; i < subscriptions_.size(); ++i) {
+      Subscription* sub = subscriptions_[i].get();
+      if (sub->channel == m.first) sub->dispatch(sub, &rbuf, m.first, true);
+    }
+    ++handled;
+  }
+  return handled;
 }
 
 void SecureLcm::PublishBytes(const std::string& channel, const std::vector<uint8_t>& bytes) {
@@ -157,7 +184,7 @@ void SecureLcm::ServiceRetransmissions() {
 int SecureLcm::Handle(int timeout_ms, int wake_fd) {
   if (wake_fd < 0) return Handle(timeout_ms);
   struct pollfd fds[2] = {{lcm_.getFileno(), POLLIN, 0}, {wake_fd, POLLIN, 0}};
-  if (poll(fds, 2, timeout_ms) < 0 && errno != EINTR) return -1;
+  if (poll(fds, 2, local_.empty() ? timeout_ms : 0) < 0 && errno != EINTR) return -1;
   if (fds[1].revents & POLLIN) {
     uint64_t count = 0;
     if (::read(wake_fd, &count, sizeof(count)) < 0 && errno != EAGAIN) return -1;
@@ -168,12 +195,15 @@ int SecureLcm::Handle(int timeout_ms, int wake_fd) {
 int SecureLcm::Handle(int timeout_ms) {
   // handleTimeout dispatches one message per call: drain what is queued, so a burst
   // does not overflow LCM's receive buffer while we wait.
-  int handled = 0;
-  int r = lcm_.handleTimeout(timeout_ms);
+  // In-process messages first: they are already here, so LCM is not waited on.
+  int handled = DispatchLocal();
+  int r = lcm_.handleTimeout(handled > 0 || !local_.empty() ? 0 : timeout_ms);
   while (r > 0) {
     ++handled;
     r = lcm_.handleTimeout(0);
+    handled += DispatchLocal();  // what the handlers just sent to themselves
   }
+  handled += DispatchLocal();
   ServiceRetransmissions();
   return r < 0 ? -1 : handled;
 }

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cstring>
+#include <deque>
 #include <functional>
 #include <lcm/lcm-cpp.hpp>
 #include <map>
@@ -114,11 +115,24 @@ class SecureLcm {
 
   // As Publish, and keeps resending the same bytes until `receiver` acknowledges them
   // (see Subscribe's `acknowledge`). on_give_up runs once if max_attempts pass unanswered.
+  //
+  // When `receiver` is this instance's own sender id and this instance subscribes to
+  // `channel` (the edge's coordinator and its own worker share one SecureLcm), the
+  // message is handed over in-process instead: queued, and dispatched by the next
+  // Handle() through the same checks as a received one (decode, HMAC, replay), but never
+  // published, acknowledged, resent, loss-injected or counted in the byte counts (it
+  // crosses no link; local_deliveries() counts it). It is then not seen by other
+  // listeners on the bus (lcm-spy).
   template <typename T>
   int64_t PublishReliable(const std::string& channel, T* msg, const std::string& receiver,
                           std::function<void()> on_give_up = {}) {
     Stamp(channel, msg);
     const std::vector<uint8_t> bytes = MessageAuthenticator::EncodeMessage(*msg);
+    if (receiver == options_.sender && SubscribedHere(channel)) {
+      local_.push_back({channel, bytes});
+      ++local_deliveries_;
+      return static_cast<int64_t>(bytes.size());
+    }
     PublishBytes(channel, bytes);
     pending_[msg->seq] = Pending{channel, receiver, bytes, Now(), 1, std::move(on_give_up)};
     return static_cast<int64_t>(bytes.size());
@@ -132,9 +146,11 @@ class SecureLcm {
                  bool acknowledge = false) {
     auto sub = std::make_unique<Subscription>();
     sub->owner = this;
+    sub->channel = channel;
     sub->acknowledge = acknowledge;
-    sub->dispatch = [this, handler = std::move(handler)](
-                        Subscription* s, const lcm::ReceiveBuffer* rbuf, const std::string& ch) {
+    sub->dispatch = [this, handler = std::move(handler)](Subscription* s,
+                                                         const lcm::ReceiveBuffer* rbuf,
+                                                         const std::string& ch, bool local) {
       T msg;
       const int used = msg.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size));
       if (used < 0 || static_cast<uint32_t>(used) != rbuf->data_size) {
@@ -146,9 +162,9 @@ class SecureLcm {
         return;
       }
       const bool fresh = Admit(ch, msg.sender, msg.seq);
-      if (s->acknowledge) ack_bytes_sent_[ch] += Acknowledge(msg.sender, msg.seq);
+      if (s->acknowledge && !local) ack_bytes_sent_[ch] += Acknowledge(msg.sender, msg.seq);
       if (!fresh) return;
-      bytes_received_[ch] += rbuf->data_size;
+      if (!local) bytes_received_[ch] += rbuf->data_size;
       handler(msg);
     };
     lcm_.subscribeFunction(channel, &SecureLcm::OnRaw, sub.get());
@@ -174,14 +190,19 @@ class SecureLcm {
   // Bytes of the acks sent (also in bytes_sent()'s ack channel), by the channel of the
   // message acknowledged.
   const std::map<std::string, int64_t>& ack_bytes_sent() const { return ack_bytes_sent_; }
+  // Reliable messages to this instance itself, handed over in-process (PublishReliable).
+  int64_t local_deliveries() const { return local_deliveries_; }
   const std::string& sender() const { return options_.sender; }
   lcm::LCM& raw() { return lcm_; }
 
  private:
   struct Subscription {
     SecureLcm* owner = nullptr;
+    std::string channel;
     bool acknowledge = false;
-    std::function<void(Subscription*, const lcm::ReceiveBuffer*, const std::string&)> dispatch;
+    // (subscription, buffer, channel, handed over in-process)
+    std::function<void(Subscription*, const lcm::ReceiveBuffer*, const std::string&, bool)>
+        dispatch;
   };
   struct Pending {
     std::string channel;
@@ -203,6 +224,10 @@ class SecureLcm {
     auth_.Sign(channel, msg);
   }
   void PublishBytes(const std::string& channel, const std::vector<uint8_t>& bytes);
+  bool SubscribedHere(const std::string& channel) const;
+  // Dispatches the queued in-process messages (and those their handlers queue); returns
+  // how many.
+  int DispatchLocal();
   // True when (sender, seq) is new on channel; records it.
   bool Admit(const std::string& channel, const std::string& sender, int64_t seq);
   int64_t Acknowledge(const std::string& sender, int64_t seq);  // bytes sent
@@ -222,6 +247,8 @@ class SecureLcm {
   };
   std::map<std::pair<std::string, std::string>, SeenWindow> seen_;
   std::map<int64_t, Pending> pending_;
+  std::deque<std::pair<std::string, std::vector<uint8_t>>> local_;  // (channel, bytes)
+  int64_t local_deliveries_ = 0;
   RejectionCounters rejected_;
   int64_t retransmissions_ = 0;
   std::map<std::string, int64_t> bytes_sent_;
