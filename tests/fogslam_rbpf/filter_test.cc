@@ -4,6 +4,11 @@
 
 #include <cmath>
 #include <cstring>
+#include <mutex>
+#include <set>
+#include <thread>
+#include <vector>
+#include <atomic>
 
 #include "fogslam_io/geometry.h"
 #include "fogslam_rbpf/serialization.h"
@@ -35,6 +40,39 @@ void ExpectSameParticles(const Filter& a, const Filter& b) {
     EXPECT_EQ(std::memcmp(&p.log_weight, &q.log_weight, sizeof(double)), 0) << i;
     EXPECT_EQ(p.map.TileHashes(), q.map.TileHashes()) << i;
   }
+}
+
+// Without the caller computing, every item runs once, and only on the pool's threads
+// (which on_thread_start saw), for n = 1 too; the caller's ParallelFor returns after all.
+TEST(ThreadPoolTest, CallerThatDoesNotComputeOnlyWaits) {
+  std::mutex mu;
+  std::set<std::thread::id> started;
+  ThreadPool pool(
+      2,
+      [&] {
+        std::lock_guard<std::mutex> lock(mu);
+        started.insert(std::this_thread::get_id());
+      },
+      /*caller_computes=*/false);
+  EXPECT_EQ(pool.threads(), 2);
+  for (int n : {0, 1, 2, 7, 100}) {
+    std::vector<std::atomic<int>> runs(n);
+    std::vector<std::thread::id> by(n);
+    pool.ParallelFor(n, [&](int i) {
+      ++runs[i];
+      by[i] = std::this_thread::get_id();
+    });
+    for (int i = 0; i < n; ++i) {
+      EXPECT_EQ(runs[i].load(), 1) << n << " " << i;
+      EXPECT_NE(by[i], std::this_thread::get_id()) << n << " " << i;
+      std::lock_guard<std::mutex> lock(mu);
+      EXPECT_EQ(started.count(by[i]), 1u) << n << " " << i;
+    }
+  }
+  std::lock_guard<std::mutex> lock(mu);
+  EXPECT_EQ(started.size(), 2u);
+  ThreadPool helping(2);
+  EXPECT_EQ(helping.threads(), 2);
 }
 
 TEST(FilterTest, OneAndTwoAndThreeThreadsGiveBitIdenticalResults) {

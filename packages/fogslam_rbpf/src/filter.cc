@@ -27,8 +27,9 @@ struct ThreadPool::State {
   }
 };
 
-ThreadPool::ThreadPool(int threads, std::function<void()> on_thread_start) : state_(new State) {
-  for (int t = 1; t < std::max(1, threads); ++t) {
+ThreadPool::ThreadPool(int threads, std::function<void()> on_thread_start, bool caller_computes)
+    : state_(new State), caller_computes_(caller_computes) {
+  for (int t = caller_computes ? 1 : 0; t < std::max(1, threads); ++t) {
     workers_.emplace_back([s = state_.get(), on_thread_start] {
       if (on_thread_start) on_thread_start();
       uint64_t seen = 0;
@@ -57,7 +58,8 @@ ThreadPool::~ThreadPool() {
 }
 
 void ThreadPool::ParallelFor(int n, const std::function<void(int)>& fn) {
-  if (workers_.empty() || n <= 1) {
+  if (n <= 0) return;
+  if (caller_computes_ && (workers_.empty() || n <= 1)) {
     for (int i = 0; i < n; ++i) fn(i);
     return;
   }
@@ -70,7 +72,7 @@ void ThreadPool::ParallelFor(int n, const std::function<void(int)>& fn) {
     ++state_->generation;
   }
   state_->start_cv.notify_all();
-  state_->Drain();
+  if (caller_computes_) state_->Drain();
   std::unique_lock<std::mutex> lock(state_->mu);
   state_->done_cv.wait(lock, [&] { return state_->busy == 0; });
 }

@@ -52,12 +52,21 @@ bool SamePose(const fogslam_io::Pose2D& a, const fogslam_io::Pose2D& b) {
 }  // namespace
 
 Worker::Worker(const TierConfig& config, const fogslam_rbpf::FilterOptions& options, SecureLcm* lcm)
-    : config_(config), options_(options), lcm_(lcm), pool_(config.threads, [] {
-        try {
-          ComputeCgroup::Enter();
-        } catch (const std::exception& e) {  // reported by the check below
-        }
-      }) {
+    : config_(config),
+      options_(options),
+      lcm_(lcm),
+      // Only the pool's threads step particles, and they stay in the compute group: a
+      // cgroup move per step costs a grace period (0.1-4 ms measured here under load),
+      // on the step's critical path.
+      pool_(
+          config.threads,
+          [] {
+            try {
+              ComputeCgroup::Enter();
+            } catch (const std::exception& e) {  // reported by the check below
+            }
+          },
+          /*caller_computes=*/false) {
   ComputeCgroup::CheckOrThrow();                      // the testbed's cgroups, when it set them
   wake_fd_ = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);  // -1: the loop polls instead
   const std::string& me = config_.worker_id;
@@ -871,7 +880,6 @@ void Worker::StepScan(const fogslam::scan_t& m) {
   // Reads only the particles (and the prepared scan, which the maps never drop).
   auto work = [this, t0, scan, prepared, u, step = m.step, ps = job->ps,
                results = job->results.data()] {
-    std::optional<ComputeScope> compute(std::in_place);  // this thread steps particles too
     pool_.ParallelFor(static_cast<int>(ps.size()), [&](int i) {
       if (step == 0) {
         fogslam_rbpf::InitParticle(*prepared, scan.odom, scan.ipc_timestamp, ps[i]);
@@ -891,7 +899,6 @@ void Worker::StepScan(const fogslam::scan_t& m) {
       p->head = std::move(node);
     }
     const double s = Now() - t0;
-    compute.reset();  // back to the io group before the loop is woken
     return s;
   };
   if (async_step_) {

@@ -21,17 +21,22 @@ class ThreadPool {
  public:
   explicit ThreadPool(int threads) : ThreadPool(threads, nullptr) {}
   // on_thread_start (if set) runs first on each thread the pool starts (not the caller).
-  ThreadPool(int threads, std::function<void()> on_thread_start);
+  // With caller_computes false the pool starts all `threads` threads and the caller of
+  // ParallelFor only waits for them: every fn(i) runs on a pool thread (the tiers keep
+  // those in the testbed's compute cgroup for good, so no thread moves per step).
+  ThreadPool(int threads, std::function<void()> on_thread_start, bool caller_computes = true);
   ~ThreadPool();
   ThreadPool(const ThreadPool&) = delete;
   ThreadPool& operator=(const ThreadPool&) = delete;
   void ParallelFor(int n, const std::function<void(int)>& fn);
-  int threads() const { return static_cast<int>(workers_.size()) + 1; }
+  // Threads that run fn (the pool's, and the caller's when it computes).
+  int threads() const { return static_cast<int>(workers_.size()) + (caller_computes_ ? 1 : 0); }
 
  private:
   struct State;
   std::unique_ptr<State> state_;
   std::vector<std::thread> workers_;
+  bool caller_computes_ = true;
 };
 
 // What one Filter::Process call did.

@@ -10,9 +10,12 @@ namespace fogslam_tiers {
 // at once (slowly), while under a quota it waits for the next period whenever the quota
 // is spent (up to 5 ms per hop here). When FOGSLAM_CPU_CGROUP_COMPUTE_FD and
 // FOGSLAM_CPU_CGROUP_IO_FD are open file descriptors of two cgroup v1 cpu groups' `tasks`
-// files (the testbed's exec passes them: `ip netns exec` hides /sys/fs/cgroup), a thread
-// that steps particles or replays them moves itself into the first for the work and back
-// into the second after it. Without them (a single host, `fogslam slam`) nothing happens.
+// files (the testbed's exec passes them: `ip netns exec` hides /sys/fs/cgroup), the
+// worker's step threads (its thread pool) enter the first when they start and stay there;
+// a thread that replays particles or times a scratch step moves itself into the first for
+// the work and back into the second after it (a move is the kernel's cgroup attach, which
+// waits for an RCU grace period: 0.1-4 ms on this 2-core host under load, too slow for
+// every step). Without them (a single host, `fogslam slam`) nothing happens.
 class ComputeCgroup {
  public:
   // Moves this thread in and out once when the variables are set: a clear error
