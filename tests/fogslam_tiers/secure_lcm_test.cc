@@ -203,6 +203,71 @@ TEST(SecureLcmReliable, ToItselfIsHandedOverInProcess) {
   EXPECT_GT(edge.bytes_sent().at("WORK_other"), 0);
 }
 
+// The edge on two buses (robot-edge A, edge-cloud B): what it sends a cloud worker, and
+// its acks of the cloud's messages, go onto B directly, so a listener on A never sees
+// them; broadcasts stay on A. A sender is heard only on the bus it lives on: the copy a
+// bridge relays from the other bus is dropped unread, and counted.
+TEST(SecureLcmTwoBuses, ToAFarSenderGoesStraightOntoItsBus) {
+  constexpr const char* kFarUrl = "udpm://239.255.76.67:7668?ttl=0";
+  SecureLcmOptions eo = Options("edge");
+  eo.far_url = kFarUrl;
+  eo.far_senders = {"cloud"};
+  SecureLcm edge(eo);
+  SecureLcmOptions co = Options("cloud");
+  co.url = kFarUrl;
+  SecureLcm cloud(co);
+  SecureLcm robot(Options("robot"));
+  SecureLcm cloud_on_a(Options("cloud"));  // a relayed copy of the cloud's traffic
+  SecureLcmOptions ro = Options("robot");
+  ro.url = kFarUrl;
+  SecureLcm robot_on_b(ro);  // a relayed copy of the robot's traffic
+  std::vector<int64_t> at_cloud, at_robot, at_edge, beats_robot, beats_cloud;
+  cloud.Subscribe<fogslam::scan_t>(
+      "WORK_cloud", [&](const fogslam::scan_t& m) { at_cloud.push_back(m.step); }, true);
+  robot.Subscribe<fogslam::scan_t>("WORK_cloud",
+                                   [&](const fogslam::scan_t& m) { at_robot.push_back(m.step); });
+  edge.Subscribe<fogslam::step_result_t>(
+      "RESULT", [&](const fogslam::step_result_t& m) { at_edge.push_back(m.step); }, true);
+  robot.Subscribe<fogslam::heartbeat_t>(
+      "HB", [&](const fogslam::heartbeat_t& m) { beats_robot.push_back(m.last_step); });
+  cloud.Subscribe<fogslam::heartbeat_t>(
+      "HB", [&](const fogslam::heartbeat_t& m) { beats_cloud.push_back(m.last_step); });
+  std::vector<SecureLcm*> all = {&edge, &cloud, &robot, &cloud_on_a, &robot_on_b};
+  auto pump = [&](auto done, double seconds) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (!done() && std::chrono::steady_clock::now() < end)
+      for (SecureLcm* l : all) l->Handle(2);
+    return done();
+  };
+  fogslam::scan_t work = Scan(7);
+  edge.PublishReliable("WORK_cloud", &work, "cloud");
+  // Acknowledged over B: the cloud's ack is heard on the bus the cloud lives on.
+  EXPECT_TRUE(pump([&] { return at_cloud.size() == 1 && edge.pending_reliable() == 0; }, 5.0));
+  fogslam::step_result_t result{};
+  result.step = 7;
+  cloud.PublishReliable("RESULT", &result, "edge");
+  EXPECT_TRUE(pump([&] { return at_edge.size() == 1 && cloud.pending_reliable() == 0; }, 5.0));
+  // Relayed copies: the cloud heard on A, the robot heard on B.
+  fogslam::step_result_t copy{};
+  copy.step = 8;
+  cloud_on_a.Publish("RESULT", &copy);
+  robot_on_b.Publish("RESULT", &copy);
+  fogslam::heartbeat_t hb{};
+  hb.last_step = 3;
+  edge.Publish("HB", &hb);
+  pump([&] { return edge.relayed_copies_dropped() >= 2 && beats_robot.size() == 1; }, 5.0);
+  pump([] { return false; }, 0.3);  // anything late would arrive now
+  EXPECT_EQ(at_cloud, (std::vector<int64_t>{7}));
+  EXPECT_TRUE(at_robot.empty());  // the edge's message to the cloud never went on A
+  EXPECT_EQ(at_edge, (std::vector<int64_t>{7}));
+  EXPECT_EQ(edge.relayed_copies_dropped(), 2);
+  EXPECT_EQ(edge.rejected().Total(), 0);
+  EXPECT_EQ(beats_robot, (std::vector<int64_t>{3}));  // a broadcast stays on A
+  EXPECT_TRUE(beats_cloud.empty());
+  EXPECT_EQ(edge.far_publish_failures(), 0);
+  EXPECT_EQ(edge.retransmissions(), 0);
+}
+
 TEST(SecureLcmOptions, ValidateNamesTheField) {
   SecureLcmOptions o = Options("edge");
   o.key = "";
@@ -214,6 +279,18 @@ TEST(SecureLcmOptions, ValidateNamesTheField) {
   o.retransmit_after_s = -1;
   EXPECT_NE(o.Validate().find("retransmit_after_s"), std::string::npos);
   EXPECT_THROW(SecureLcm bad(o), std::invalid_argument);
+  o = Options("edge");
+  o.far_senders = {"cloud"};
+  EXPECT_NE(o.Validate().find("far_senders"), std::string::npos);
+  o.far_url = kUrl;
+  EXPECT_NE(o.Validate().find("far_url"), std::string::npos);
+  o.far_url = "udpm://239.255.76.67:7668?ttl=0";
+  o.far_senders = {"edge"};
+  EXPECT_NE(o.Validate().find("own sender id"), std::string::npos);
+  o.far_senders = {};
+  EXPECT_NE(o.Validate().find("far_senders"), std::string::npos);
+  o.far_senders = {"cloud"};
+  EXPECT_EQ(o.Validate(), "");
 }
 
 }  // namespace

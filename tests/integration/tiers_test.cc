@@ -185,6 +185,12 @@ TEST_F(TiersTest, EveryPolicyGivesTheSingleProcessResult) {
   const std::string edge = ReadFile(Out("run-static_edge") + "/summary.json");
   EXPECT_GE(JsonNumber(edge, "in_process_messages"), 2 * JsonNumber(edge, "processed_scans"))
       << edge;
+  // The edge hears the cloud on the edge-cloud bus directly: the bridge's copy of each of
+  // the cloud's results on the robot-edge bus is dropped unread.
+  const std::string cloud = ReadFile(Out("run-static_cloud") + "/summary.json");
+  EXPECT_GE(JsonNumber(cloud, "relayed_copies_dropped"), JsonNumber(cloud, "processed_scans"))
+      << cloud;
+  EXPECT_EQ(JsonNumber(cloud, "edge_cloud_publish_failures"), 0) << cloud;
 }
 
 TEST_F(TiersTest, TwoCloudWorkers) {

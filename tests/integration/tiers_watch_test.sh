@@ -1,17 +1,21 @@
 #!/usr/bin/env bash
 # Watching a three-tier run: `fogslam monitor` shows every tier alive with its particles
-# and the broker's decision, and lcm-logger records the run's channels. Runs inside a
-# private network namespace (in-netns).
+# and the broker's decision, and lcm-logger records the run's channels: on the
+# robot-edge bus every tier's traffic but the edge's messages to the cloud, which are only
+# on the edge-cloud bus. Runs inside a private network namespace (in-netns).
 # usage: tiers_watch_test.sh FOGSLAM
 set -euo pipefail
 fogslam="$1"
 dir="$(mktemp -d)"; trap 'rm -rf "$dir"' EXIT
 url='udpm://239.255.76.67:7667?ttl=0'
+cloud_url='udpm://239.255.76.67:7668?ttl=0'
 "$fogslam" simulate --out "$dir/sim" >/dev/null
-printf 'url = %s\n' "$url" >"$dir/links"
+printf 'url = %s\nedge_cloud_url = %s\n' "$url" "$cloud_url" >"$dir/links"
 lcm-logger --lcm-url="$url" "$dir/run.lcmlog" >/dev/null 2>&1 &
 logger=$!
-trap 'kill "$logger" 2>/dev/null || true; rm -rf "$dir"' EXIT
+lcm-logger --lcm-url="$cloud_url" "$dir/cloud.lcmlog" >/dev/null 2>&1 &
+cloud_logger=$!
+trap 'kill "$logger" "$cloud_logger" 2>/dev/null || true; rm -rf "$dir"' EXIT
 "$fogslam" run --log "$dir/sim/sim.clf" --particles 10 --seed 7 --max-scans 600 --policy ilp \
   --links "$dir/links" --out "$dir/run" >"$dir/run.out" 2>&1 &
 run=$!
@@ -19,15 +23,25 @@ for _ in $(seq 200); do [ -s "$dir/run/tiers/key" ] && break; sleep 0.05; done
 "$fogslam" monitor --lcm-url "$url" --key-file "$dir/run/tiers/key" --duration 2 --interval 0.5 \
   >"$dir/monitor.out" 2>&1 || true
 wait "$run" || { cat "$dir/run.out"; echo "FAIL: fogslam run failed"; exit 1; }
-kill "$logger" 2>/dev/null || true; wait "$logger" 2>/dev/null || true
+kill "$logger" "$cloud_logger" 2>/dev/null || true
+wait "$logger" "$cloud_logger" 2>/dev/null || true
 cat "$dir/monitor.out"
 fail() { echo "FAIL: $1"; exit 1; }
 for tier in robot edge cloud; do
   grep -Eq "^$tier +$tier +alive +[0-9]+" "$dir/monitor.out" || fail "no live row for $tier"
 done
 grep -q "robot=" "$dir/monitor.out" || fail "no broker decision shown"
+# The cloud's results are bridged onto the robot-edge bus for watchers; the edge's work
+# for the cloud goes onto the edge-cloud bus only.
 for ch in FOGSLAM_SCAN FOGSLAM_RESULT FOGSLAM_TIER_STATS FOGSLAM_HEARTBEAT FOGSLAM_DECISION \
-          FOGSLAM_WORK_cloud FOGSLAM_POSE; do
-  grep -aq "$ch" "$dir/run.lcmlog" || fail "lcm-logger did not record $ch"
+          FOGSLAM_POSE; do
+  grep -aq "$ch" "$dir/run.lcmlog" || fail "lcm-logger (robot-edge bus) did not record $ch"
 done
-echo "PASS: monitor shows the three tiers; lcm-logger recorded $(stat -c %s "$dir/run.lcmlog") bytes"
+for ch in FOGSLAM_WORK_cloud FOGSLAM_RESULT FOGSLAM_HEARTBEAT FOGSLAM_DECISION; do
+  grep -aq "$ch" "$dir/cloud.lcmlog" || fail "lcm-logger (edge-cloud bus) did not record $ch"
+done
+if grep -aq FOGSLAM_WORK_cloud "$dir/run.lcmlog"; then
+  fail "the edge's work for the cloud went onto the robot-edge bus"
+fi
+echo "PASS: monitor shows the three tiers; lcm-logger recorded $(stat -c %s "$dir/run.lcmlog") +" \
+  "$(stat -c %s "$dir/cloud.lcmlog") bytes"

@@ -1142,6 +1142,8 @@ void Coordinator::WriteOutputs() {
       .Add("tiers_lost", tiers_lost_)
       .Add("retransmissions", lcm_->retransmissions())
       .Add("in_process_messages", lcm_->local_deliveries())
+      .Add("relayed_copies_dropped", lcm_->relayed_copies_dropped())
+      .Add("edge_cloud_publish_failures", lcm_->far_publish_failures())
       .Add("rejected_messages", lcm_->rejected().Total())
       .Add("rejected_bad_hmac", lcm_->rejected().bad_hmac)
       .Add("rejected_undecodable", lcm_->rejected().undecodable)

@@ -57,6 +57,16 @@ std::string SecureLcmOptions::Validate() const {
   if (max_attempts < 1) return "max_attempts: must be >= 1, got " + std::to_string(max_attempts);
   if (!(drop_probability >= 0.0 && drop_probability < 1.0))
     return "drop_probability: must be in [0, 1), got " + std::to_string(drop_probability);
+  if (far_url.empty() && !far_senders.empty())
+    return "far_senders: given without far_url (the bus they live on)";
+  if (!far_url.empty()) {
+    if (far_url == url) return "far_url: the same bus as url ('" + url + "')";
+    if (far_senders.empty()) return "far_senders: empty (who lives on far_url?)";
+    for (const auto& s : far_senders) {
+      if (s.empty()) return "far_senders: an empty worker id";
+      if (s == sender) return "far_senders: '" + s + "' is this instance's own sender id";
+    }
+  }
   return "";
 }
 
@@ -77,6 +87,10 @@ SecureLcm::SecureLcm(const SecureLcmOptions& options)
                .count()),
       drop_rng_(options.drop_seed) {
   if (!lcm_.good()) throw std::runtime_error("cannot open LCM at '" + options.url + "'");
+  if (!options.far_url.empty()) {
+    far_ = std::make_unique<lcm::LCM>(options.far_url);
+    if (!far_->good()) throw std::runtime_error("cannot open LCM at '" + options.far_url + "'");
+  }
   Subscribe<fogslam::ack_t>(kAckChannel, [this](const fogslam::ack_t& ack) { OnAck(ack); });
 }
 
@@ -84,12 +98,46 @@ double SecureLcm::Now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
+std::string MessageSender(const lcm::ReceiveBuffer* rb) {
+  const auto* d = static_cast<const uint8_t*>(rb->data);
+  if (rb->data_size < 21) return "";
+  const uint32_t len = (uint32_t{d[16]} << 24) | (uint32_t{d[17]} << 16) |
+                       (uint32_t{d[18]} << 8) | uint32_t{d[19]};
+  if (len < 1 || 20u + len > rb->data_size) return "";
+  return std::string(reinterpret_cast<const char*>(d) + 20, len - 1);
+}
+
+void SecureLcm::OnRawNear(const lcm::ReceiveBuffer* rbuf, const std::string& channel,
+                          Subscription* sub) {
+  sub->owner->OnRaw(rbuf, channel, sub, false);
+}
+
+void SecureLcm::OnRawFar(const lcm::ReceiveBuffer* rbuf, const std::string& channel,
+                         Subscription* sub) {
+  sub->owner->OnRaw(rbuf, channel, sub, true);
+}
+
+bool SecureLcm::IsFar(const std::string& sender) const {
+  if (!far_) return false;
+  for (const auto& s : options_.far_senders)
+    if (s == sender) return true;
+  return false;
+}
+
 void SecureLcm::OnRaw(const lcm::ReceiveBuffer* rbuf, const std::string& channel,
-                      Subscription* sub) {
-  SecureLcm* self = sub->owner;
-  if (self->options_.drop_probability > 0.0 &&
-      self->drop_dist_(self->drop_rng_) < self->options_.drop_probability) {
-    ++self->rejected_.injected_drops;
+                      Subscription* sub, bool far) {
+  // With two buses, a sender is heard only on its own: the other's copy was relayed.
+  // A message whose sender cannot be read is let through, to be counted as undecodable.
+  if (far_) {
+    const std::string sender = MessageSender(rbuf);
+    if (!sender.empty() && IsFar(sender) != far) {
+      // On the far bus this instance's own messages come back too (multicast loopback).
+      if (sender != options_.sender) ++relayed_copies_dropped_;
+      return;
+    }
+  }
+  if (options_.drop_probability > 0.0 && drop_dist_(drop_rng_) < options_.drop_probability) {
+    ++rejected_.injected_drops;
     return;
   }
   sub->dispatch(sub, rbuf, channel, false);
@@ -122,9 +170,17 @@ int SecureLcm::DispatchLocal() {
   return handled;
 }
 
-void SecureLcm::PublishBytes(const std::string& channel, const std::vector<uint8_t>& bytes) {
-  if (lcm_.publish(channel, bytes.data(), static_cast<unsigned int>(bytes.size())) != 0)
-    throw std::runtime_error("LCM publish failed on channel " + channel);
+void SecureLcm::PublishBytes(const std::string& channel, const std::vector<uint8_t>& bytes,
+                             bool far) {
+  if (far) {
+    if (far_->publish(channel, bytes.data(), static_cast<unsigned int>(bytes.size())) != 0) {
+      ++far_publish_failures_;  // the link is down: lost, like a dropped packet
+      return;
+    }
+  } else if (lcm_.publish(channel, bytes.data(), static_cast<unsigned int>(bytes.size())) != 0) {
+    throw std::runtime_error("LCM publish failed on channel " + channel + " ('" + options_.url +
+                             "')");
+  }
   bytes_sent_[channel] += static_cast<int64_t>(bytes.size());
 }
 
@@ -147,7 +203,10 @@ int64_t SecureLcm::Acknowledge(const std::string& sender, int64_t seq) {
   ack.acked_sender = sender;
   ack.acked_seq = seq;
   ack.ok = true;
-  return Publish(kAckChannel, &ack);
+  Stamp(kAckChannel, &ack);
+  const std::vector<uint8_t> bytes = MessageAuthenticator::EncodeMessage(ack);
+  PublishBytes(kAckChannel, bytes, IsFar(sender));
+  return static_cast<int64_t>(bytes.size());
 }
 
 void SecureLcm::OnAck(const fogslam::ack_t& ack) {
@@ -173,7 +232,7 @@ void SecureLcm::ServiceRetransmissions() {
       if (give_up) give_up();
       continue;
     }
-    PublishBytes(p.channel, p.bytes);
+    PublishBytes(p.channel, p.bytes, p.far);
     p.last_sent_s = now;
     ++p.attempts;
     ++retransmissions_;
@@ -181,31 +240,49 @@ void SecureLcm::ServiceRetransmissions() {
   }
 }
 
+int SecureLcm::Drain(lcm::LCM* lcm) {
+  // handleTimeout dispatches one message per call: drain what is queued, so a burst
+  // does not overflow LCM's receive buffer while we wait.
+  int handled = 0;
+  int r = lcm->handleTimeout(0);
+  while (r > 0) {
+    ++handled;
+    handled += DispatchLocal();  // what the handlers just sent to themselves
+    r = lcm->handleTimeout(0);
+  }
+  return r < 0 ? -1 : handled;
+}
+
+int SecureLcm::Handle(int timeout_ms) { return Handle(timeout_ms, -1); }
+
 int SecureLcm::Handle(int timeout_ms, int wake_fd) {
-  if (wake_fd < 0) return Handle(timeout_ms);
-  struct pollfd fds[2] = {{lcm_.getFileno(), POLLIN, 0}, {wake_fd, POLLIN, 0}};
-  if (poll(fds, 2, local_.empty() ? timeout_ms : 0) < 0 && errno != EINTR) return -1;
-  if (fds[1].revents & POLLIN) {
+  // In-process messages first: they are already here, so LCM is not waited on.
+  int handled = DispatchLocal();
+  struct pollfd fds[3];
+  nfds_t n = 0;
+  fds[n++] = {lcm_.getFileno(), POLLIN, 0};
+  const nfds_t far_at = n;
+  if (far_) fds[n++] = {far_->getFileno(), POLLIN, 0};
+  const nfds_t wake_at = n;
+  if (wake_fd >= 0) fds[n++] = {wake_fd, POLLIN, 0};
+  const int wait = handled > 0 || !local_.empty() ? 0 : timeout_ms;
+  if (poll(fds, n, wait) < 0 && errno != EINTR) return -1;
+  if (wake_fd >= 0 && (fds[wake_at].revents & POLLIN)) {
     uint64_t count = 0;
     if (::read(wake_fd, &count, sizeof(count)) < 0 && errno != EAGAIN) return -1;
   }
-  return Handle(0);  // drains what came in on the LCM socket
-}
-
-int SecureLcm::Handle(int timeout_ms) {
-  // handleTimeout dispatches one message per call: drain what is queued, so a burst
-  // does not overflow LCM's receive buffer while we wait.
-  // In-process messages first: they are already here, so LCM is not waited on.
-  int handled = DispatchLocal();
-  int r = lcm_.handleTimeout(handled > 0 || !local_.empty() ? 0 : timeout_ms);
-  while (r > 0) {
-    ++handled;
-    r = lcm_.handleTimeout(0);
-    handled += DispatchLocal();  // what the handlers just sent to themselves
+  bool error = false;
+  if (fds[0].revents & (POLLIN | POLLERR | POLLHUP)) {
+    const int r = Drain(&lcm_);
+    if (r < 0) error = true; else handled += r;
+  }
+  if (far_ && (fds[far_at].revents & (POLLIN | POLLERR | POLLHUP))) {
+    const int r = Drain(far_.get());
+    if (r < 0) error = true; else handled += r;
   }
   handled += DispatchLocal();
   ServiceRetransmissions();
-  return r < 0 ? -1 : handled;
+  return error ? -1 : handled;
 }
 
 }  // namespace fogslam_tiers

@@ -152,11 +152,13 @@ class Streamer {
 };
 
 // The edge's bridge between the robot-edge link (A) and the edge-cloud link (B), when
-// they are separate LCM buses: relays, byte for byte (the HMAC stays valid, it covers
-// channel and payload), every message of a cloud worker from B to A, and from A to B the
-// messages cloud workers consume (their own channels, acks, the edge's heartbeats and
-// decisions). A message is relayed only away from the side its sender lives on, so
-// nothing loops. Runs on its own thread with its own LCM instances.
+// they are separate LCM buses. The edge's own SecureLcm is on both (its messages to a
+// cloud worker, and its acks of theirs, go straight onto B), so the bridge carries what
+// the robot and the cloud send each other, the edge's broadcasts (heartbeats, decisions)
+// for the cloud, and, for watchers on A (lcm-spy, lcm-logger), every message of a cloud
+// worker. It relays byte for byte (the HMAC stays valid: it covers channel and payload),
+// and only away from the side the sender lives on, so nothing loops. Runs on its own
+// thread with its own LCM instances.
 class Bridge {
  public:
   Bridge(const std::string& a_url, const std::string& b_url, const std::vector<std::string>& b,
@@ -175,20 +177,12 @@ class Bridge {
   int64_t relayed() const { return relayed_.load(); }
 
  private:
-  // The `sender` field: LCM encodes big-endian; after the 8-byte fingerprint come utime
-  // (8 bytes) and the string's length (4 bytes, with its NUL) and characters.
-  static std::string SenderOf(const lcm::ReceiveBuffer* rb) {
-    const auto* d = static_cast<const uint8_t*>(rb->data);
-    if (rb->data_size < 21) return "";
-    const uint32_t len = (uint32_t{d[16]} << 24) | (uint32_t{d[17]} << 16) |
-                         (uint32_t{d[18]} << 8) | uint32_t{d[19]};
-    if (len < 1 || 20u + len > rb->data_size) return "";
-    return std::string(reinterpret_cast<const char*>(d) + 20, len - 1);
-  }
   static void FromA(const lcm::ReceiveBuffer* rb, const std::string& channel, Bridge* self) {
-    const std::string sender = SenderOf(rb);
+    const std::string sender = MessageSender(rb);
     if (sender.empty() || self->b_workers_.count(sender)) return;  // came from B: not back
-    bool wanted = channel == kAckChannel || channel == kDecisionChannel ||
+    // The edge's acks on A answer the robot; those for the cloud went onto B directly.
+    bool wanted = (channel == kAckChannel && sender != self->edge_id_) ||
+                  channel == kDecisionChannel ||
                   (channel == kHeartbeatChannel && sender == self->edge_id_);
     for (const auto& w : self->b_workers_) {
       const std::string suffix = "_" + w;
@@ -201,7 +195,7 @@ class Bridge {
     ++self->relayed_;
   }
   static void FromB(const lcm::ReceiveBuffer* rb, const std::string& channel, Bridge* self) {
-    if (!self->b_workers_.count(SenderOf(rb))) return;  // relayed by us, or foreign
+    if (!self->b_workers_.count(MessageSender(rb))) return;  // relayed by us, or foreign
     self->a_.publish(channel, rb->data, rb->data_size);
     ++self->relayed_;
   }
@@ -331,8 +325,16 @@ void Tier::Start() {
   so.max_attempts = config_.max_attempts;
   so.drop_probability = config_.drop_probability;
   so.drop_seed = std::hash<std::string>()(config_.worker_id);
+  const bool two_buses =
+      config_.role == "edge" && !config_.cloud_url.empty() && config_.cloud_url != config_.url;
+  if (two_buses) {
+    // The edge talks to its cloud workers on their bus directly; the bridge carries only
+    // what the robot and the cloud send each other, and the cloud's traffic for watchers.
+    so.far_url = config_.cloud_url;
+    so.far_senders = config_.cloud_workers;
+  }
   lcm_ = std::make_unique<SecureLcm>(so);
-  if (config_.role == "edge" && !config_.cloud_url.empty() && config_.cloud_url != config_.url)
+  if (two_buses)
     bridge_ = std::make_unique<Bridge>(config_.url, config_.cloud_url, config_.cloud_workers,
                                        config_.worker_id);
   worker_ = std::make_unique<Worker>(config_, filter, lcm_.get());
@@ -379,6 +381,8 @@ void Tier::Start() {
   // particles for longer than the loss timeout is still heard.
   SecureLcmOptions hbo = so;
   hbo.drop_probability = 0.0;
+  hbo.far_url.clear();  // heartbeats are broadcasts: on `url`, bridged to the cloud's bus
+  hbo.far_senders.clear();
   hb_lcm_ = std::make_unique<SecureLcm>(hbo);
   running_.store(true);
   heartbeat_thread_ = std::thread([this] {

@@ -65,6 +65,11 @@ class MessageAuthenticator {
   std::string key_;
 };
 
+// The `sender` field of an encoded fogslam message, read without decoding it (LCM is
+// big-endian; after the 8-byte fingerprint come utime, 8 bytes, then the string's length,
+// 4 bytes with its NUL, and its characters). "" when the buffer cannot hold one.
+std::string MessageSender(const lcm::ReceiveBuffer* rb);
+
 // Why incoming messages were refused, counted, never acted upon.
 struct RejectionCounters {
   int64_t undecodable = 0;     // truncated, garbage, or the wrong type on a channel
@@ -87,6 +92,15 @@ struct SecureLcmOptions {
   // incoming messages before they are looked at (deterministic under drop_seed).
   double drop_probability = 0.0;
   uint64_t drop_seed = 1;
+  // A second bus, with the senders that live on it (the edge's link to its cloud
+  // workers, `far_url`, when the two links are separate buses): reliable messages to
+  // those senders, and the acks of theirs, are published there directly; broadcasts
+  // (Publish) stay on `url`. On each bus only the senders that live on it are heard: a
+  // copy relayed from the other bus (the edge's bridge) is dropped before it is decoded.
+  // A publish that fails on the far bus (its link is down) counts as lost, not as an
+  // error: a reliable message is resent, an ack answered again when its message is.
+  std::string far_url;
+  std::vector<std::string> far_senders;
 
   // Returns "" when valid, else a message naming the bad field.
   std::string Validate() const;
@@ -109,7 +123,7 @@ class SecureLcm {
   int64_t Publish(const std::string& channel, T* msg) {
     Stamp(channel, msg);
     const std::vector<uint8_t> bytes = MessageAuthenticator::EncodeMessage(*msg);
-    PublishBytes(channel, bytes);
+    PublishBytes(channel, bytes, false);
     return static_cast<int64_t>(bytes.size());
   }
 
@@ -133,8 +147,9 @@ class SecureLcm {
       ++local_deliveries_;
       return static_cast<int64_t>(bytes.size());
     }
-    PublishBytes(channel, bytes);
-    pending_[msg->seq] = Pending{channel, receiver, bytes, Now(), 1, std::move(on_give_up)};
+    const bool far = IsFar(receiver);
+    PublishBytes(channel, bytes, far);
+    pending_[msg->seq] = Pending{channel, receiver, bytes, Now(), 1, std::move(on_give_up), far};
     return static_cast<int64_t>(bytes.size());
   }
 
@@ -167,7 +182,8 @@ class SecureLcm {
       if (!local) bytes_received_[ch] += rbuf->data_size;
       handler(msg);
     };
-    lcm_.subscribeFunction(channel, &SecureLcm::OnRaw, sub.get());
+    lcm_.subscribeFunction(channel, &SecureLcm::OnRawNear, sub.get());
+    if (far_) far_->subscribeFunction(channel, &SecureLcm::OnRawFar, sub.get());
     subscriptions_.push_back(std::move(sub));
   }
 
@@ -192,6 +208,11 @@ class SecureLcm {
   const std::map<std::string, int64_t>& ack_bytes_sent() const { return ack_bytes_sent_; }
   // Reliable messages to this instance itself, handed over in-process (PublishReliable).
   int64_t local_deliveries() const { return local_deliveries_; }
+  // Copies heard on the bus their sender does not live on (relayed), dropped unread.
+  int64_t relayed_copies_dropped() const { return relayed_copies_dropped_; }
+  // Publishes on the far bus that failed (its link down), counted as lost.
+  int64_t far_publish_failures() const { return far_publish_failures_; }
+  bool has_far_bus() const { return far_ != nullptr; }
   const std::string& sender() const { return options_.sender; }
   lcm::LCM& raw() { return lcm_; }
 
@@ -211,9 +232,19 @@ class SecureLcm {
     double last_sent_s = 0.0;
     int attempts = 0;
     std::function<void()> on_give_up;
+    bool far = false;  // on the far bus
   };
 
-  static void OnRaw(const lcm::ReceiveBuffer* rbuf, const std::string& channel, Subscription* sub);
+  static void OnRawNear(const lcm::ReceiveBuffer* rbuf, const std::string& channel,
+                        Subscription* sub);
+  static void OnRawFar(const lcm::ReceiveBuffer* rbuf, const std::string& channel,
+                       Subscription* sub);
+  void OnRaw(const lcm::ReceiveBuffer* rbuf, const std::string& channel, Subscription* sub,
+             bool far);
+  bool IsFar(const std::string& sender) const;
+  // Drains what is waiting on one LCM instance (and what the handlers hand over
+  // in-process); returns how many were handled, or -1 on an LCM error.
+  int Drain(lcm::LCM* lcm);
   template <typename T>
   void Stamp(const std::string& channel, T* msg) {
     msg->utime = std::chrono::duration_cast<std::chrono::microseconds>(
@@ -223,7 +254,7 @@ class SecureLcm {
     msg->seq = ++seq_;
     auth_.Sign(channel, msg);
   }
-  void PublishBytes(const std::string& channel, const std::vector<uint8_t>& bytes);
+  void PublishBytes(const std::string& channel, const std::vector<uint8_t>& bytes, bool far);
   bool SubscribedHere(const std::string& channel) const;
   // Dispatches the queued in-process messages (and those their handlers queue); returns
   // how many.
@@ -237,6 +268,7 @@ class SecureLcm {
   SecureLcmOptions options_;
   MessageAuthenticator auth_;
   lcm::LCM lcm_;
+  std::unique_ptr<lcm::LCM> far_;  // the second bus, when far_url is set
   int64_t seq_ = 0;
   std::vector<std::unique_ptr<Subscription>> subscriptions_;
   // Highest sequence number admitted, and the recent ones above a window floor, per
@@ -249,6 +281,8 @@ class SecureLcm {
   std::map<int64_t, Pending> pending_;
   std::deque<std::pair<std::string, std::vector<uint8_t>>> local_;  // (channel, bytes)
   int64_t local_deliveries_ = 0;
+  int64_t relayed_copies_dropped_ = 0;
+  int64_t far_publish_failures_ = 0;
   RejectionCounters rejected_;
   int64_t retransmissions_ = 0;
   std::map<std::string, int64_t> bytes_sent_;
