@@ -21,7 +21,7 @@ cat "$work/stdout"
 ip netns list | grep -q "^$name-" && fail "testbed namespaces left behind"
 ls /sys/fs/cgroup/cpu | grep -q "^$name-" && fail "testbed cgroups left behind"
 grep -q "^machine: " "$work/stdout" || fail "no machine line in the summary"
-grep -q "^scaling: robot 0.24 cores / 512 MB" "$work/stdout" ||
+grep -q "^scaling: robot 0.21 cores / 512 MB" "$work/stdout" ||
   [ "$(nproc)" != 2 ] || fail "no scaling line in the summary"
 [ "$(head -c 8 "$work/out/sim.png" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ] ||
   fail "sim.png is not a PNG"

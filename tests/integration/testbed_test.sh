@@ -35,7 +35,7 @@ if "$tb" exec --name "$name" robot -- "$rate" send 10.231.2.2 5103 10 2>/dev/nul
   fail "robot reached the cloud directly"
 fi
 
-# cgroups: quotas in proportion 2.4 : 5.2 : 10.4, adding up to 0.9 of the host's cores.
+# cgroups: quotas in proportion 2.4 : 5.2 : 10.4, adding up to 0.8 of the host's cores.
 sum=0
 for role in robot edge cloud; do
   q=$(cat "/sys/fs/cgroup/cpu/$name-$role/cpu.cfs_quota_us")
@@ -44,10 +44,10 @@ for role in robot edge cloud; do
   within "$p" 1000 10000 || fail "$role: CFS period $p us (want a few ms)"
   sum=$((sum + q))
 done
-within "$sum" $(( $(nproc) * p * 9 / 10 - 10 )) $(( $(nproc) * p * 9 / 10 + 10 )) || fail "quotas add up to $sum"
+within "$sum" $(( $(nproc) * p * 8 / 10 - 10 )) $(( $(nproc) * p * 8 / 10 + 10 )) || fail "quotas add up to $sum"
 robot_q=$(cat "/sys/fs/cgroup/cpu/$name-robot/cpu.cfs_quota_us")
-within "$robot_q" $(( $(nproc) * p * 216 / 1800 - 2 )) $(( $(nproc) * p * 216 / 1800 + 2 )) ||
-  fail "robot quota $robot_q is not 0.9 x 2.4/18 of the host"
+within "$robot_q" $(( $(nproc) * p * 192 / 1800 - 2 )) $(( $(nproc) * p * 192 / 1800 + 2 )) ||
+  fail "robot quota $robot_q is not 0.8 x 2.4/18 of the host"
 [ "$(cat "/sys/fs/cgroup/cpu/$name-cloud/cpu.shares")" = 1024 ] && [ "$(cat "/sys/fs/cgroup/cpu/$name-robot/cpu.shares")" = 236 ] ||
   fail "cpu.shares not in the quotas' proportion"
 [ "$(cat /sys/fs/cgroup/memory/$name-robot/memory.limit_in_bytes)" = $((512 << 20)) ] || fail "robot memory limit"
