@@ -113,7 +113,8 @@ EOF
 python3 - "$work/tables.md" "$work/rep/runs/sim" "$work/rep/sim.csv" <<'EOF' || fail "offload-tables: wrong speed-up row"
 import csv, json, re, sys
 text = open(sys.argv[1]).read()
-means = {r["policy"]: float(r["mean_block_ms"]) for r in csv.DictReader(open(sys.argv[3]))}
+rows = {r["policy"]: r for r in csv.DictReader(open(sys.argv[3]))}
+means = {p: float(r["mean_block_ms"]) for p, r in rows.items()}
 row = re.search(r"^\| 4 \| cloud ([0-9.]+) / \*\*([0-9.]+)\*\* = ([0-9.]+)×(.*) \|$", text, re.M)
 assert row, text
 cloud_only = True
@@ -125,6 +126,10 @@ slower = means["static_cloud"] / means["ilp"] < 1.0
 mark = row.group(4)
 assert ("(slower" in mark) == slower, (row.group(0), slower)
 assert ("every scan placed as cloud-only" in mark) == (slower and cloud_only), (row.group(0), cloud_only)
+# A slower point says in how many rounds (the k-th runs, back to back) the broker was slower.
+pairs = zip(rows["static_cloud"]["run_means_ms"].split(), rows["ilp"]["run_means_ms"].split())
+k = sum(1 for c, b in pairs if float(b) > float(c))
+assert ("in %d of 2 rounds" % k in mark) == slower, (row.group(0), k)
 print("tables ok:", row.group(0).strip(), "cloud-only placement:", cloud_only)
 EOF
 out=$("$bench" --dataset "$work/world/sim.clf" --particles 4 --repeat 0 --out "$work/bad" \

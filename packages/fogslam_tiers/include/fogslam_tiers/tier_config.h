@@ -84,8 +84,9 @@ struct TierConfig {
   double prior_edge_step_s = 0.0005;      // prior_edge_step_s:   besides the transfers,
   double prior_cloud_step_s = 0.0005;     // prior_cloud_step_s:  until measured, s
   double broker_serial_s = 0.001;         // broker_serial_s: H, serial s per tier used
-  double broker_edge_serial_s = 0.003;    // broker_edge_serial_s: H of the edge's own
-                                          //   worker (it shares the coordinator's quota)
+  double broker_edge_serial_s = 0.001;    // broker_edge_serial_s: H of the edge's own
+                                          //   worker (3 ms before it stepped on a thread
+                                          //   of its own; docs/offload.md)
   double broker_idle_decay = 0.05;        // broker_idle_decay: per step, towards the prior
   double broker_drift_fraction = 0.2;     // broker_drift_fraction: re-decide on this drift
   // broker_drift_min_gain: a drift re-decision moves particles only when the modelled
