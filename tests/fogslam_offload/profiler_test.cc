@@ -33,6 +33,30 @@ TEST(ProfilerTest, ProcessingTimeIsAnExponentialMovingMean) {
   EXPECT_NEAR(*p.ProcessingTime(1), 0.002, 1e-15);
 }
 
+TEST(ProfilerTest, MeanFirstSamplesAveragesUntilTheSmoothingTakesOver) {
+  ProfilerOptions o = Options();  // smoothing 0.25: the first four samples are averaged
+  o.mean_first_samples = true;
+  OnlineProfiler p(o, 1, 1);
+  p.AddComputeSample(0, 0.4, 100);  // 4 ms
+  EXPECT_DOUBLE_EQ(*p.ProcessingTime(0), 0.004);
+  p.AddComputeSample(0, 0.8, 100);  // (4 + 8) / 2 = 6 ms (the default: 5 ms)
+  EXPECT_DOUBLE_EQ(*p.ProcessingTime(0), 0.006);
+  p.AddComputeSample(0, 0.0, 10);  // (4 + 8 + 0) / 3 = 4 ms
+  EXPECT_NEAR(*p.ProcessingTime(0), 0.004, 1e-15);
+  p.AddComputeSample(0, 0.8, 100);  // (4 + 8 + 0 + 8) / 4 = 5 ms: weight 1/4 = smoothing
+  EXPECT_NEAR(*p.ProcessingTime(0), 0.005, 1e-15);
+  p.AddComputeSample(0, 0.0, 10);  // from here on 0.25 a sample: 0.75 * 5 = 3.75 ms
+  EXPECT_NEAR(*p.ProcessingTime(0), 0.00375, 1e-15);
+  // The link's moments likewise: one size, so the predicted time is the mean time.
+  p.AddTransferSample(0, 5000, 0.002);
+  p.AddTransferSample(0, 5000, 0.004);
+  EXPECT_NEAR(*p.TransferTime(0, 5000), 0.003, 1e-12);  // the default: 0.0025
+  OnlineProfiler d(Options(), 0, 1);
+  d.AddTransferSample(0, 5000, 0.002);
+  d.AddTransferSample(0, 5000, 0.004);
+  EXPECT_NEAR(*d.TransferTime(0, 5000), 0.0025, 1e-12);
+}
+
 TEST(ProfilerTest, LinkFitRecoversBandwidthAndLatency) {
   OnlineProfiler p(Options(), 0, 1);
   // 15 Mb/s = 1.875e6 B/s and 20 ms latency, message sizes 1-60 kB.

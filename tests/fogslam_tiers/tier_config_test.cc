@@ -150,6 +150,30 @@ TEST(TierConfig, MigrationChargeKeys) {
   EXPECT_EQ(e[0].rfind("broker_drift_min_gain: must be in [0, 1)", 0), 0u) << e[0];
   EXPECT_EQ(e[1].rfind("broker_split_min_gain: must be in [0, 1)", 0), 0u) << e[1];
   EXPECT_EQ(e[2].rfind("broker_replay_insert_fraction: must be in [0, 10]", 0), 0u) << e[2];
+  // broker_drift_min_samples: an integer >= 0, 5 by default.
+  EXPECT_EQ(d.broker_drift_min_samples, 5);
+  std::ofstream(dir / "n.conf") << TierConfigToText(Valid()) << "broker_drift_min_samples = 0\n";
+  EXPECT_EQ(LoadTierConfig(dir / "n.conf").broker_drift_min_samples, 0);
+  std::ofstream(dir / "f.conf") << TierConfigToText(Valid()) << "broker_drift_min_samples = 2.5\n";
+  try {
+    LoadTierConfig(dir / "f.conf");
+    ADD_FAILURE() << "a fractional broker_drift_min_samples was accepted";
+  } catch (const std::runtime_error& ex) {
+    EXPECT_NE(std::string(ex.what()).find("broker_drift_min_samples: not an integer: '2.5'"),
+              std::string::npos)
+        << ex.what();
+  }
+  // broker_drift_repeat likewise, 3 by default (0: off).
+  EXPECT_EQ(d.broker_drift_repeat, 3);
+  std::ofstream(dir / "r.conf") << TierConfigToText(Valid()) << "broker_drift_repeat = 0\n";
+  EXPECT_EQ(LoadTierConfig(dir / "r.conf").broker_drift_repeat, 0);
+  TierConfig neg = Valid();
+  neg.broker_drift_min_samples = -1;
+  neg.broker_drift_repeat = -2;
+  const auto ne = neg.Validate();
+  ASSERT_EQ(ne.size(), 2u);
+  EXPECT_EQ(ne[0], "broker_drift_min_samples: must be >= 0, got -1");
+  EXPECT_EQ(ne[1], "broker_drift_repeat: must be >= 0, got -2");
 }
 
 }  // namespace

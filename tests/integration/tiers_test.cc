@@ -191,6 +191,15 @@ TEST_F(TiersTest, EveryPolicyGivesTheSingleProcessResult) {
   EXPECT_GE(JsonNumber(cloud, "relayed_copies_dropped"), JsonNumber(cloud, "processed_scans"))
       << cloud;
   EXPECT_EQ(JsonNumber(cloud, "edge_cloud_publish_failures"), 0) << cloud;
+  // The broker moves particles on drift only once the tiers holding them have been
+  // measured on broker_drift_min_samples (5) steps: never before step 5.
+  const std::string ilp = ReadFile(Out("run-ilp") + "/summary.json");
+  for (size_t at = ilp.find("particles moved"); at != std::string::npos;
+       at = ilp.find("particles moved", at + 1)) {
+    const size_t step = ilp.rfind("step ", at);
+    ASSERT_NE(step, std::string::npos) << ilp;
+    EXPECT_GE(std::stoll(ilp.substr(step + 5)), 5) << ilp.substr(step, at - step + 40);
+  }
 }
 
 TEST_F(TiersTest, TwoCloudWorkers) {

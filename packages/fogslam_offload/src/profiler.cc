@@ -60,6 +60,13 @@ void OnlineProfiler::CheckLink(int link) const {
   }
 }
 
+double OnlineProfiler::SampleWeight(int64_t samples_before) const {
+  if (samples_before == 0) return 1.0;
+  if (options_.mean_first_samples)
+    return std::max(options_.smoothing, 1.0 / static_cast<double>(samples_before + 1));
+  return options_.smoothing;
+}
+
 void OnlineProfiler::AddComputeSample(int tier, double seconds, int64_t particles) {
   CheckTier(tier);
   if (!(seconds >= 0 && std::isfinite(seconds))) {
@@ -72,8 +79,8 @@ void OnlineProfiler::AddComputeSample(int tier, double seconds, int64_t particle
   }
   TierState& t = tiers_[tier];
   const double v = seconds / static_cast<double>(particles);
-  t.per_particle_s =
-      t.samples == 0 ? v : (1 - options_.smoothing) * t.per_particle_s + options_.smoothing * v;
+  const double a = SampleWeight(t.samples);
+  t.per_particle_s = (1 - a) * t.per_particle_s + a * v;
   ++t.samples;
 }
 
@@ -87,7 +94,7 @@ void OnlineProfiler::AddTransferSample(int link, double bytes, double seconds) {
                                 Num(seconds));
   }
   LinkState& l = links_[link];
-  const double a = l.samples == 0 ? 1.0 : options_.smoothing;
+  const double a = SampleWeight(l.samples);
   l.mean_b = (1 - a) * l.mean_b + a * bytes;
   l.mean_t = (1 - a) * l.mean_t + a * seconds;
   l.mean_bb = (1 - a) * l.mean_bb + a * bytes * bytes;

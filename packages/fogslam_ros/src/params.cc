@@ -163,6 +163,8 @@ ParamTable TierTable(fogslam_tiers::TierConfig* c) {
   t.AddDouble("broker_idle_decay", &c->broker_idle_decay);
   t.AddDouble("broker_drift_fraction", &c->broker_drift_fraction);
   t.AddDouble("broker_drift_min_gain", &c->broker_drift_min_gain);
+  t.AddInt("broker_drift_min_samples", &c->broker_drift_min_samples);
+  t.AddInt("broker_drift_repeat", &c->broker_drift_repeat);
   t.AddDouble("broker_split_min_gain", &c->broker_split_min_gain);
   t.AddDouble("broker_replay_insert_fraction", &c->broker_replay_insert_fraction);
   t.AddDouble("exit_after_s", &c->exit_after_s);

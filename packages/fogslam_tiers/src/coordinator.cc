@@ -465,6 +465,7 @@ fogslam_offload::MeasuredTier& Coordinator::Measured(const std::string& id) {
     fogslam_offload::ProfilerOptions o;
     o.drift_fraction = config_.broker_drift_fraction;
     o.min_transfer_change_s = 0.001;  // per-step link samples wobble by ~0.1-1 ms
+    o.mean_first_samples = true;      // one odd early step is not the tier's speed
     fogslam_offload::TierPrior p;
     const bool self = id == config_.edge_id;
     if (w.role == "robot") {
@@ -995,6 +996,7 @@ void Coordinator::CompleteStep() {
     std::vector<Mover> movers;
     for (const auto& [slot, m] : families) movers.push_back(m);
     split_ = Decide(reason, reason == "resampling" ? &natural : nullptr, &movers);
+    drift_near_ = 0;
     std::string text;
     for (const auto& [w, c] : split_)
       text += (text.empty() ? "" : " ") + w + "=" + std::to_string(c);
@@ -1037,24 +1039,60 @@ void Coordinator::CompleteStep() {
     // Per-step estimates jitter: move only for a gain, after the moves' (amortised) cost,
     // of at least broker_drift_min_gain of the present split's modelled makespan.
     const double gain = decided_from_s_ - (decided_makespan_s_ + decided_migration_s_);
-    if (want != now && decided_from_s_ > 0.0 &&
-        gain < config_.broker_drift_min_gain * decided_from_s_) {
+    // Nor on a tier measured on only a few steps: early per-step samples of one tier
+    // differ from its later ones by more than the gain threshold.
+    std::string unmeasured;
+    for (const auto& [w, c] : now) {
+      const int64_t k = Measured(w).samples();
+      if (k < config_.broker_drift_min_samples)
+        unmeasured += (unmeasured.empty() ? "" : ", ") + w + " " + std::to_string(k);
+    }
+    bool repeated = false;
+    if (want == now) {
+      drift_near_ = 0;  // nothing to move: no run of near-gains
+    } else if (!unmeasured.empty()) {
       ++drift_kept_;
-      char buf[160];
-      std::snprintf(buf, sizeof(buf),
-                    "step %lld: split kept (modelled gain %.2f ms of %.1f ms, below %.0f %%)",
-                    static_cast<long long>(step_), 1000.0 * gain, 1000.0 * decided_from_s_,
-                    100.0 * config_.broker_drift_min_gain);
+      drift_near_ = 0;
+      char buf[200];
+      std::snprintf(buf, sizeof(buf), "step %lld: split kept (steps measured: %s, below %d)",
+                    static_cast<long long>(step_), unmeasured.c_str(),
+                    config_.broker_drift_min_samples);
       events_.push_back(buf);
       want = now;
       next = split_;
+    } else if (decided_from_s_ > 0.0 && gain < config_.broker_drift_min_gain * decided_from_s_) {
+      // A gain of at least half the threshold found again and again is not jitter: the
+      // split is off (e.g. priors measured with one tier holding every particle). After
+      // broker_drift_repeat such re-decisions in a row the particles move.
+      if (gain >= 0.5 * config_.broker_drift_min_gain * decided_from_s_)
+        ++drift_near_;
+      else
+        drift_near_ = 0;
+      repeated = config_.broker_drift_repeat > 0 && drift_near_ >= config_.broker_drift_repeat;
+      if (repeated) {
+        ++drift_repeat_moves_;
+      } else {
+        ++drift_kept_;
+        char buf[200];
+        std::snprintf(buf, sizeof(buf),
+                      "step %lld: split kept (modelled gain %.2f ms of %.1f ms, below %.0f %%; "
+                      "%d in a row at %.0f %% or more)",
+                      static_cast<long long>(step_), 1000.0 * gain, 1000.0 * decided_from_s_,
+                      100.0 * config_.broker_drift_min_gain, drift_near_,
+                      50.0 * config_.broker_drift_min_gain);
+        events_.push_back(buf);
+        want = now;
+        next = split_;
+      }
     }
     if (want != now) {
       ++drift_moves_;
-      char buf[160];
+      drift_near_ = 0;
+      char buf[200];
       std::snprintf(buf, sizeof(buf),
-                    "step %lld: particles moved (modelled gain %.2f ms of %.1f ms)",
-                    static_cast<long long>(step_), 1000.0 * gain, 1000.0 * decided_from_s_);
+                    "step %lld: particles moved (modelled gain %.2f ms of %.1f ms%s)",
+                    static_cast<long long>(step_), 1000.0 * gain, 1000.0 * decided_from_s_,
+                    repeated ? ", on that many re-decisions in a row" : "");
       events_.push_back(buf);
       std::vector<int> identity(n);
       for (int k = 0; k < n; ++k) identity[k] = k;
@@ -1135,6 +1173,7 @@ void Coordinator::WriteOutputs() {
       .Add("broker_deadline_s", config_.broker_deadline_s)
       .Add("drift_decisions", drift_decisions_)
       .Add("drift_splits_kept", drift_kept_)
+      .Add("drift_repeat_moves", drift_repeat_moves_)
       .Add("one_tier_kept", one_tier_kept_)
       .Add("replay_insert_fraction",
            insert_fraction_ > 0.0 ? insert_fraction_ : config_.broker_replay_insert_fraction)

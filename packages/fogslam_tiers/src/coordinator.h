@@ -169,6 +169,8 @@ class Coordinator {
   int drift_decisions_ = 0, infeasible_decisions_ = 0, drift_kept_ = 0;
   int one_tier_kept_ = 0;
   int drift_moves_ = 0;           // drift re-decisions that moved particles
+  int drift_near_ = 0;            // drift re-decisions in a row with half the gain asked
+  int drift_repeat_moves_ = 0;    // moves on such a run of them
   double insert_fraction_ = 0.0;  // measured (Worker::MeasureInsertCost); 0: not yet  // decisions
                                   // where broker_split_min_gain kept one tier
   // The last Decide's model makespan of the split it started from (`natural`), of its own

@@ -127,6 +127,11 @@ std::vector<std::string> TierConfig::Validate() const {
   if (!(broker_drift_min_gain >= 0.0 && broker_drift_min_gain < 1.0))
     e.push_back("broker_drift_min_gain: must be in [0, 1), got " +
                 std::to_string(broker_drift_min_gain));
+  if (broker_drift_min_samples < 0)
+    e.push_back("broker_drift_min_samples: must be >= 0, got " +
+                std::to_string(broker_drift_min_samples));
+  if (broker_drift_repeat < 0)
+    e.push_back("broker_drift_repeat: must be >= 0, got " + std::to_string(broker_drift_repeat));
   if (!(broker_split_min_gain >= 0.0 && broker_split_min_gain < 1.0))
     e.push_back("broker_split_min_gain: must be in [0, 1), got " +
                 std::to_string(broker_split_min_gain));
@@ -314,6 +319,10 @@ TierConfig LoadTierConfig(const std::string& path) {
       dbl(&c.broker_drift_fraction);
     else if (k == "broker_drift_min_gain")
       dbl(&c.broker_drift_min_gain);
+    else if (k == "broker_drift_min_samples")
+      i32(&c.broker_drift_min_samples);
+    else if (k == "broker_drift_repeat")
+      i32(&c.broker_drift_repeat);
     else if (k == "broker_split_min_gain")
       dbl(&c.broker_split_min_gain);
     else if (k == "broker_replay_insert_fraction")
@@ -368,6 +377,8 @@ std::string TierConfigToText(const TierConfig& c) {
     << "\nbroker_idle_decay = " << c.broker_idle_decay
     << "\nbroker_drift_fraction = " << c.broker_drift_fraction
     << "\nbroker_drift_min_gain = " << c.broker_drift_min_gain
+    << "\nbroker_drift_min_samples = " << c.broker_drift_min_samples
+    << "\nbroker_drift_repeat = " << c.broker_drift_repeat
     << "\nbroker_split_min_gain = " << c.broker_split_min_gain
     << "\nbroker_replay_insert_fraction = " << c.broker_replay_insert_fraction
     << "\nedge_async_step = " << (c.edge_async_step ? "true" : "false")

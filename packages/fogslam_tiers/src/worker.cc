@@ -298,10 +298,13 @@ bool Worker::MeasureInsertCost(int64_t step, double* insert_s, double* step_s) {
     fogslam_rbpf::InsertScan(*scan, a.pose, &b.map);
     inserts.push_back(Now() - t0);
   }
-  std::sort(inserts.begin(), inserts.end());
-  std::sort(steps.begin(), steps.end());
-  *insert_s = inserts[2];
-  *step_s = steps[2];
+  // The fastest of each: a timing can only come out longer than the work (preempted, or
+  // throttled when the quota ran out mid-way: a 0.07 ms insertion then reads as the rest
+  // of the 5 ms period). The median of five did not hold: aces at 60, once in 106 runs,
+  // read 2.9 ms for an insertion of 0.06-0.11, so the broker took every replay as 5
+  // particle steps an insertion and kept each resampling's children where they were.
+  *insert_s = *std::min_element(inserts.begin(), inserts.end());
+  *step_s = *std::min_element(steps.begin(), steps.end());
   return *step_s > 0.0;
 }
 

@@ -19,6 +19,10 @@ struct ProfilerOptions {
   // A link drifts only when, besides the relative change, the time of its mean message
   // size moved by more than this (0: any change; for noisy per-step samples).
   double min_transfer_change_s = 0.0;
+  // Average the first samples instead of taking the first as is: sample n (from 1) gets
+  // the weight max(1 / n, smoothing), so the first 1 / smoothing samples are a plain mean
+  // and one odd first step does not stand for the tier until later ones wash it out.
+  bool mean_first_samples = false;
 
   std::string Validate() const;  // "" when valid
 };
@@ -74,6 +78,8 @@ class OnlineProfiler {
   };
   void CheckTier(int tier) const;
   void CheckLink(int link) const;
+  // The weight of the next sample of an estimate that has `samples_before` samples.
+  double SampleWeight(int64_t samples_before) const;
 
   ProfilerOptions options_;
   std::vector<TierState> tiers_;

@@ -92,6 +92,14 @@ struct TierConfig {
   // broker_drift_min_gain: a drift re-decision moves particles only when the modelled
   // makespan falls by at least this fraction, the moves' amortised cost included.
   double broker_drift_min_gain = 0.1;
+  // broker_drift_min_samples: nor before every tier holding particles has been measured
+  // on this many steps (its first ones are averaged: one odd early scan moved particles
+  // off a tier that was not slow; docs/offload.md).
+  int broker_drift_min_samples = 5;
+  // broker_drift_repeat: but a gain of at least half broker_drift_min_gain found on this
+  // many drift re-decisions in a row moves them (0: never): a split that is off stays
+  // off otherwise (docs/offload.md).
+  int broker_drift_repeat = 3;
   // broker_split_min_gain: the dynamic policy spreads particles over several tiers only
   // when that beats the best one-tier split's modelled time (moves included) by at least
   // this fraction. A split waits every step for the slowest of its tiers, whose step
