@@ -147,6 +147,36 @@ TEST(MeasuredTierTest, SlowerLinkIsDriftAndMovesParticles) {
   EXPECT_GT(after.makespan_s, before.makespan_s);
 }
 
+// decision_smoothing: drift is measured on the fast estimate, which is at one of its
+// extremes when it fires; the process time the model reads is the slower mean, nearer the
+// tier's speed. 0 (the default) reads the fast one.
+TEST(MeasuredTierTest, DecisionSmoothingReadsASlowerMeanThanDriftFiresOn) {
+  ProfilerOptions o = Options();
+  o.mean_first_samples = true;
+  MeasuredTier fast(o, Prior(0.0023, 100, 0.002, 0.001));
+  o.decision_smoothing = 0.05;
+  MeasuredTier slow(o, Prior(0.0023, 100, 0.002, 0.001));
+  // 40 steps of 16 particles at 1.5 ms each, then three steps at 2.25 ms (a high).
+  for (int s = 0; s < 43; ++s) {
+    const double per = s < 40 ? 0.0015 : 0.00225;
+    for (MeasuredTier* t : {&slow, &fast})
+      t->AddStep(16, 16 * per, LinkTime(16, 100, 0.002, s), kScanBytes, ResultBytes(16));
+    if (s == 39)
+      for (MeasuredTier* t : {&slow, &fast}) t->MarkDecided();
+  }
+  // Fast: 1.5 + 0.75 * (1 - 0.8^3) = 1.866 ms, 24 % up: drift on both.
+  EXPECT_NEAR(fast.ProcessS(), 0.0015 + 0.00075 * (1 - std::pow(0.8, 3)), 1e-12);
+  EXPECT_TRUE(fast.Drifted());
+  EXPECT_TRUE(slow.Drifted());
+  // Slow: 1.5 + 0.75 * (1 - 0.95^3) = 1.607 ms.
+  EXPECT_NEAR(slow.ProcessS(), 0.0015 + 0.00075 * (1 - std::pow(0.95, 3)), 1e-12);
+  // The link estimate is the same on both.
+  EXPECT_DOUBLE_EQ(slow.bandwidth_bytes_per_s(), fast.bandwidth_bytes_per_s());
+  ProfilerOptions bad = Options();
+  bad.decision_smoothing = 1.5;
+  EXPECT_THROW(MeasuredTier(bad, Prior(0.001, 15, 0, 0)), std::invalid_argument);
+}
+
 // A tier holding no particles: its estimates move back towards the prior, so a tier
 // measured slow once gets particles again later (and is measured again then).
 TEST(MeasuredTierTest, IdleTierDecaysTowardsItsPrior) {

@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -133,7 +134,7 @@ TEST_F(BagWriterSim, MessagesFollowRep105AndRep117) {
   int scans = 0, odom = 0, tf = 0, tf_static = 0;
   for (const rosbag::MessageInstance& m : view) {
     const std::string t = m.getTopic();
-    if (t == "scan") {
+    if (t == "/scan") {  // stored resolved, as rosbag record stores them
       auto msg = m.instantiate<sensor_msgs::LaserScan>();
       ASSERT_TRUE(msg);
       EXPECT_EQ(msg->header.frame_id, "laser");
@@ -142,7 +143,7 @@ TEST_F(BagWriterSim, MessagesFollowRep105AndRep117) {
       for (float r : msg->ranges) EXPECT_TRUE(r < msg->range_max || std::isinf(r)) << r;
       ++scans;
     }
-    odom += t == "odom";
+    odom += t == "/odom";
     tf += t == "/tf";
     tf_static += t == "/tf_static";
   }
@@ -159,8 +160,15 @@ TEST_F(BagWriterSim, MaxScansAndTopicsAreHonoured) {
   o.bag_path = dir_ / "short.bag";
   o.max_scans = 37;
   o.scan_topic = "front/scan";
-  o.odom_topic = "wheel_odom";
+  o.odom_topic = "/wheel_odom";
   EXPECT_EQ(ConvertLogToBag(o).scans, 37);
+  {
+    rosbag::Bag bag(o.bag_path);
+    std::set<std::string> topics;
+    for (const rosbag::ConnectionInfo* c : rosbag::View(bag).getConnections())
+      topics.insert(c->topic);
+    EXPECT_EQ(topics, (std::set<std::string>{"/front/scan", "/wheel_odom", "/tf", "/tf_static"}));
+  }
   fogslam_io::ReaderOptions r;
   r.scan_topic = "front/scan";
   r.odom_topic = "wheel_odom";
@@ -245,6 +253,9 @@ TEST(BagWriterOptions, ValidateNamesTheField) {
   o.max_scans = 0;
   o.scan_topic = "bad topic";
   EXPECT_NE(o.Validate().find("scan_topic"), std::string::npos);
+  o.scan_topic = "~scan";
+  EXPECT_NE(o.Validate().find("scan_topic '~scan': a private name"), std::string::npos)
+      << o.Validate();
   o.scan_topic = "odom";
   EXPECT_NE(o.Validate().find("must differ"), std::string::npos);
   o.scan_topic = "scan";

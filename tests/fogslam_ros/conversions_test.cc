@@ -173,7 +173,7 @@ TEST(LaserScanMsg, SameScanAsTheBagReader) {
   ConvertLogToBag(co);
   auto reader = fogslam_io::OpenLog(co.bag_path);
   rosbag::Bag bag(co.bag_path);
-  rosbag::View view(bag, rosbag::TopicQuery("scan"));
+  rosbag::View view(bag, rosbag::TopicQuery("/scan"));
   int n = 0;
   for (const rosbag::MessageInstance& m : view) {
     auto msg = m.instantiate<sensor_msgs::LaserScan>();

@@ -175,8 +175,8 @@ void Replay(const std::string& bag_path, const std::string& ns, bool odom_topic)
     const std::string topic = m.getTopic();
     if (topic == "/tf_static") tf_static.publish(m.instantiate<tf2_msgs::TFMessage>());
     if (topic == "/tf" && !odom_topic) tf.publish(m.instantiate<tf2_msgs::TFMessage>());
-    if (topic == "odom" && odom_topic) odom.publish(m.instantiate<nav_msgs::Odometry>());
-    if (topic == "scan") scan.publish(m.instantiate<sensor_msgs::LaserScan>());
+    if (topic == "/odom" && odom_topic) odom.publish(m.instantiate<nav_msgs::Odometry>());
+    if (topic == "/scan") scan.publish(m.instantiate<sensor_msgs::LaserScan>());
     ros::spinOnce();
   }
 }

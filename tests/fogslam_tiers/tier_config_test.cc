@@ -167,13 +167,25 @@ TEST(TierConfig, MigrationChargeKeys) {
   EXPECT_EQ(d.broker_drift_repeat, 3);
   std::ofstream(dir / "r.conf") << TierConfigToText(Valid()) << "broker_drift_repeat = 0\n";
   EXPECT_EQ(LoadTierConfig(dir / "r.conf").broker_drift_repeat, 0);
+  // broker_drift_horizon_steps: 30 by default (0: no floor).
+  EXPECT_EQ(d.broker_drift_horizon_steps, 30);
+  std::ofstream(dir / "h.conf") << TierConfigToText(Valid()) << "broker_drift_horizon_steps = 0\n";
+  EXPECT_EQ(LoadTierConfig(dir / "h.conf").broker_drift_horizon_steps, 0);
+  // broker_decision_smoothing: in [0, 1], 0 by default.
+  EXPECT_EQ(d.broker_decision_smoothing, 0.0);
+  std::ofstream(dir / "s.conf") << TierConfigToText(Valid()) << "broker_decision_smoothing = 0.05\n";
+  EXPECT_EQ(LoadTierConfig(dir / "s.conf").broker_decision_smoothing, 0.05);
   TierConfig neg = Valid();
   neg.broker_drift_min_samples = -1;
   neg.broker_drift_repeat = -2;
+  neg.broker_drift_horizon_steps = -3;
+  neg.broker_decision_smoothing = 2;
   const auto ne = neg.Validate();
-  ASSERT_EQ(ne.size(), 2u);
+  ASSERT_EQ(ne.size(), 4u);
   EXPECT_EQ(ne[0], "broker_drift_min_samples: must be >= 0, got -1");
   EXPECT_EQ(ne[1], "broker_drift_repeat: must be >= 0, got -2");
+  EXPECT_EQ(ne[2].rfind("broker_decision_smoothing: must be in [0, 1], got 2", 0), 0u) << ne[2];
+  EXPECT_EQ(ne[3], "broker_drift_horizon_steps: must be in [0, 1000000], got -3");
 }
 
 }  // namespace

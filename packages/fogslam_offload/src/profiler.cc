@@ -34,6 +34,8 @@ std::string ProfilerOptions::Validate() const {
   if (!(min_transfer_change_s >= 0 && std::isfinite(min_transfer_change_s))) {
     return "min_transfer_change_s must be finite and >= 0, got " + Num(min_transfer_change_s);
   }
+  if (!(decision_smoothing >= 0 && decision_smoothing <= 1))
+    return "decision_smoothing must be in [0, 1], got " + Num(decision_smoothing);
   return "";
 }
 
@@ -265,7 +267,17 @@ void RedecideTrigger::MarkDecided(const OnlineProfiler& profiler) {
 }
 
 MeasuredTier::MeasuredTier(const ProfilerOptions& options, const TierPrior& prior)
-    : options_(options), prior_(prior), profiler_(options, 1, 1), trigger_(options, 1, 1) {
+    : options_(options),
+      prior_(prior),
+      profiler_(options, 1, 1),
+      decision_(
+          [&options] {
+            ProfilerOptions d = options;
+            if (d.decision_smoothing > 0) d.smoothing = d.decision_smoothing;
+            return d;
+          }(),
+          1, 0),
+      trigger_(options, 1, 1) {
   auto bad = [](double v) { return !std::isfinite(v) || v < 0; };
   if (bad(prior.process_s) || bad(prior.step_overhead_s) || bad(prior.serial_s) ||
       !(prior.bandwidth_bytes_per_s > 0) || !std::isfinite(prior.bandwidth_bytes_per_s)) {
@@ -288,6 +300,7 @@ void MeasuredTier::AddStep(int64_t particles, double compute_s, double link_s, d
         Num(link_s));
   }
   profiler_.AddComputeSample(0, compute_s, particles);
+  decision_.AddComputeSample(0, compute_s, particles);
   // The result message: a fixed part and one record per particle (the record's size
   // stays as last estimated; the fixed part is what remains).
   scan_bytes_ = scan_bytes;
@@ -304,11 +317,13 @@ void MeasuredTier::AddStep(int64_t particles, double compute_s, double link_s, d
 void MeasuredTier::Idle(double weight) {
   const double bytes = scan_bytes_ + result_header_bytes_ + result_per_particle_bytes_;
   profiler_.DecayCompute(0, prior_.process_s, weight);
+  decision_.DecayCompute(0, prior_.process_s, weight);
   profiler_.DecayTransfer(0, bytes, bytes / prior_.bandwidth_bytes_per_s, weight);
 }
 
 double MeasuredTier::ProcessS() const {
-  return profiler_.ProcessingTime(0).value_or(prior_.process_s);
+  const OnlineProfiler& p = options_.decision_smoothing > 0 ? decision_ : profiler_;
+  return p.ProcessingTime(0).value_or(prior_.process_s);
 }
 
 double MeasuredTier::bandwidth_bytes_per_s() const {

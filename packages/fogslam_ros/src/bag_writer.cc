@@ -34,6 +34,8 @@ std::string CheckTopic(const char* field, const std::string& name) {
   if (!ros::names::validate(name, why)) {
     return std::string(field) + " '" + name + "' is not a valid ROS name: " + why;
   }
+  if (name[0] == '~')
+    return std::string(field) + " '" + name + "': a private name has no node to resolve it in a bag";
   return "";
 }
 
@@ -116,8 +118,10 @@ ConvertStats ConvertLogToBag(const ConvertOptions& options) {
   } catch (const std::exception& e) {
     throw std::runtime_error(options.bag_path + ": cannot write bag: " + e.what());
   }
-  const std::string odom_topic = options.odom_topic;
-  const std::string scan_topic = options.scan_topic;
+  // Written resolved in the root namespace, as `rosbag record` writes them ("scan" is
+  // stored as "/scan"), so that tools filtering a bag by topic find them.
+  const std::string odom_topic = ros::names::clean("/" + options.odom_topic);
+  const std::string scan_topic = ros::names::clean("/" + options.scan_topic);
   // Record times are strictly increasing in write order (stamp, or 1 ns after the
   // previous message when that is later), so a reader sees the messages exactly in the
   // order written even where stamps tie or go back. Header stamps are the log's.

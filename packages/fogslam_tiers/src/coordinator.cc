@@ -293,9 +293,16 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
     const double per =
         moved > 0 ? static_cast<double>(bytes) / moved : config_.migration_bytes_prior;
     // A split holds until particles are placed again, at a resampling or a drift
-    // re-decision that moved some: the mean interval between those so far.
-    const double horizon =
+    // re-decision that moved some: the mean interval between those so far. A drift move
+    // changes the counts, and what it gains lasts as long as the new counts are the right
+    // ones, past the next resampling (whose children stay where their parents are): it is
+    // paid over at least broker_drift_horizon_steps. Early in a run the mean interval is
+    // the few steps run so far, and a move of k particles then costs about k insertions a
+    // step at any step, so a start split that is off stayed off (docs/offload.md).
+    double horizon =
         std::max(1.0, static_cast<double>(step_ + 1) / std::max(1, resamplings_ + drift_moves_));
+    if (reason.rfind("drift", 0) == 0)
+      horizon = std::max(horizon, static_cast<double>(config_.broker_drift_horizon_steps));
     HeldNodes held;
     for (size_t k = 0; k < names.size(); ++k) {
       // "Current" is where the children are if none moves: on their parents' tiers.
@@ -466,6 +473,7 @@ fogslam_offload::MeasuredTier& Coordinator::Measured(const std::string& id) {
     o.drift_fraction = config_.broker_drift_fraction;
     o.min_transfer_change_s = 0.001;  // per-step link samples wobble by ~0.1-1 ms
     o.mean_first_samples = true;      // one odd early step is not the tier's speed
+    o.decision_smoothing = config_.broker_decision_smoothing;
     fogslam_offload::TierPrior p;
     const bool self = id == config_.edge_id;
     if (w.role == "robot") {

@@ -23,6 +23,11 @@ struct ProfilerOptions {
   // the weight max(1 / n, smoothing), so the first 1 / smoothing samples are a plain mean
   // and one odd first step does not stand for the tier until later ones wash it out.
   bool mean_first_samples = false;
+  // MeasuredTier only: the process time the model reads is a second moving mean with
+  // this weight (0: the same estimate that drift is measured on). Drift fires when the
+  // fast estimate has moved, i.e. at one of its highs or lows; a slower mean gives the
+  // decision the tier's speed rather than that extreme.
+  double decision_smoothing = 0.0;
 
   std::string Validate() const;  // "" when valid
 };
@@ -171,6 +176,7 @@ class MeasuredTier {
   ProfilerOptions options_;
   TierPrior prior_;
   OnlineProfiler profiler_;
+  OnlineProfiler decision_;  // compute samples only, at decision_smoothing (when > 0)
   RedecideTrigger trigger_;
   int64_t samples_ = 0;
   // Sizes last seen: the scan, a result message's fixed part, one particle's result.

@@ -100,6 +100,14 @@ struct TierConfig {
   // many drift re-decisions in a row moves them (0: never): a split that is off stays
   // off otherwise (docs/offload.md).
   int broker_drift_repeat = 3;
+  // broker_drift_horizon_steps: a drift move's cost is spread over at least this many
+  // steps (else over the mean interval between placements so far, which early in a run
+  // is the few steps run: docs/offload.md); 0 or 1: no floor.
+  int broker_drift_horizon_steps = 30;
+  // broker_decision_smoothing: the per-particle process time the broker decides on is a
+  // moving mean with this weight per step (0: the one drift is measured on, weight 0.2,
+  // which fires at its highs and lows).
+  double broker_decision_smoothing = 0.0;
   // broker_split_min_gain: the dynamic policy spreads particles over several tiers only
   // when that beats the best one-tier split's modelled time (moves included) by at least
   // this fraction. A split waits every step for the slowest of its tiers, whose step
