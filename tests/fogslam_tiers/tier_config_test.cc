@@ -150,8 +150,8 @@ TEST(TierConfig, MigrationChargeKeys) {
   EXPECT_EQ(e[0].rfind("broker_drift_min_gain: must be in [0, 1)", 0), 0u) << e[0];
   EXPECT_EQ(e[1].rfind("broker_split_min_gain: must be in [0, 1)", 0), 0u) << e[1];
   EXPECT_EQ(e[2].rfind("broker_replay_insert_fraction: must be in [0, 10]", 0), 0u) << e[2];
-  // broker_drift_min_samples: an integer >= 0, 5 by default.
-  EXPECT_EQ(d.broker_drift_min_samples, 5);
+  // broker_drift_min_samples: an integer >= 0, 10 by default.
+  EXPECT_EQ(d.broker_drift_min_samples, 10);
   std::ofstream(dir / "n.conf") << TierConfigToText(Valid()) << "broker_drift_min_samples = 0\n";
   EXPECT_EQ(LoadTierConfig(dir / "n.conf").broker_drift_min_samples, 0);
   std::ofstream(dir / "f.conf") << TierConfigToText(Valid()) << "broker_drift_min_samples = 2.5\n";

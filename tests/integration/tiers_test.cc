@@ -192,13 +192,13 @@ TEST_F(TiersTest, EveryPolicyGivesTheSingleProcessResult) {
       << cloud;
   EXPECT_EQ(JsonNumber(cloud, "edge_cloud_publish_failures"), 0) << cloud;
   // The broker moves particles on drift only once the tiers holding them have been
-  // measured on broker_drift_min_samples (5) steps: never before step 5.
+  // measured on broker_drift_min_samples (10) steps: never before step 10.
   const std::string ilp = ReadFile(Out("run-ilp") + "/summary.json");
   for (size_t at = ilp.find("particles moved"); at != std::string::npos;
        at = ilp.find("particles moved", at + 1)) {
     const size_t step = ilp.rfind("step ", at);
     ASSERT_NE(step, std::string::npos) << ilp;
-    EXPECT_GE(std::stoll(ilp.substr(step + 5)), 5) << ilp.substr(step, at - step + 40);
+    EXPECT_GE(std::stoll(ilp.substr(step + 5)), 10) << ilp.substr(step, at - step + 40);
   }
 }
 

@@ -94,8 +94,9 @@ struct TierConfig {
   double broker_drift_min_gain = 0.1;
   // broker_drift_min_samples: nor before every tier holding particles has been measured
   // on this many steps (its first ones are averaged: one odd early scan moved particles
-  // off a tier that was not slow; docs/offload.md).
-  int broker_drift_min_samples = 5;
+  // off a tier that was not slow; at 5, mit-killian's slow first steps still did:
+  // docs/offload.md).
+  int broker_drift_min_samples = 10;
   // broker_drift_repeat: but a gain of at least half broker_drift_min_gain found on this
   // many drift re-decisions in a row moves them (0: never): a split that is off stays
   // off otherwise (docs/offload.md).
