@@ -132,6 +132,63 @@ k = sum(1 for c, b in pairs if float(b) > float(c))
 assert ("in %d of 2 rounds" % k in mark) == slower, (row.group(0), k)
 print("tables ok:", row.group(0).strip(), "cloud-only placement:", cloud_only)
 EOF
+# --splice writes the same tables into a document's sections of the same headings, keeping
+# its prose; a section that does not fit leaves the document as it was.
+cat >"$work/doc.md" <<'EOF'
+# Results
+
+## Broker against the best static strategy
+
+Prose kept.
+
+| N | old |
+|---|---|
+| 4 | 1.00x |
+
+broker slower than the best static strategy on 9 of 9 points
+
+## Robot-only and the deadline (Tres = 100 ms)
+
+| old |
+|---|
+
+## Scans right after a plan
+
+| old |
+
+### sim
+
+![sim](results/sim.png)
+
+| old |
+|---|
+
+## Reproducing
+
+| untouched |
+EOF
+cp "$work/doc.md" "$work/doc-short.md"
+"$src/tools/offload-tables" "$work/rep" --logs sim --splice "$work/doc.md" || fail "offload-tables --splice failed"
+python3 - "$work/doc.md" "$work/tables.md" <<'EOF' || fail "offload-tables --splice: wrong document"
+import sys
+doc, tables = open(sys.argv[1]).read(), open(sys.argv[2]).read()
+tool = [l for l in tables.split("\n") if l.startswith("|")]
+mine = [l for l in doc.split("\n") if l.startswith("|")]
+assert mine == tool + ["| untouched |"], (mine, tool)
+for kept in ("# Results", "Prose kept.", "## Robot-only and the deadline (Tres = 100 ms)",
+             "![sim](results/sim.png)", "## Reproducing"):
+    assert kept in doc, kept
+slower = [l for l in tables.split("\n") if l.startswith("broker slower")]
+assert slower and slower[0] in doc and "9 of 9" not in doc, doc
+print("splice ok")
+EOF
+sed -i '/^## Scans right after a plan/,/^### sim/{/^| old |$/d}' "$work/doc-short.md"
+cp "$work/doc-short.md" "$work/doc-short.orig"
+out=$("$src/tools/offload-tables" "$work/rep" --logs sim --splice "$work/doc-short.md" 2>&1) &&
+  fail "--splice accepted a section with no table"
+echo "$out" | grep -q "section '## Scans right after a plan' (line [0-9]*) holds 0 table(s), the tool writes 1" ||
+  fail "--splice: unexpected error: $out"
+cmp -s "$work/doc-short.md" "$work/doc-short.orig" || fail "--splice changed a document it refused"
 out=$("$bench" --dataset "$work/world/sim.clf" --particles 4 --repeat 0 --out "$work/bad" \
   --name "$name" --fogslam "$fogslam" 2>&1 || true)
 grep -q -- "--repeat must be >= 1" <<<"$out" || fail "bad --repeat not named: $out"
