@@ -171,6 +171,10 @@ TEST(TierConfig, MigrationChargeKeys) {
   EXPECT_EQ(d.broker_drift_horizon_steps, 30);
   std::ofstream(dir / "h.conf") << TierConfigToText(Valid()) << "broker_drift_horizon_steps = 0\n";
   EXPECT_EQ(LoadTierConfig(dir / "h.conf").broker_drift_horizon_steps, 0);
+  // broker_drift_repeat_gain: 0.05 by default (half broker_drift_min_gain).
+  EXPECT_EQ(d.broker_drift_repeat_gain, 0.05);
+  std::ofstream(dir / "g.conf") << TierConfigToText(Valid()) << "broker_drift_repeat_gain = 0.025\n";
+  EXPECT_EQ(LoadTierConfig(dir / "g.conf").broker_drift_repeat_gain, 0.025);
   // broker_decision_smoothing: in [0, 1], 0 by default.
   EXPECT_EQ(d.broker_decision_smoothing, 0.0);
   std::ofstream(dir / "s.conf") << TierConfigToText(Valid()) << "broker_decision_smoothing = 0.05\n";
@@ -180,12 +184,14 @@ TEST(TierConfig, MigrationChargeKeys) {
   neg.broker_drift_repeat = -2;
   neg.broker_drift_horizon_steps = -3;
   neg.broker_decision_smoothing = 2;
+  neg.broker_drift_repeat_gain = 1;
   const auto ne = neg.Validate();
-  ASSERT_EQ(ne.size(), 4u);
+  ASSERT_EQ(ne.size(), 5u);
   EXPECT_EQ(ne[0], "broker_drift_min_samples: must be >= 0, got -1");
   EXPECT_EQ(ne[1], "broker_drift_repeat: must be >= 0, got -2");
-  EXPECT_EQ(ne[2].rfind("broker_decision_smoothing: must be in [0, 1], got 2", 0), 0u) << ne[2];
-  EXPECT_EQ(ne[3], "broker_drift_horizon_steps: must be in [0, 1000000], got -3");
+  EXPECT_EQ(ne[2].rfind("broker_drift_repeat_gain: must be in [0, 1), got 1", 0), 0u) << ne[2];
+  EXPECT_EQ(ne[3].rfind("broker_decision_smoothing: must be in [0, 1], got 2", 0), 0u) << ne[3];
+  EXPECT_EQ(ne[4], "broker_drift_horizon_steps: must be in [0, 1000000], got -3");
 }
 
 }  // namespace

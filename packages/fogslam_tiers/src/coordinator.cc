@@ -1072,7 +1072,7 @@ void Coordinator::CompleteStep() {
       // A gain of at least half the threshold found again and again is not jitter: the
       // split is off (e.g. priors measured with one tier holding every particle). After
       // broker_drift_repeat such re-decisions in a row the particles move.
-      if (gain >= 0.5 * config_.broker_drift_min_gain * decided_from_s_)
+      if (gain >= config_.broker_drift_repeat_gain * decided_from_s_)
         ++drift_near_;
       else
         drift_near_ = 0;
@@ -1087,7 +1087,7 @@ void Coordinator::CompleteStep() {
                       "%d in a row at %.0f %% or more)",
                       static_cast<long long>(step_), 1000.0 * gain, 1000.0 * decided_from_s_,
                       100.0 * config_.broker_drift_min_gain, drift_near_,
-                      50.0 * config_.broker_drift_min_gain);
+                      100.0 * config_.broker_drift_repeat_gain);
         events_.push_back(buf);
         want = now;
         next = split_;

@@ -132,6 +132,9 @@ std::vector<std::string> TierConfig::Validate() const {
                 std::to_string(broker_drift_min_samples));
   if (broker_drift_repeat < 0)
     e.push_back("broker_drift_repeat: must be >= 0, got " + std::to_string(broker_drift_repeat));
+  if (!(broker_drift_repeat_gain >= 0.0 && broker_drift_repeat_gain < 1.0))
+    e.push_back("broker_drift_repeat_gain: must be in [0, 1), got " +
+                std::to_string(broker_drift_repeat_gain));
   if (!(broker_decision_smoothing >= 0.0 && broker_decision_smoothing <= 1.0))
     e.push_back("broker_decision_smoothing: must be in [0, 1], got " +
                 std::to_string(broker_decision_smoothing));
@@ -329,6 +332,8 @@ TierConfig LoadTierConfig(const std::string& path) {
       i32(&c.broker_drift_min_samples);
     else if (k == "broker_drift_repeat")
       i32(&c.broker_drift_repeat);
+    else if (k == "broker_drift_repeat_gain")
+      dbl(&c.broker_drift_repeat_gain);
     else if (k == "broker_drift_horizon_steps")
       i32(&c.broker_drift_horizon_steps);
     else if (k == "broker_decision_smoothing")
@@ -389,6 +394,7 @@ std::string TierConfigToText(const TierConfig& c) {
     << "\nbroker_drift_min_gain = " << c.broker_drift_min_gain
     << "\nbroker_drift_min_samples = " << c.broker_drift_min_samples
     << "\nbroker_drift_repeat = " << c.broker_drift_repeat
+    << "\nbroker_drift_repeat_gain = " << c.broker_drift_repeat_gain
     << "\nbroker_drift_horizon_steps = " << c.broker_drift_horizon_steps
     << "\nbroker_decision_smoothing = " << c.broker_decision_smoothing
     << "\nbroker_split_min_gain = " << c.broker_split_min_gain

@@ -101,6 +101,10 @@ struct TierConfig {
   // many drift re-decisions in a row moves them (0: never): a split that is off stays
   // off otherwise (docs/offload.md).
   int broker_drift_repeat = 3;
+  // broker_drift_repeat_gain: the gain (fraction of the present split's modelled makespan)
+  // that counts towards broker_drift_repeat (a gain of broker_drift_min_gain moves at
+  // once); half the default broker_drift_min_gain.
+  double broker_drift_repeat_gain = 0.05;
   // broker_drift_horizon_steps: a drift move's cost is spread over at least this many
   // steps (else over the mean interval between placements so far, which early in a run
   // is the few steps run: docs/offload.md); 0 or 1: no floor.
