@@ -171,6 +171,19 @@ TEST(TierConfig, MigrationChargeKeys) {
   EXPECT_EQ(d.broker_drift_horizon_steps, 30);
   std::ofstream(dir / "h.conf") << TierConfigToText(Valid()) << "broker_drift_horizon_steps = 0\n";
   EXPECT_EQ(LoadTierConfig(dir / "h.conf").broker_drift_horizon_steps, 0);
+  // broker_end_horizon: on by default; true/false (or 1/0), anything else an error.
+  EXPECT_TRUE(d.broker_end_horizon);
+  std::ofstream(dir / "e.conf") << TierConfigToText(Valid()) << "broker_end_horizon = false\n";
+  EXPECT_FALSE(LoadTierConfig(dir / "e.conf").broker_end_horizon);
+  std::ofstream(dir / "e2.conf") << TierConfigToText(Valid()) << "broker_end_horizon = maybe\n";
+  try {
+    LoadTierConfig(dir / "e2.conf");
+    ADD_FAILURE() << "broker_end_horizon = maybe was accepted";
+  } catch (const std::runtime_error& ex) {
+    EXPECT_NE(std::string(ex.what()).find("broker_end_horizon: must be true or false, got 'maybe'"),
+              std::string::npos)
+        << ex.what();
+  }
   // broker_drift_repeat_gain: 0.05 by default (half broker_drift_min_gain).
   EXPECT_EQ(d.broker_drift_repeat_gain, 0.05);
   std::ofstream(dir / "g.conf") << TierConfigToText(Valid()) << "broker_drift_repeat_gain = 0.025\n";

@@ -169,6 +169,10 @@ TEST_F(TiersTest, EveryPolicyGivesTheSingleProcessResult) {
     const std::string stats = ReadFile(Slam() + "/stats.json");
     EXPECT_EQ(JsonNumber(summary, "resamplings"), JsonNumber(stats, "resamplings")) << policy;
     EXPECT_EQ(JsonNumber(summary, "processed_scans"), JsonNumber(stats, "processed_scans"));
+    // The robot counted the log's steps when it started (broker_end_horizon) and got
+    // what it then streamed.
+    EXPECT_EQ(JsonNumber(summary, "run_steps_announced"), JsonNumber(stats, "processed_scans"))
+        << policy;
     // One steps.jsonl line per processed scan.
     std::ifstream steps(Out(std::string("run-") + policy) + "/steps.jsonl");
     int lines = 0;
@@ -308,6 +312,40 @@ TEST_F(TiersTest, ASplitNeedsAClearModelledGain) {
       EXPECT_NE(summary.find("one tier taken (a split's modelled gain"), std::string::npos)
           << summary;
       EXPECT_GE(JsonNumber(summary, "one_tier_kept"), 1) << summary;
+    }
+  }
+}
+
+// The robot counts the log's steps when it starts and its scans say so; a placement near
+// the end then pays its moves over the steps left (broker_end_horizon). The simulated run
+// resamples at its last step (29 of 0..29), where no move can pay for itself.
+TEST_F(TiersTest, MovesNearTheEndArePaidOverTheStepsLeft) {
+  for (const bool on : {true, false}) {
+    const std::string name = std::string("end-horizon-") + (on ? "on" : "off");
+    std::ofstream(Out(name + ".links")) << "broker_end_horizon = " << (on ? 1 : 0)
+                                        << "\n";
+    const auto r = Run(name, "ilp", "--links " + Out(name + ".links"));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    ExpectSameOutputs(Slam(), Out(name));
+    const std::string summary = ReadFile(Out(name) + "/summary.json");
+    const int64_t steps = static_cast<int64_t>(JsonNumber(summary, "processed_scans"));
+    EXPECT_EQ(JsonNumber(summary, "run_steps_announced"), steps) << summary;
+    // Every capped decision names the steps left after its own step.
+    const std::regex re("step ([0-9]+): decision [^;]*; moves paid over the ([0-9]+) steps left");
+    int capped = 0;
+    bool last = false;
+    for (auto it = std::sregex_iterator(summary.begin(), summary.end(), re);
+         it != std::sregex_iterator(); ++it) {
+      const int64_t at = std::stoll((*it)[1]), left = std::stoll((*it)[2]);
+      EXPECT_EQ(left, steps - 1 - at) << it->str();
+      last = last || at == steps - 1;
+      ++capped;
+    }
+    EXPECT_EQ(JsonNumber(summary, "end_capped_decisions"), capped) << summary;
+    if (on) {
+      EXPECT_TRUE(last) << "the last step's resampling was not capped: " << summary;
+    } else {
+      EXPECT_EQ(capped, 0) << summary;
     }
   }
 }

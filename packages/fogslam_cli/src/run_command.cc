@@ -103,6 +103,8 @@ void ApplyLinks(const std::string& path, fogslam_tiers::TierConfig* base,
       base->replay_recompute = num() != 0.0;
     else if (k == "broker_split_min_gain")
       base->broker_split_min_gain = num();
+    else if (k == "broker_end_horizon")
+      base->broker_end_horizon = num() != 0.0;
     else
       throw std::runtime_error(where + "unknown key '" + k + "'");
   }
@@ -162,7 +164,8 @@ int RunRun(int argc, char** argv, int first) {
       "loss_timeout_s, retransmit_after_s, join_wait_s, deadline_s, migrate_by_replay (1: "
       "migrations as trajectories rebuilt from scans), replay_recompute (1: the receiver "
       "recomputes the steps, only ids travel; 0, the default: the poses travel), "
-      "broker_split_min_gain");
+      "broker_split_min_gain, broker_end_horizon (0: moves near the log's end are paid "
+      "as anywhere else)");
   flags.AddString("config", &config_path, "filter .ini (default: chosen as `fogslam slam` does)");
   flags.AddInt("clouds", &clouds, "cloud workers to start (0: the no-cloud model)");
   flags.AddInt("threads", &threads, "threads per tier stepping particles");

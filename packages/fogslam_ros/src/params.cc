@@ -166,6 +166,7 @@ ParamTable TierTable(fogslam_tiers::TierConfig* c) {
   t.AddInt("broker_drift_min_samples", &c->broker_drift_min_samples);
   t.AddInt("broker_drift_repeat", &c->broker_drift_repeat);
   t.AddInt("broker_drift_horizon_steps", &c->broker_drift_horizon_steps);
+  t.AddBool("broker_end_horizon", &c->broker_end_horizon);
   t.AddDouble("broker_drift_repeat_gain", &c->broker_drift_repeat_gain);
   t.AddDouble("broker_decision_smoothing", &c->broker_decision_smoothing);
   t.AddDouble("broker_split_min_gain", &c->broker_split_min_gain);

@@ -103,6 +103,7 @@ void Coordinator::Returned(const std::string& sender) {
 
 void Coordinator::OnScan(const fogslam::scan_t& m) {
   if (m.step > step_) scans_[m.step] = m;
+  if (m.run_steps > 0) run_steps_ = m.run_steps;
   local_->CacheScan(m);
 }
 
@@ -282,6 +283,7 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
   const fogslam_offload::Model model = fogslam_offload::BuildModel(in);
   fogslam_offload::Migration mig;
   std::vector<int64_t> from_x;
+  std::string horizon_note;
   if (after_resampling) {
     // Bytes one migration has cost so far in this run (the broker's estimate).
     int64_t moved = 0, bytes = 0;
@@ -303,6 +305,19 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
         std::max(1.0, static_cast<double>(step_ + 1) / std::max(1, resamplings_ + drift_moves_));
     if (reason.rfind("drift", 0) == 0)
       horizon = std::max(horizon, static_cast<double>(config_.broker_drift_horizon_steps));
+    // A log replay ends where the robot said: the split decided now holds for the steps
+    // after this one and no longer (broker_end_horizon).
+    if (per_step && config_.broker_end_horizon && run_steps_ > 0) {
+      const double left = std::max(1.0, static_cast<double>(run_steps_ - 1 - step_));
+      if (left < horizon) {
+        horizon = left;
+        ++end_capped_;
+        char buf[96];
+        std::snprintf(buf, sizeof(buf), "; moves paid over the %lld steps left",
+                      static_cast<long long>(run_steps_ - 1 - step_));
+        horizon_note = buf;
+      }
+    }
     HeldNodes held;
     for (size_t k = 0; k < names.size(); ++k) {
       // "Current" is where the children are if none moves: on their parents' tiers.
@@ -461,7 +476,7 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
   std::snprintf(model_ms, sizeof(model_ms), " [model %.1f ms%s%s]", 1000.0 * r.makespan_s,
                 per_tier.c_str(), infeasible ? ", infeasible under the deadline" : "");
   events_.push_back("step " + std::to_string(step_) + ": decision (" + reason + ", " + used +
-                    "): " + text + model_ms + one_tier_note);
+                    "): " + text + model_ms + horizon_note + one_tier_note);
   return split;
 }
 
@@ -1182,6 +1197,8 @@ void Coordinator::WriteOutputs() {
       .Add("drift_decisions", drift_decisions_)
       .Add("drift_splits_kept", drift_kept_)
       .Add("drift_repeat_moves", drift_repeat_moves_)
+      .Add("run_steps_announced", run_steps_)
+      .Add("end_capped_decisions", end_capped_)
       .Add("one_tier_kept", one_tier_kept_)
       .Add("replay_insert_fraction",
            insert_fraction_ > 0.0 ? insert_fraction_ : config_.broker_replay_insert_fraction)

@@ -137,6 +137,7 @@ class Coordinator {
   int exit_code_ = 0;
   std::map<int64_t, fogslam::scan_t> scans_;  // from the robot, by step
   int64_t end_step_ = -2;                     // last step of the log, once known
+  int64_t run_steps_ = 0;                     // steps of the run, as the robot counted them (0: not known)
   int64_t step_ = -1;                         // step being gathered (-1: none yet)
   bool gathering_ = false;
   double forward_s_ = 0.0;
@@ -169,6 +170,7 @@ class Coordinator {
   int drift_decisions_ = 0, infeasible_decisions_ = 0, drift_kept_ = 0;
   int one_tier_kept_ = 0;
   int drift_moves_ = 0;           // drift re-decisions that moved particles
+  int end_capped_ = 0;            // placements paid over the steps left (broker_end_horizon)
   int drift_near_ = 0;            // drift re-decisions in a row with half the gain asked
   int drift_repeat_moves_ = 0;    // moves on such a run of them
   double insert_fraction_ = 0.0;  // measured (Worker::MeasureInsertCost); 0: not yet  // decisions

@@ -45,19 +45,38 @@ double RssMb() {
   return ru.ru_maxrss / 1024.0;
 }
 
+// The steps a run over this log has: the scans read (up to max_scans, 0: all) that pass
+// the motion gate, as the streamer reads them. A log is read end to end in well under a
+// second (intel: 0.15 s), so the robot counts them when it starts.
+int64_t CountLogSteps(const std::string& path, int64_t max_scans,
+                      const fogslam_io::ReaderOptions& reader,
+                      const fogslam_rbpf::FilterOptions& options) {
+  auto source = CreateLogScanSource(path, max_scans, reader);
+  fogslam_rbpf::MotionGate gate(options);
+  fogslam_io::LaserScan scan;
+  int64_t steps = 0;
+  while (source->Next(&scan) == ScanSourceInterface::Status::kScan) {
+    fogslam_io::Pose2D u;
+    bool first = false;
+    if (gate.Offer(scan.odom, &u, &first)) ++steps;
+  }
+  return steps;
+}
+
 // The robot's streamer: takes the scans from its source, applies the motion gate and
 // sends each scan that passes to the edge, one at a time (the next after the pose for
 // the last came back: as fast as the pipeline allows).
 class Streamer {
  public:
   Streamer(const TierConfig& config, const fogslam_rbpf::FilterOptions& options, SecureLcm* lcm,
-           std::shared_ptr<ScanSourceInterface> source, bool from_log,
+           std::shared_ptr<ScanSourceInterface> source, bool from_log, int64_t run_steps,
            std::function<void(const fogslam::location_update_t&)> on_pose)
       : config_(config),
         lcm_(lcm),
         gate_(options),
         source_(std::move(source)),
         from_log_(from_log),
+        run_steps_(run_steps),
         on_pose_(std::move(on_pose)) {
     lcm_->Subscribe<fogslam::location_update_t>(
         kPoseChannel,
@@ -118,6 +137,7 @@ class Streamer {
       m.u_y = u.y;
       m.u_theta = u.theta;
       m.plan_step = -1;
+      m.run_steps = run_steps_;
       m.ranges = scan.ranges_m;
       m.valid.assign(scan.valid.begin(), scan.valid.end());
       m.num_ranges = static_cast<int32_t>(m.ranges.size());
@@ -142,6 +162,7 @@ class Streamer {
   fogslam_rbpf::MotionGate gate_;
   std::shared_ptr<ScanSourceInterface> source_;
   bool from_log_;
+  int64_t run_steps_;  // 0: not known
   std::function<void(const fogslam::location_update_t&)> on_pose_;
   int64_t read_ = 0, step_ = 0, waiting_ = -1;
   bool finished_ = false, failed_ = false;
@@ -361,13 +382,21 @@ void Tier::Start() {
     std::shared_ptr<ScanSourceInterface> source = options_.source;
     // The log as `fogslam slam` reads it: the filter config's [reader] section applies
     // (e.g. mit-killian.ini's odometry_lead_s).
-    if (from_log)
-      source = CreateLogScanSource(config_.log, 0,
-                                   config_.filter_config.empty()
-                                       ? fogslam_io::ReaderOptions{}
-                                       : fogslam_rbpf::LoadReaderOptions(config_.filter_config));
+    int64_t run_steps = 0;
+    if (from_log) {
+      const fogslam_io::ReaderOptions reader =
+          config_.filter_config.empty() ? fogslam_io::ReaderOptions{}
+                                        : fogslam_rbpf::LoadReaderOptions(config_.filter_config);
+      source = CreateLogScanSource(config_.log, 0, reader);
+      // The scans tell the edge where the run ends (broker_end_horizon).
+      run_steps = CountLogSteps(config_.log, config_.max_scans, reader, filter);
+      std::fprintf(stderr, "%s: %s: %lld steps to process%s\n", config_.worker_id.c_str(),
+                   config_.log.c_str(), static_cast<long long>(run_steps),
+                   config_.max_scans > 0 ? " (max_scans applied)" : "");
+    }
     streamer_ =
         std::make_unique<Streamer>(config_, filter, lcm_.get(), std::move(source), from_log,
+                                   run_steps,
                                    [this](const fogslam::location_update_t& m) { OnEstimate(m); });
   }
   lcm_->Subscribe<fogslam::heartbeat_t>(kHeartbeatChannel, [this](const fogslam::heartbeat_t& m) {

@@ -248,6 +248,13 @@ TierConfig LoadTierConfig(const std::string& path) {
         c.realtime = false;
       else
         errors.push_back(where + k + ": must be true or false, got '" + v + "'");
+    } else if (k == "broker_end_horizon") {
+      if (v == "true" || v == "1")
+        c.broker_end_horizon = true;
+      else if (v == "false" || v == "0")
+        c.broker_end_horizon = false;
+      else
+        errors.push_back(where + k + ": must be true or false, got '" + v + "'");
     } else if (k == "edge_async_step") {
       if (v == "true" || v == "1")
         c.edge_async_step = true;
@@ -396,6 +403,7 @@ std::string TierConfigToText(const TierConfig& c) {
     << "\nbroker_drift_repeat = " << c.broker_drift_repeat
     << "\nbroker_drift_repeat_gain = " << c.broker_drift_repeat_gain
     << "\nbroker_drift_horizon_steps = " << c.broker_drift_horizon_steps
+    << "\nbroker_end_horizon = " << (c.broker_end_horizon ? "true" : "false")
     << "\nbroker_decision_smoothing = " << c.broker_decision_smoothing
     << "\nbroker_split_min_gain = " << c.broker_split_min_gain
     << "\nbroker_replay_insert_fraction = " << c.broker_replay_insert_fraction

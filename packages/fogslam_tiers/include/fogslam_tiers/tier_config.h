@@ -109,6 +109,10 @@ struct TierConfig {
   // steps (else over the mean interval between placements so far, which early in a run
   // is the few steps run: docs/offload.md); 0 or 1: no floor.
   int broker_drift_horizon_steps = 30;
+  // broker_end_horizon: when the robot knows where the run ends (a log replay counts its
+  // steps when it starts), a placement's moves are paid over at most the steps left, so
+  // a move a few steps before the end, which cannot pay for itself, is not made.
+  bool broker_end_horizon = true;
   // broker_decision_smoothing: the per-particle process time the broker decides on is a
   // moving mean with this weight per step (0: the one drift is measured on, weight 0.2,
   // which fires at its highs and lows).
