@@ -318,8 +318,10 @@ TEST_F(TiersTest, ASplitNeedsAClearModelledGain) {
 
 // The robot counts the log's steps when it starts and its scans say so; a placement near
 // the end then pays its moves over the steps left (broker_end_horizon). The simulated run
-// resamples at its last step (29 of 0..29), where no move can pay for itself.
-TEST_F(TiersTest, MovesNearTheEndArePaidOverTheStepsLeft) {
+// resamples at its last step (29 of 0..29), where no move can pay for itself. And a
+// resampling before the tiers are measured gives no tier more than it held or than its
+// particles' children (the simulated run resamples at step 6).
+TEST_F(TiersTest, ResamplingsMoveNoChildEarlyAndPayMovesOverTheStepsLeft) {
   for (const bool on : {true, false}) {
     const std::string name = std::string("end-horizon-") + (on ? "on" : "off");
     std::ofstream(Out(name + ".links")) << "broker_end_horizon = " << (on ? 1 : 0)
@@ -331,7 +333,9 @@ TEST_F(TiersTest, MovesNearTheEndArePaidOverTheStepsLeft) {
     const int64_t steps = static_cast<int64_t>(JsonNumber(summary, "processed_scans"));
     EXPECT_EQ(JsonNumber(summary, "run_steps_announced"), steps) << summary;
     // Every capped decision names the steps left after its own step.
-    const std::regex re("step ([0-9]+): decision [^;]*; moves paid over the ([0-9]+) steps left");
+    const std::regex re(
+        "step ([0-9]+): decision [^;]*(?:; no tier above[^;]*)?; moves paid over the ([0-9]+) "
+        "steps left");
     int capped = 0;
     bool last = false;
     for (auto it = std::sregex_iterator(summary.begin(), summary.end(), re);
@@ -342,6 +346,55 @@ TEST_F(TiersTest, MovesNearTheEndArePaidOverTheStepsLeft) {
       ++capped;
     }
     EXPECT_EQ(JsonNumber(summary, "end_capped_decisions"), capped) << summary;
+    // Resamplings before the tiers holding particles were measured on
+    // broker_drift_min_samples (10) steps.
+    int held = 0, early = 0;
+    std::vector<std::string> lines;
+    {
+      std::ifstream in(Out(name) + "/steps.jsonl");
+      for (std::string l; std::getline(in, l);) lines.push_back(l);
+    }
+    // A tier's count in a JSON object field of a steps line ("field":{"cloud":4,...}).
+    auto count = [](const std::string& l, const std::string& field, const std::string& tier) {
+      const size_t at = l.find("\"" + field + "\":{");
+      if (at == std::string::npos) return int64_t{-1};
+      const std::string obj = l.substr(at, l.find('}', at) - at);
+      std::smatch m;
+      if (!std::regex_search(obj, m, std::regex("\"" + tier + "\":([0-9]+)"))) return int64_t{0};
+      return static_cast<int64_t>(std::stoll(m[1]));
+    };
+    for (size_t i = 0; i + 1 < lines.size(); ++i) {
+      const std::string& l = lines[i];
+      if (l.find("\"resampled\":true") == std::string::npos) continue;
+      const int64_t at = static_cast<int64_t>(JsonNumber(l, "step"));
+      if (at >= 10) continue;
+      ++early;
+      // No tier got more than it held at this step or than its particles' children.
+      int64_t moved = 0;
+      for (const char* tier : {"robot", "edge", "cloud"}) {
+        const int64_t before = count(l, "particles", tier),
+                      natural = count(l, "children_at_parents", tier),
+                      after = count(lines[i + 1], "particles", tier);
+        ASSERT_GE(natural, 0) << l;
+        EXPECT_LE(after, std::max(before, natural)) << tier << " at step " << at << ": " << l;
+        moved += std::max<int64_t>(0, natural - after);
+      }
+      EXPECT_EQ(JsonNumber(l, "children_moved"), moved) << l;
+    }
+    const std::regex hold(
+        "step ([0-9]+): decision \\(resampling, ilp\\)[^;]*; no tier above its count or its "
+        "children's \\(steps measured: ([^)]*), below 10\\)");
+    for (auto it = std::sregex_iterator(summary.begin(), summary.end(), hold);
+         it != std::sregex_iterator(); ++it) {
+      ++held;
+      // Every tier named was measured on fewer than 10 steps.
+      std::istringstream tiers((*it)[2].str());
+      for (std::string part; std::getline(tiers, part, ',');)
+        EXPECT_LT(std::stoll(part.substr(part.rfind(' ') + 1)), 10) << it->str();
+    }
+    EXPECT_GE(early, 1) << "no resampling before step 10: the check above tested nothing";
+    EXPECT_GE(held, early) << summary;
+    EXPECT_EQ(JsonNumber(summary, "resamplings_held"), held) << summary;
     if (on) {
       EXPECT_TRUE(last) << "the last step's resampling was not capped: " << summary;
     } else {

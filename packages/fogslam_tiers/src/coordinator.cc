@@ -280,10 +280,18 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
     in.workers.push_back(wi);
     names.push_back(id);
   }
-  const fogslam_offload::Model model = fogslam_offload::BuildModel(in);
+  fogslam_offload::Model model = fogslam_offload::BuildModel(in);
   fogslam_offload::Migration mig;
   std::vector<int64_t> from_x;
-  std::string horizon_note;
+  std::string horizon_note, hold_note;
+  // Before every tier that holds particles has been measured on broker_drift_min_samples
+  // steps (the drift rule's reason: early samples differ from later ones by more than any
+  // gain threshold), a resampling gives no tier more particles than it held before or
+  // than its particles' children, whichever is more: the broker may undo what the
+  // weights did to the split it decided, but does not act on early estimates.
+  std::string unmeasured;
+  if (after_resampling && reason == "resampling" && config_.policy == "ilp")
+    unmeasured = UnmeasuredHolders();
   if (after_resampling) {
     // Bytes one migration has cost so far in this run (the broker's estimate).
     int64_t moved = 0, bytes = 0;
@@ -363,6 +371,20 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
       mig.migrate_s.push_back(move_s);
     }
     from_x = mig.current;
+    if (!unmeasured.empty()) {
+      for (size_t k = 0; k < names.size() && k < model.tiers.size(); ++k) {
+        auto held = names[k].empty() ? split_.end() : split_.find(names[k]);
+        const int64_t before = held == split_.end() ? 0 : held->second;
+        model.tiers[k].budgets.push_back(
+            {"held until measured", 1.0, static_cast<double>(std::max(before, mig.current[k]))});
+      }
+      ++resampling_held_;
+      char buf[200];
+      std::snprintf(buf, sizeof(buf),
+                    "; no tier above its count or its children's (steps measured: %s, below %d)",
+                    unmeasured.c_str(), config_.broker_drift_min_samples);
+      hold_note = buf;
+    }
   }
   std::string used = config_.policy;
   fogslam_offload::SolveResult r = policy_->Decide(model, after_resampling ? &mig : nullptr);
@@ -476,8 +498,19 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
   std::snprintf(model_ms, sizeof(model_ms), " [model %.1f ms%s%s]", 1000.0 * r.makespan_s,
                 per_tier.c_str(), infeasible ? ", infeasible under the deadline" : "");
   events_.push_back("step " + std::to_string(step_) + ": decision (" + reason + ", " + used +
-                    "): " + text + model_ms + horizon_note + one_tier_note);
+                    "): " + text + model_ms + hold_note + horizon_note + one_tier_note);
   return split;
+}
+
+std::string Coordinator::UnmeasuredHolders() {
+  std::string out;
+  for (const auto& [w, c] : split_) {
+    if (c <= 0) continue;
+    const int64_t k = Measured(w).samples();
+    if (k < config_.broker_drift_min_samples)
+      out += (out.empty() ? "" : ", ") + w + " " + std::to_string(k);
+  }
+  return out;
 }
 
 fogslam_offload::MeasuredTier& Coordinator::Measured(const std::string& id) {
@@ -1026,6 +1059,14 @@ void Coordinator::CompleteStep() {
     line.Add("decision", text);
     const std::vector<std::string> dests = Place(d.parents, split_);
     NotePlannedReplay(d.parents, dests);
+    int64_t moved = 0;  // children placed away from their parent's tier
+    for (int k = 0; k < n; ++k) moved += dests[k] != holder_.at(slots_[d.parents[k]]) ? 1 : 0;
+    line.Add("children_moved", moved);
+    {
+      fogslam_io::JsonObject at_parents;  // the children per tier if none moved
+      for (const auto& [w, c] : natural) at_parents.Add(w, c);
+      line.Add("children_at_parents", at_parents);
+    }
     std::vector<uint64_t> children(n), parent_ids(n);
     for (int k = 0; k < n; ++k) {
       children[k] = next_id_ + k;
@@ -1064,12 +1105,7 @@ void Coordinator::CompleteStep() {
     const double gain = decided_from_s_ - (decided_makespan_s_ + decided_migration_s_);
     // Nor on a tier measured on only a few steps: early per-step samples of one tier
     // differ from its later ones by more than the gain threshold.
-    std::string unmeasured;
-    for (const auto& [w, c] : now) {
-      const int64_t k = Measured(w).samples();
-      if (k < config_.broker_drift_min_samples)
-        unmeasured += (unmeasured.empty() ? "" : ", ") + w + " " + std::to_string(k);
-    }
+    const std::string unmeasured = UnmeasuredHolders();
     bool repeated = false;
     if (want == now) {
       drift_near_ = 0;  // nothing to move: no run of near-gains
@@ -1199,6 +1235,7 @@ void Coordinator::WriteOutputs() {
       .Add("drift_repeat_moves", drift_repeat_moves_)
       .Add("run_steps_announced", run_steps_)
       .Add("end_capped_decisions", end_capped_)
+      .Add("resamplings_held", resampling_held_)
       .Add("one_tier_kept", one_tier_kept_)
       .Add("replay_insert_fraction",
            insert_fraction_ > 0.0 ? insert_fraction_ : config_.broker_replay_insert_fraction)

@@ -113,6 +113,9 @@ class Coordinator {
   std::vector<std::string> OrderedAlive() const;
   // The broker's measurements of a worker (made on first use, from the config's priors).
   fogslam_offload::MeasuredTier& Measured(const std::string& id);
+  // The tiers holding particles measured on fewer than broker_drift_min_samples steps,
+  // as "id samples, ..." ("" when none).
+  std::string UnmeasuredHolders();
   // After a step: feeds each tier's compute and link times to its MeasuredTier and decays
   // the idle ones; returns the tiers whose estimates drifted since the last decision.
   std::string MeasureStep();
@@ -171,6 +174,7 @@ class Coordinator {
   int one_tier_kept_ = 0;
   int drift_moves_ = 0;           // drift re-decisions that moved particles
   int end_capped_ = 0;            // placements paid over the steps left (broker_end_horizon)
+  int resampling_held_ = 0;       // resamplings whose children stayed on their parents' tiers
   int drift_near_ = 0;            // drift re-decisions in a row with half the gain asked
   int drift_repeat_moves_ = 0;    // moves on such a run of them
   double insert_fraction_ = 0.0;  // measured (Worker::MeasureInsertCost); 0: not yet  // decisions
