@@ -171,6 +171,15 @@ TEST(TierConfig, MigrationChargeKeys) {
   EXPECT_EQ(d.broker_drift_horizon_steps, 30);
   std::ofstream(dir / "h.conf") << TierConfigToText(Valid()) << "broker_drift_horizon_steps = 0\n";
   EXPECT_EQ(LoadTierConfig(dir / "h.conf").broker_drift_horizon_steps, 0);
+  // broker_drift_min_gain_s: 1.5 ms by default, in [0, 1).
+  EXPECT_EQ(d.broker_drift_min_gain_s, 0.0015);
+  std::ofstream(dir / "m.conf") << TierConfigToText(Valid()) << "broker_drift_min_gain_s = 0\n";
+  EXPECT_EQ(LoadTierConfig(dir / "m.conf").broker_drift_min_gain_s, 0.0);
+  TierConfig neg_s = Valid();
+  neg_s.broker_drift_min_gain_s = -0.001;
+  const auto nse = neg_s.Validate();
+  ASSERT_EQ(nse.size(), 1u);
+  EXPECT_EQ(nse[0].rfind("broker_drift_min_gain_s: must be in [0, 1), got -0.001", 0), 0u) << nse[0];
   // broker_end_horizon: on by default; true/false (or 1/0), anything else an error.
   EXPECT_TRUE(d.broker_end_horizon);
   std::ofstream(dir / "e.conf") << TierConfigToText(Valid()) << "broker_end_horizon = false\n";

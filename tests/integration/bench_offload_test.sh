@@ -130,6 +130,15 @@ assert ("every scan placed as cloud-only" in mark) == (slower and cloud_only), (
 pairs = zip(rows["static_cloud"]["run_means_ms"].split(), rows["ilp"]["run_means_ms"].split())
 k = sum(1 for c, b in pairs if float(b) > float(c))
 assert ("in %d of 2 rounds" % k in mark) == slower, (row.group(0), k)
+# Placed as cloud-only on every scan: the line under the table compares the runs pair by pair.
+import math, statistics
+logs_r = [math.log(float(b) / float(c)) for c, b in
+          zip(rows["static_cloud"]["run_means_ms"].split(), rows["ilp"]["run_means_ms"].split())]
+tie = ("where it placed every scan as the best static strategy does (1 point, 2 runs paired by "
+       "round), its run's mean over that strategy's: geometric mean %.3f, sd of one pair's log "
+       "ratio %.3f" % (math.exp(statistics.mean(logs_r)), statistics.stdev(logs_r)))
+line = [l for l in text.split("\n") if l.startswith("broker slower")]
+assert len(line) == 1 and (tie in line[0]) == cloud_only, (line, tie, cloud_only)
 print("tables ok:", row.group(0).strip(), "cloud-only placement:", cloud_only)
 EOF
 # --splice writes the same tables into a document's sections of the same headings, keeping

@@ -204,6 +204,11 @@ TEST_F(TiersTest, EveryPolicyGivesTheSingleProcessResult) {
     ASSERT_NE(step, std::string::npos) << ilp;
     EXPECT_GE(std::stoll(ilp.substr(step + 5)), 10) << ilp.substr(step, at - step + 40);
   }
+  // Nor for a modelled gain below broker_drift_min_gain_s (1.5 ms).
+  const std::regex gain("particles moved \\(modelled gain ([0-9.]+) ms");
+  for (auto it = std::sregex_iterator(ilp.begin(), ilp.end(), gain); it != std::sregex_iterator();
+       ++it)
+    EXPECT_GE(std::stod((*it)[1]), 1.5) << it->str();
 }
 
 TEST_F(TiersTest, TwoCloudWorkers) {

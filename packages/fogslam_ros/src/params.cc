@@ -163,6 +163,7 @@ ParamTable TierTable(fogslam_tiers::TierConfig* c) {
   t.AddDouble("broker_idle_decay", &c->broker_idle_decay);
   t.AddDouble("broker_drift_fraction", &c->broker_drift_fraction);
   t.AddDouble("broker_drift_min_gain", &c->broker_drift_min_gain);
+  t.AddDouble("broker_drift_min_gain_s", &c->broker_drift_min_gain_s);
   t.AddInt("broker_drift_min_samples", &c->broker_drift_min_samples);
   t.AddInt("broker_drift_repeat", &c->broker_drift_repeat);
   t.AddInt("broker_drift_horizon_steps", &c->broker_drift_horizon_steps);

@@ -1119,11 +1119,15 @@ void Coordinator::CompleteStep() {
       events_.push_back(buf);
       want = now;
       next = split_;
-    } else if (decided_from_s_ > 0.0 && gain < config_.broker_drift_min_gain * decided_from_s_) {
+    } else if (decided_from_s_ > 0.0 &&
+               (gain < config_.broker_drift_min_gain * decided_from_s_ ||
+                gain < config_.broker_drift_min_gain_s)) {
       // A gain of at least half the threshold found again and again is not jitter: the
       // split is off (e.g. priors measured with one tier holding every particle). After
-      // broker_drift_repeat such re-decisions in a row the particles move.
-      if (gain >= config_.broker_drift_repeat_gain * decided_from_s_)
+      // broker_drift_repeat such re-decisions in a row the particles move. Neither below
+      // broker_drift_min_gain_s: the model is not that exact on a step of a few ms.
+      if (gain >= config_.broker_drift_repeat_gain * decided_from_s_ &&
+          gain >= config_.broker_drift_min_gain_s)
         ++drift_near_;
       else
         drift_near_ = 0;
@@ -1134,10 +1138,11 @@ void Coordinator::CompleteStep() {
         ++drift_kept_;
         char buf[200];
         std::snprintf(buf, sizeof(buf),
-                      "step %lld: split kept (modelled gain %.2f ms of %.1f ms, below %.0f %%; "
-                      "%d in a row at %.0f %% or more)",
+                      "step %lld: split kept (modelled gain %.2f ms of %.1f ms, below %.0f %% "
+                      "or %.1f ms; %d in a row at %.0f %% or more)",
                       static_cast<long long>(step_), 1000.0 * gain, 1000.0 * decided_from_s_,
-                      100.0 * config_.broker_drift_min_gain, drift_near_,
+                      100.0 * config_.broker_drift_min_gain,
+                      1000.0 * config_.broker_drift_min_gain_s, drift_near_,
                       100.0 * config_.broker_drift_repeat_gain);
         events_.push_back(buf);
         want = now;

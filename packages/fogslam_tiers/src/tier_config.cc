@@ -127,6 +127,9 @@ std::vector<std::string> TierConfig::Validate() const {
   if (!(broker_drift_min_gain >= 0.0 && broker_drift_min_gain < 1.0))
     e.push_back("broker_drift_min_gain: must be in [0, 1), got " +
                 std::to_string(broker_drift_min_gain));
+  if (!(broker_drift_min_gain_s >= 0.0 && broker_drift_min_gain_s < 1.0))
+    e.push_back("broker_drift_min_gain_s: must be in [0, 1), got " +
+                std::to_string(broker_drift_min_gain_s));
   if (broker_drift_min_samples < 0)
     e.push_back("broker_drift_min_samples: must be >= 0, got " +
                 std::to_string(broker_drift_min_samples));
@@ -335,6 +338,8 @@ TierConfig LoadTierConfig(const std::string& path) {
       dbl(&c.broker_drift_fraction);
     else if (k == "broker_drift_min_gain")
       dbl(&c.broker_drift_min_gain);
+    else if (k == "broker_drift_min_gain_s")
+      dbl(&c.broker_drift_min_gain_s);
     else if (k == "broker_drift_min_samples")
       i32(&c.broker_drift_min_samples);
     else if (k == "broker_drift_repeat")
@@ -399,6 +404,7 @@ std::string TierConfigToText(const TierConfig& c) {
     << "\nbroker_idle_decay = " << c.broker_idle_decay
     << "\nbroker_drift_fraction = " << c.broker_drift_fraction
     << "\nbroker_drift_min_gain = " << c.broker_drift_min_gain
+    << "\nbroker_drift_min_gain_s = " << c.broker_drift_min_gain_s
     << "\nbroker_drift_min_samples = " << c.broker_drift_min_samples
     << "\nbroker_drift_repeat = " << c.broker_drift_repeat
     << "\nbroker_drift_repeat_gain = " << c.broker_drift_repeat_gain

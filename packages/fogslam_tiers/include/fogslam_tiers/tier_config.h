@@ -92,6 +92,10 @@ struct TierConfig {
   // broker_drift_min_gain: a drift re-decision moves particles only when the modelled
   // makespan falls by at least this fraction, the moves' amortised cost included.
   double broker_drift_min_gain = 0.1;
+  // broker_drift_min_gain_s: and by at least this many seconds (also for
+  // broker_drift_repeat's moves): at 10 particles every move modelled to gain 0.8-1.3 ms
+  // of a ~9 ms step ran slower than one tier (docs/offload.md).
+  double broker_drift_min_gain_s = 0.0015;
   // broker_drift_min_samples: nor before every tier holding particles has been measured
   // on this many steps (its first ones are averaged: one odd early scan moved particles
   // off a tier that was not slow; at 5, mit-killian's slow first steps still did:
