@@ -7,15 +7,19 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <fstream>
 #include <mutex>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 #include "fogslam_io/log_reader.h"
+#include "fogslam_io/map_writers.h"
 #include "fogslam_tiers/tier.h"
 #include "test_util.h"
 
@@ -242,6 +246,118 @@ TEST(Tier, ThreeTiersInOneProcessWithPushedScans) {
   pgm >> w >> h;
   EXPECT_EQ(final_width, w);
   EXPECT_EQ(final_height, h);
+}
+
+// Under static_cloud neither the edge nor the robot holds a particle, so the edge maps the
+// best particle from its lineage and the scans it keeps (off its loop). A map requested
+// once the tiers are idle after a batch of scans is, byte for byte, the map.pgm that
+// `fogslam slam` writes after the same scans.
+TEST(Tier, TheEdgeMapsTheBestParticleWhereverItIsHeld) {
+  TempDir dir;
+  constexpr int kParticles = 10;
+  const std::vector<int> batches = {60, 110, 150};  // scans pushed by each batch's end
+  const std::string config =
+      std::string(std::getenv("FOGSLAM_SOURCE_DIR")) + "/packages/fogslam_rbpf/config/sim.ini";
+  auto r = RunFogslam("simulate --out " + dir / "sim");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (size_t b = 0; b + 1 < batches.size(); ++b) {
+    r = RunFogslam("slam --log " + dir / "sim/sim.clf" + " --config " + config + " --particles " +
+                   std::to_string(kParticles) + " --seed 1 --max-scans " +
+                   std::to_string(batches[b]) + " --out " + dir / ("ref" + std::to_string(b)));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+  }
+  TierConfig edge = Base("edge", "edge");
+  edge.url = "udpm://239.255.76.69:7697?ttl=0";
+  edge.filter_config = config;
+  edge.particles = kParticles;
+  edge.policy = "static_cloud";
+  edge.out_dir = dir.path();
+  edge.workers = {"robot", "cloud-1"};
+  TierConfig cloud = Base("cloud", "cloud-1");
+  cloud.url = edge.url;
+  cloud.filter_config = config;
+  TierConfig robot = Base("robot", "robot");
+  robot.url = edge.url;
+  robot.filter_config = config;
+
+  std::mutex mutex;
+  std::condition_variable changed;
+  int64_t last_step = -1;
+  int estimates = 0;
+  struct Map {
+    int64_t step;
+    bool final;
+    std::string pgm;
+  };
+  std::vector<Map> maps;
+  TierOptions eo;
+  eo.callbacks.on_estimate = [&](const TierEstimate& e) {
+    std::lock_guard<std::mutex> lock(mutex);
+    ++estimates;
+    last_step = e.step;
+  };
+  eo.callbacks.on_map = [&](const mrpt::maps::COccupancyGridMap2D& m, const TierEstimate& e,
+                            bool final) {
+    const std::string stem = dir / ("map-" + std::to_string(e.step) + (final ? "-final" : ""));
+    fogslam_io::WriteMapPgmYaml(m, stem);
+    std::lock_guard<std::mutex> lock(mutex);
+    maps.push_back({e.step, final, ReadFile(stem + ".pgm")});
+    changed.notify_all();
+  };
+  auto source = std::make_shared<PushScanSource>();
+  TierOptions ro;
+  ro.source = source;
+  auto edge_tier = CreateTier(edge, std::move(eo));
+  auto cloud_tier = CreateTier(cloud);
+  auto robot_tier = CreateTier(robot, std::move(ro));
+  edge_tier->Start();
+  cloud_tier->Start();
+  robot_tier->Start();
+  auto reader = fogslam_io::OpenLog(dir / "sim/sim.clf");
+  fogslam_io::LaserScan s;
+  int pushed = 0;
+  for (size_t b = 0; b < batches.size(); ++b) {
+    for (; pushed < batches[b] && reader->Next(&s); ++pushed) source->Push(s);
+    if (b + 1 == batches.size()) break;
+    // Idle: no estimate for a second after the batch.
+    std::unique_lock<std::mutex> lock(mutex);
+    for (int seen = -1, waited = 0; seen != estimates && waited < 60; ++waited) {
+      seen = estimates;
+      lock.unlock();
+      std::this_thread::sleep_for(std::chrono::seconds(1));
+      lock.lock();
+    }
+    const int64_t step = last_step;
+    const size_t before = maps.size();
+    lock.unlock();
+    edge_tier->RequestMap();
+    lock.lock();
+    ASSERT_TRUE(
+        changed.wait_for(lock, std::chrono::seconds(30), [&] { return maps.size() > before; }))
+        << "no map after RequestMap at step " << step;
+    const Map& got = maps.back();
+    EXPECT_EQ(got.step, step);
+    EXPECT_FALSE(got.final);
+    const std::string ref = dir / ("ref" + std::to_string(b));
+    const std::string traj = ReadFile(ref + "/trajectory.txt");
+    EXPECT_EQ(std::count(traj.begin(), traj.end(), '\n'), step + 1)
+        << "fogslam slam processed another number of the first " << batches[b] << " scans";
+    EXPECT_TRUE(got.pgm == ReadFile(ref + "/map.pgm"))
+        << "the map at step " << step << " differs from " << ref << "/map.pgm";
+  }
+  source->Close();
+  EXPECT_EQ(edge_tier->Wait(), 0);
+  EXPECT_EQ(robot_tier->Wait(), 0);
+  EXPECT_EQ(cloud_tier->Wait(), 0);
+  edge_tier.reset();
+  robot_tier.reset();
+  cloud_tier.reset();
+  // Two maps on request and the final one, which is the run's map.pgm.
+  ASSERT_EQ(maps.size(), 3u);
+  EXPECT_TRUE(maps.back().final);
+  EXPECT_TRUE(maps.back().pgm == ReadFile(dir / "map.pgm"));
+  EXPECT_LT(maps[0].step, maps[1].step);
+  EXPECT_LT(maps[1].step, maps[2].step);
 }
 
 // Decides as static_cloud does; once armed, the next decision first blocks the edge's

@@ -1178,6 +1178,11 @@ void Coordinator::CompleteStep() {
   if (step_ == end_step_) Finish();
 }
 
+std::shared_ptr<const fogslam_rbpf::TrajectoryNode> Coordinator::BestHead() const {
+  auto it = heads_.find(best_id_);
+  return it == heads_.end() ? nullptr : it->second;
+}
+
 void Coordinator::Finish() {
   if (finishing_) return;
   finishing_ = true;

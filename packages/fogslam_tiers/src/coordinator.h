@@ -56,6 +56,9 @@ class Coordinator {
   }
   // Called with every location update once the step is complete (the tier's API).
   std::function<void(const fogslam::location_update_t&)> on_update;
+  // The best particle's lineage after the last completed step (the one on_update gave),
+  // wherever that particle is held; null before the first step.
+  std::shared_ptr<const fogslam_rbpf::TrajectoryNode> BestHead() const;
 
  private:
   struct WorkerState {

@@ -29,6 +29,8 @@
 #include "fogslam_io/log_reader.h"
 #include "fogslam_rbpf/coordination.h"
 #include "fogslam_rbpf/options.h"
+#include "fogslam_rbpf/scan_matcher.h"
+#include "fogslam_tiers/compute_cgroup.h"
 #include "fogslam_tiers/tier_config.h"
 #include "worker.h"
 
@@ -295,8 +297,13 @@ class Tier : public TierInterface {
  private:
   int Loop();
   void OnEstimate(const fogslam::location_update_t& m);
-  // on_map with a held copy of the best particle, when one is here.
+  // on_map with a held copy of the best particle, when one is here; on the edge, when
+  // none is (not final), starts rebuilding the best particle's map from its lineage off
+  // this thread (true: done or started).
   bool MaybeMap(bool final);
+  // (edge) on_map with the rebuilt map once it is ready; with wait, after waiting for it
+  // and without calling on_map (the run's end).
+  void CollectRebuiltMap(bool wait);
   void StopHeartbeats();
 
   const TierConfig config_;
@@ -319,6 +326,14 @@ class Tier : public TierInterface {
   std::optional<TierEstimate> estimate_;  // the newest
   int64_t mapped_step_ = -1;              // step of the last on_map
   double last_map_s_ = -1e300;
+  double map_resolution_m_ = 0.05;
+  // (edge) The best particle's map being rebuilt from its lineage on map_thread_, for the
+  // estimate it was started at; map_ready_ once it is in rebuilt_map_ (null: it failed).
+  std::thread map_thread_;
+  std::atomic<bool> map_ready_{false};
+  std::mutex map_mutex_;
+  std::unique_ptr<mrpt::maps::COccupancyGridMap2D> rebuilt_map_;
+  std::optional<TierEstimate> rebuilt_for_;
   // The loop's end.
   std::mutex mutex_;
   std::condition_variable ended_cv_;
@@ -338,6 +353,7 @@ void Tier::Start() {
   } else if (!config_.filter_config.empty()) {
     filter = fogslam_rbpf::LoadOptions(config_.filter_config);
   }
+  map_resolution_m_ = filter.resolution_m;
   SecureLcmOptions so;
   so.url = config_.url;
   so.sender = config_.worker_id;
@@ -394,10 +410,9 @@ void Tier::Start() {
                    config_.log.c_str(), static_cast<long long>(run_steps),
                    config_.max_scans > 0 ? " (max_scans applied)" : "");
     }
-    streamer_ =
-        std::make_unique<Streamer>(config_, filter, lcm_.get(), std::move(source), from_log,
-                                   run_steps,
-                                   [this](const fogslam::location_update_t& m) { OnEstimate(m); });
+    streamer_ = std::make_unique<Streamer>(
+        config_, filter, lcm_.get(), std::move(source), from_log, run_steps,
+        [this](const fogslam::location_update_t& m) { OnEstimate(m); });
   }
   lcm_->Subscribe<fogslam::heartbeat_t>(kHeartbeatChannel, [this](const fogslam::heartbeat_t& m) {
     if (m.sender == config_.edge_id) {
@@ -471,6 +486,7 @@ void Tier::StopHeartbeats() {
 void Tier::Stop() {
   stop_.store(true);
   if (loop_thread_.joinable()) loop_thread_.join();
+  if (map_thread_.joinable()) map_thread_.join();
   StopHeartbeats();
   running_.store(false);
   // Reverse order of construction: nothing is left that could use the LCM links.
@@ -507,12 +523,63 @@ bool Tier::MaybeMap(bool final) {
       break;
     }
   }
-  if (best == nullptr) return false;
-  mrpt::maps::COccupancyGridMap2D grid;
-  best->map.ExportTo(&grid);
-  options_.callbacks.on_map(grid, *estimate_, final);
-  mapped_step_ = estimate_->step;
+  if (best != nullptr) {
+    mrpt::maps::COccupancyGridMap2D grid;
+    best->map.ExportTo(&grid);
+    options_.callbacks.on_map(grid, *estimate_, final);
+    mapped_step_ = estimate_->step;
+    return true;
+  }
+  // The edge holds every scan and every particle's lineage (poses): it maps the best
+  // particle wherever that is, as RebuildLineage does, on a thread of its own and at its
+  // compute rate, so that this loop goes on relaying and the map is the held one's cell
+  // for cell. The final map is the final best particle, brought here.
+  if (final || !coordinator_ || map_thread_.joinable()) return false;
+  std::shared_ptr<const fogslam_rbpf::TrajectoryNode> head = coordinator_->BestHead();
+  if (!head || static_cast<int64_t>(head->step) != estimate_->step ||
+      head->pose.x != estimate_->pose.x || head->pose.y != estimate_->pose.y ||
+      head->pose.theta != estimate_->pose.theta)
+    return false;
+  auto scans = worker_->LineageScans(head.get());
+  if (scans.empty()) return false;
+  rebuilt_for_ = *estimate_;
+  map_ready_.store(false);
+  map_thread_ = std::thread([this, head, scans = std::move(scans)] {
+    std::unique_ptr<mrpt::maps::COccupancyGridMap2D> grid;
+    try {
+      ComputeScope compute;
+      fogslam_rbpf::TiledGrid map(map_resolution_m_);
+      const auto lineage = fogslam_rbpf::LineageOf(head.get());
+      for (size_t k = 0; k < lineage.size(); ++k)
+        fogslam_rbpf::InsertScan(*scans[k], lineage[k]->pose, &map);
+      grid = std::make_unique<mrpt::maps::COccupancyGridMap2D>();
+      map.ExportTo(grid.get());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%s: rebuilding the best particle's map: %s\n",
+                   config_.worker_id.c_str(), e.what());
+      grid.reset();
+    }
+    {
+      std::lock_guard<std::mutex> lock(map_mutex_);
+      rebuilt_map_ = std::move(grid);
+    }
+    map_ready_.store(true);
+  });
   return true;
+}
+
+void Tier::CollectRebuiltMap(bool wait) {
+  if (!map_thread_.joinable() || (!wait && !map_ready_.load())) return;
+  map_thread_.join();
+  std::unique_ptr<mrpt::maps::COccupancyGridMap2D> grid;
+  {
+    std::lock_guard<std::mutex> lock(map_mutex_);
+    grid = std::move(rebuilt_map_);
+  }
+  // (A held copy may have given a later step's map meanwhile.)
+  if (wait || !grid || !rebuilt_for_ || rebuilt_for_->step <= mapped_step_) return;
+  options_.callbacks.on_map(*grid, *rebuilt_for_, false);
+  mapped_step_ = rebuilt_for_->step;
 }
 
 int Tier::Loop() {
@@ -563,6 +630,7 @@ int Tier::Loop() {
           config_.role == "cloud" ? config_.edge_cloud_mbps : config_.robot_edge_mbps;
       lcm.Publish(kLinkStatsChannel, &ls);
     }
+    CollectRebuiltMap(false);
     if (options_.callbacks.on_map && estimate_ && estimate_->step != mapped_step_ &&
         !worker.stepping()) {
       const bool requested = map_requested_.load();
@@ -582,6 +650,7 @@ int Tier::Loop() {
     if (coordinator_) {
       coordinator_->Poll();
       if (coordinator_->done()) {
+        CollectRebuiltMap(true);
         if (coordinator_->exit_code() == 0) MaybeMap(true);
         return coordinator_->exit_code();
       }

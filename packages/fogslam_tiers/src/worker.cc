@@ -493,6 +493,20 @@ fogslam_rbpf::Particle Worker::RunRebuild(const fogslam_rbpf::ReplayRecord& rec,
   return p;
 }
 
+std::vector<std::shared_ptr<const fogslam_rbpf::PreparedScan>> Worker::LineageScans(
+    const fogslam_rbpf::TrajectoryNode* head) {
+  std::vector<std::shared_ptr<const fogslam_rbpf::PreparedScan>> scans;
+  if (head == nullptr) return scans;
+  const auto lineage = fogslam_rbpf::LineageOf(head);
+  scans.reserve(lineage.size());
+  for (size_t k = 0; k < lineage.size(); ++k) {
+    const int64_t step = static_cast<int64_t>(lineage[k]->step);
+    if (lineage[k]->step != k || Prepared(step) == nullptr) return {};
+    scans.push_back(prepared_.at(step));
+  }
+  return scans;
+}
+
 bool Worker::RebuildLineage(const std::shared_ptr<const fogslam_rbpf::TrajectoryNode>& head,
                             fogslam_rbpf::Particle* out) {
   if (!head) return false;

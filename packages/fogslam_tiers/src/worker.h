@@ -122,6 +122,11 @@ class Worker {
     auto it = scans_.find(step);
     return it == scans_.end() ? nullptr : &it->second;
   }
+  // (edge) The prepared scans along `head`'s lineage, step 0 first (prepared now where
+  // needed), for a map rebuilt off this thread (they are never changed once made); empty
+  // when one is not here. Not while stepping().
+  std::vector<std::shared_ptr<const fogslam_rbpf::PreparedScan>> LineageScans(
+      const fogslam_rbpf::TrajectoryNode* head);
   // (edge) Rebuilds the particle at the end of a lineage (pose, trajectory, map) from
   // the cached scans; false when a scan is missing. And replaces whatever this worker
   // holds with copies of it under `ids`, stepping again from `next_step`: the edge's

@@ -85,9 +85,13 @@ struct TierEstimate {
 struct TierCallbacks {
   // After every processed scan (robot and edge).
   std::function<void(const TierEstimate&)> on_estimate;
-  // The best particle's map, when this tier holds a copy of the best particle: at most
-  // every TierOptions::map_period_s, after RequestMap(), and (edge) once at the end of
-  // the run with final = true (the final best particle is brought to the edge).
+  // The best particle's map: at most every TierOptions::map_period_s, after RequestMap(),
+  // and (edge) once at the end of the run with final = true (the final best particle is
+  // brought to the edge). The robot and the cloud give it while they hold a copy of the
+  // best particle; the edge whichever tier holds it: when it has no copy it rebuilds the
+  // map from the particle's lineage and the scans it keeps, off its loop (a whole
+  // lineage's insertions at its compute rate), and calls on_map once that is done, with
+  // the estimate of the step it was started at.
   std::function<void(const mrpt::maps::COccupancyGridMap2D& map, const TierEstimate& estimate,
                      bool final)>
       on_map;
@@ -137,7 +141,8 @@ class TierInterface {
   virtual int Wait() = 0;
   // True between Start() and the end of the loop.
   virtual bool running() const = 0;
-  // Asks for on_map at the next chance (if this tier holds the best particle then).
+  // Asks for on_map at the next chance (the robot and the cloud: if they hold the best
+  // particle then; the edge: its map, rebuilt when held elsewhere).
   virtual void RequestMap() = 0;
 };
 
