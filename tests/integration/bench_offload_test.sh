@@ -25,6 +25,11 @@ grep -q "^scaling: robot 0.21 cores / 512 MB" "$work/stdout" ||
   [ "$(nproc)" != 2 ] || fail "no scaling line in the summary"
 [ "$(head -c 8 "$work/out/sim.png" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ] ||
   fail "sim.png is not a PNG"
+# sim.txt is the summary as printed: the header and a row per count and strategy.
+sed -n '/^fogslam bench-offload: /,$p' "$work/stdout" | cmp -s - "$work/out/sim.txt" ||
+  fail "sim.txt is not the printed summary"
+[ "$(grep -cE '^ +(4|12) +(static_robot|static_edge|static_cloud|ilp|ilp_nocloud) ' "$work/out/sim.txt")" = 10 ] ||
+  fail "sim.txt lacks the table's rows"
 
 python3 - "$work/out/sim.csv" <<'EOF'
 import csv, sys

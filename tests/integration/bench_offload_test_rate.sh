@@ -21,6 +21,11 @@ fail() { echo "FAIL: $*"; exit 1; }
   { cat "$work/stderr"; fail "bench-faults failed"; }
 cat "$work/stdout"
 ip netns list | grep -q "^$name-" && fail "testbed namespaces left behind"
+# sim-faults.txt is the table as printed: the header, the baseline's row and the fault's.
+sed -n '/^fogslam bench-faults: /,$p' "$work/stdout" | cmp -s - "$work/out/sim-faults.txt" ||
+  fail "sim-faults.txt is not the printed table"
+grep -qE '^ *baseline +[0-9]+ ' "$work/out/sim-faults.txt" && grep -qE '^ *rate +[0-9]+ ' "$work/out/sim-faults.txt" ||
+  fail "sim-faults.txt lacks the baseline's or the fault's row"
 
 python3 - "$work/out/sim-faults.csv" "$work/out/runs/sim/faults-rate-30/summary.json" <<'PY'
 import csv, json, sys
