@@ -128,6 +128,29 @@ class CountingPolicy : public fogslam_offload::PolicyInterface {
   std::unique_ptr<fogslam_offload::PolicyInterface> ilp_;
 };
 
+// The three tiers of a run in this process (edge, cloud-1, robot), started.
+struct ThreeTiers {
+  ThreeTiers(const TierConfig& e, TierOptions eo, const TierConfig& c, const TierConfig& r,
+             TierOptions ro)
+      : edge(CreateTier(e, std::move(eo))),
+        cloud(CreateTier(c)),
+        robot(CreateTier(r, std::move(ro))) {
+    edge->Start();
+    cloud->Start();
+    robot->Start();
+  }
+  // Each run ends with exit code 0; then the tiers are destroyed (their threads joined).
+  void WaitAndDestroy() {
+    EXPECT_EQ(edge->Wait(), 0);
+    EXPECT_EQ(robot->Wait(), 0);
+    EXPECT_EQ(cloud->Wait(), 0);
+    edge.reset();
+    robot.reset();
+    cloud.reset();
+  }
+  std::unique_ptr<TierInterface> edge, cloud, robot;
+};
+
 TEST(Tier, ThreeTiersInOneProcessWithPushedScans) {
   TempDir dir;
   constexpr int kScans = 150, kParticles = 10;
@@ -180,23 +203,13 @@ TEST(Tier, ThreeTiersInOneProcessWithPushedScans) {
     std::lock_guard<std::mutex> lock(mutex);
     robot_estimates.push_back(e);
   };
-  auto edge_tier = CreateTier(edge, std::move(eo));
-  auto cloud_tier = CreateTier(cloud);
-  auto robot_tier = CreateTier(robot, std::move(ro));
-  edge_tier->Start();
-  cloud_tier->Start();
-  robot_tier->Start();
+  ThreeTiers tiers(edge, std::move(eo), cloud, robot, std::move(ro));
   // The robot's software pushes the log's scans while the tiers run, then says it is done.
   auto reader = fogslam_io::OpenLog(dir / "sim/sim.clf");
   fogslam_io::LaserScan s;
   for (int k = 0; k < kScans && reader->Next(&s); ++k) source->Push(s);
   source->Close();
-  EXPECT_EQ(edge_tier->Wait(), 0);
-  EXPECT_EQ(robot_tier->Wait(), 0);
-  EXPECT_EQ(cloud_tier->Wait(), 0);
-  edge_tier.reset();
-  robot_tier.reset();
-  cloud_tier.reset();
+  tiers.WaitAndDestroy();
   EXPECT_EQ(Threads(), before);
 
   for (const std::string f : {"trajectory.txt", "map.pgm", "map.bt"})
@@ -307,12 +320,7 @@ TEST(Tier, TheEdgeMapsTheBestParticleWhereverItIsHeld) {
   auto source = std::make_shared<PushScanSource>();
   TierOptions ro;
   ro.source = source;
-  auto edge_tier = CreateTier(edge, std::move(eo));
-  auto cloud_tier = CreateTier(cloud);
-  auto robot_tier = CreateTier(robot, std::move(ro));
-  edge_tier->Start();
-  cloud_tier->Start();
-  robot_tier->Start();
+  ThreeTiers tiers(edge, std::move(eo), cloud, robot, std::move(ro));
   auto reader = fogslam_io::OpenLog(dir / "sim/sim.clf");
   fogslam_io::LaserScan s;
   int pushed = 0;
@@ -330,7 +338,7 @@ TEST(Tier, TheEdgeMapsTheBestParticleWhereverItIsHeld) {
     const int64_t step = last_step;
     const size_t before = maps.size();
     lock.unlock();
-    edge_tier->RequestMap();
+    tiers.edge->RequestMap();
     lock.lock();
     ASSERT_TRUE(
         changed.wait_for(lock, std::chrono::seconds(30), [&] { return maps.size() > before; }))
@@ -346,12 +354,7 @@ TEST(Tier, TheEdgeMapsTheBestParticleWhereverItIsHeld) {
         << "the map at step " << step << " differs from " << ref << "/map.pgm";
   }
   source->Close();
-  EXPECT_EQ(edge_tier->Wait(), 0);
-  EXPECT_EQ(robot_tier->Wait(), 0);
-  EXPECT_EQ(cloud_tier->Wait(), 0);
-  edge_tier.reset();
-  robot_tier.reset();
-  cloud_tier.reset();
+  tiers.WaitAndDestroy();
   // Two maps on request and the final one, which is the run's map.pgm.
   ASSERT_EQ(maps.size(), 3u);
   EXPECT_TRUE(maps.back().final);
