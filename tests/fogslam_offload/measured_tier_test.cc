@@ -62,25 +62,6 @@ OffloadInputs Inputs(int64_t particles, const MeasuredTier& robot, const Measure
   return in;
 }
 
-// ProcessAloneS: the prior until the tier has held every particle, then the moving mean of
-// those steps only; steps in a split (slower here, as a tier sharing a host can be) move
-// ProcessS and not it.
-TEST(MeasuredTierTest, TheTimeAloneIsMeasuredOnStepsHoldingEveryParticle) {
-  MeasuredTier cloud(Options(), Prior(0.00056, 15, 0.0005, 0.001));
-  for (int s = 0; s < 30; ++s)
-    cloud.AddStep(6, 6 * 0.00071, LinkTime(6, 15, 0.0005, s), kScanBytes, ResultBytes(6), false);
-  EXPECT_NEAR(cloud.ProcessS(), 0.00071, 1e-12);
-  EXPECT_DOUBLE_EQ(cloud.ProcessAloneS(), 0.00056);
-  for (int s = 0; s < 30; ++s)
-    cloud.AddStep(10, 10 * 0.0006, LinkTime(10, 15, 0.0005, s), kScanBytes, ResultBytes(10), true);
-  EXPECT_NEAR(cloud.ProcessAloneS(), 0.0006, 1e-9);
-  EXPECT_NEAR(cloud.ProcessS(), 0.0006, 1e-6);  // a moving mean: 0.8^30 of the old left
-  for (int s = 0; s < 30; ++s)
-    cloud.AddStep(6, 6 * 0.0008, LinkTime(6, 15, 0.0005, s), kScanBytes, ResultBytes(6), false);
-  EXPECT_NEAR(cloud.ProcessS(), 0.0008, 1e-6);
-  EXPECT_NEAR(cloud.ProcessAloneS(), 0.0006, 1e-9);
-}
-
 TEST(MeasuredTierTest, PriorsUntilMeasuredThenTheMeasurements) {
   MeasuredTier cloud(Options(), Prior(0.001, 15, 0.0005, 0.001));
   EXPECT_EQ(cloud.samples(), 0);

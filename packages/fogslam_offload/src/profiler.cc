@@ -277,7 +277,6 @@ MeasuredTier::MeasuredTier(const ProfilerOptions& options, const TierPrior& prio
             return d;
           }(),
           1, 0),
-      alone_(decision_),
       trigger_(options, 1, 1) {
   auto bad = [](double v) { return !std::isfinite(v) || v < 0; };
   if (bad(prior.process_s) || bad(prior.step_overhead_s) || bad(prior.serial_s) ||
@@ -291,7 +290,7 @@ MeasuredTier::MeasuredTier(const ProfilerOptions& options, const TierPrior& prio
 }
 
 void MeasuredTier::AddStep(int64_t particles, double compute_s, double link_s, double scan_bytes,
-                           double result_bytes, bool alone) {
+                           double result_bytes) {
   if (particles <= 0 || !(scan_bytes > 0) || !(result_bytes > 0) || !std::isfinite(scan_bytes) ||
       !std::isfinite(result_bytes) || !(link_s >= 0) || !std::isfinite(link_s)) {
     throw std::invalid_argument(
@@ -302,7 +301,6 @@ void MeasuredTier::AddStep(int64_t particles, double compute_s, double link_s, d
   }
   profiler_.AddComputeSample(0, compute_s, particles);
   decision_.AddComputeSample(0, compute_s, particles);
-  if (alone) alone_.AddComputeSample(0, compute_s, particles);
   // The result message: a fixed part and one record per particle (the record's size
   // stays as last estimated; the fixed part is what remains).
   scan_bytes_ = scan_bytes;
@@ -326,10 +324,6 @@ void MeasuredTier::Idle(double weight) {
 double MeasuredTier::ProcessS() const {
   const OnlineProfiler& p = options_.decision_smoothing > 0 ? decision_ : profiler_;
   return p.ProcessingTime(0).value_or(prior_.process_s);
-}
-
-double MeasuredTier::ProcessAloneS() const {
-  return alone_.ProcessingTime(0).value_or(prior_.process_s);
 }
 
 double MeasuredTier::bandwidth_bytes_per_s() const {

@@ -281,22 +281,6 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
     names.push_back(id);
   }
   fogslam_offload::Model model = fogslam_offload::BuildModel(in);
-  // The same with each tier's time per particle when it held every particle
-  // (MeasuredTier::ProcessAloneS): what the one-tier splits a split is weighed against
-  // take. On the testbed a tier in a split shares the host with the others, and at 10
-  // particles its steps measured there were up to 27 % slower per particle than alone,
-  // which made one tier look slower than it runs (docs/results.md, intel at 10).
-  fogslam_offload::OffloadInputs alone_in = in;
-  if (per_step) {
-    for (size_t k = 0; k < names.size(); ++k) {
-      if (names[k].empty()) continue;
-      const fogslam_offload::MeasuredTier& m = Measured(names[k]);
-      if (k == 0 && have_robot)
-        alone_in.robot.process_s = m.ProcessAloneS() + m.ReturnPerParticleS();
-      else if (k >= 1)
-        alone_in.workers[k - 1].process_s = m.ProcessAloneS();
-    }
-  }
   fogslam_offload::Migration mig;
   std::vector<int64_t> from_x;
   std::string horizon_note, hold_note;
@@ -423,7 +407,7 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
       r.particles == config_.particles) {
     int used_tiers = 0;
     for (const int64_t v : r.x) used_tiers += v > 0 ? 1 : 0;
-    fogslam_offload::Model within = fogslam_offload::BuildModel(alone_in);
+    fogslam_offload::Model within = model;
     if (infeasible) within.deadline_s = 1e6;
     const double rho = model.rho;
     fogslam_offload::SolveResult best_one;
@@ -436,7 +420,7 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
       x[k] = config_.particles;
       fogslam_offload::SolveResult one = r;
       one.x = x;
-      one.makespan_s = fogslam_offload::SplitMakespan(within, x);
+      one.makespan_s = fogslam_offload::SplitMakespan(model, x);
       one.cost = fogslam_offload::SplitCost(model, x);
       one.migration_s = 0.0;
       if (after_resampling) {
@@ -598,8 +582,7 @@ std::string Coordinator::MeasureStep() {
         std::fabs(a->second - own->second) < 0.002)
       continue;
     Measured(id).AddStep(r.num_results, r.compute_s, link, scan_bytes,
-                         static_cast<double>(r.getEncodedSize()),
-                         r.num_results == config_.particles);
+                         static_cast<double>(r.getEncodedSize()));
   }
   std::string drifted;
   for (const auto& [id, w] : workers_) {

@@ -150,20 +150,14 @@ class MeasuredTier {
   MeasuredTier(const ProfilerOptions& options, const TierPrior& prior);
 
   // scan_bytes: the scan sent to the tier; result_bytes: its result message holding
-  // `particles` particle results; alone: the tier held every particle of the run. Throws
-  // std::invalid_argument on bad values.
+  // `particles` particle results. Throws std::invalid_argument on bad values.
   void AddStep(int64_t particles, double compute_s, double link_s, double scan_bytes,
-               double result_bytes, bool alone = false);
+               double result_bytes);
   // One step with no particles on the tier: decays towards the prior with `weight`.
   void Idle(double weight);
 
   // Per particle: process time and the result bytes' transfer.
   double ProcessS() const;
-  // Per particle, process time on the steps where the tier held every particle (the same
-  // moving mean as ProcessS's), the prior's until there was one: what holding them all
-  // would take. Where tiers share a host (the testbed) a tier's steps in a split can be
-  // slower than alone, and ProcessS then overstates a one-tier step.
-  double ProcessAloneS() const;
   double ReturnPerParticleS() const;
   // Per step when used: the scan's transfer, the result message's fixed part, the rest.
   double StepSendS() const;
@@ -183,7 +177,6 @@ class MeasuredTier {
   TierPrior prior_;
   OnlineProfiler profiler_;
   OnlineProfiler decision_;  // compute samples only, at decision_smoothing (when > 0)
-  OnlineProfiler alone_;     // the same, of the steps holding every particle
   RedecideTrigger trigger_;
   int64_t samples_ = 0;
   // Sizes last seen: the scan, a result message's fixed part, one particle's result.
