@@ -32,12 +32,14 @@ bool CountOk(const Model& m, int k, int64_t n) {
 
 double Time(const Model& m, const std::vector<int64_t>& x) {
   double t = 0, serial = 0;
+  int used = 0;
   for (size_t k = 0; k < x.size(); ++k) {
     if (x[k] <= 0) continue;
     t = std::max(t, m.tiers[k].fixed_s + static_cast<double>(x[k]) * m.tiers[k].time_s);
     serial += m.tiers[k].serial_s;
+    ++used;
   }
-  return t + serial;
+  return used >= 2 ? t + serial : t;  // H_k only in a split over two or more tiers
 }
 
 double Move(const Model& m, const Migration* mig, const std::vector<int64_t>& x) {
@@ -235,7 +237,8 @@ TEST(FixedTermsTest, NoSplitBeatsTheSolversObjective) {
         const double obj = SplitCost(m, x) + m.rho * SplitMakespan(m, x);
         ASSERT_GE(obj, r.objective - 1e-12 * std::fabs(r.objective))
             << "instance " << i << " split " << a << "/" << b;
-        // SplitMakespan charges F_k and H_k only where x_k > 0.
+        // SplitMakespan charges F_k only where x_k > 0, and H_k only there and only when
+        // two or more tiers are used.
         ASSERT_DOUBLE_EQ(SplitMakespan(m, x), Time(m, x));
       }
     }
@@ -301,7 +304,8 @@ TEST(FixedTermsTest, OptionalKeysParseAndRoundTrip) {
 }
 
 // Measured-like numbers (intel, docs/results.md): Pr 2.6, Pe 1.4, Pc 0.84 ms per particle;
-// a tier's step costs about 1 ms alone and a few ms more per tier when several are used.
+// a tier's step costs about 1 ms alone and a few ms more per tier when several are used
+// (the serial term, charged only to a split over two or more tiers).
 // At 10 particles the paper's model splits (every tier gets a few), with the per-step
 // terms one tier takes all; at 120 a split still wins.
 TEST(FixedTermsTest, FixedTermsMakeOneTierWinAtSmallCounts) {
@@ -336,7 +340,8 @@ TEST(FixedTermsTest, FixedTermsMakeOneTierWinAtSmallCounts) {
   const SolveResult fixed = Solve(BuildModel(in));
   ASSERT_EQ(fixed.status, SolveStatus::kOptimal);
   EXPECT_EQ(fixed.x, (std::vector<int64_t>{0, 0, 10}));
-  EXPECT_NEAR(fixed.makespan_s, 0.001 + 10 * 0.00086 + 0.0035, 1e-12);
+  // One tier is not charged its serial term: its block is its own finish.
+  EXPECT_NEAR(fixed.makespan_s, 0.001 + 10 * 0.00086, 1e-12);
 
   in.particles = 120;
   const SolveResult large = Solve(BuildModel(in));
@@ -344,7 +349,7 @@ TEST(FixedTermsTest, FixedTermsMakeOneTierWinAtSmallCounts) {
   used = 0;
   for (int64_t v : large.x) used += v > 0;
   EXPECT_EQ(used, 3) << "at 120 every tier is used";
-  EXPECT_LT(large.makespan_s, 0.001 + 120 * 0.00086 + 0.0035);
+  EXPECT_LT(large.makespan_s, 0.001 + 120 * 0.00086);
 }
 
 // A fixed term larger than the deadline rules the tier out, however few its particles.

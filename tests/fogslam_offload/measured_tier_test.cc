@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include "fogslam_offload/model.h"
@@ -190,6 +191,72 @@ TEST(MeasuredTierTest, IdleTierDecaysTowardsItsPrior) {
   for (int s = 0; s < 100; ++s) cloud.Idle(0.05);
   EXPECT_NEAR(cloud.PredictStepS(20), prior, 0.05 * (slow - prior) + 1e-4);
   EXPECT_THROW(cloud.Idle(0), std::invalid_argument);
+}
+
+// How heavy the steps are against the priors: the geometric mean over the busy tiers,
+// clamped; nothing to go by (or the clamp at 1) is 1; bad pairs are skipped.
+TEST(MeasuredTierTest, WorkScaleIsTheBusyTiersGeometricMeanClamped) {
+  EXPECT_DOUBLE_EQ(WorkScale({}, 2.0), 1.0);
+  EXPECT_NEAR(WorkScale({{0.0018, 0.001}}, 2.0), 1.8, 1e-12);
+  EXPECT_NEAR(WorkScale({{0.002, 0.001}, {0.0045, 0.0025}}, 3.0), std::sqrt(2.0 * 1.8), 1e-12);
+  EXPECT_DOUBLE_EQ(WorkScale({{0.005, 0.001}}, 2.0), 2.0);
+  EXPECT_DOUBLE_EQ(WorkScale({{0.0001, 0.001}}, 2.0), 0.5);
+  EXPECT_DOUBLE_EQ(WorkScale({{0.0018, 0.001}}, 1.0), 1.0);
+  EXPECT_NEAR(WorkScale({{0.0018, 0.001}, {NAN, 0.001}, {0.001, 0.0}}, 2.0), 1.8, 1e-12);
+}
+
+// mit-killian at 20 particles (docs/results.md): every particle on the cloud, whose first
+// steps run 1.8 times its prior (the log's first scans are heavier for every tier: the
+// static runs' edge and robot were about 2 times slower there too). With the idle edge
+// and robot at their priors, the heavier steps are charged to the cloud alone and a split
+// looks 35 % ahead of it; priced at their priors times the busy tier's scale the model
+// sees what it would see with every tier measured on those steps (every process time at
+// 1.8 times its prior): the same split and a smaller gain. An idle tier measured before
+// decays towards its prior times the scale.
+TEST(MeasuredTierTest, IdleTiersAtTheBusyTiersWorkScale) {
+  const TierPrior pr = Prior(0.0021, 100, 0.0006, 0.001), pe = Prior(0.00093, 1000, 0.0003, 0.001),
+                  pc = Prior(0.00043, 15, 0.0, 0.001);
+  MeasuredTier robot(Options(), pr), edge(Options(), pe), cloud(Options(), pc);
+  // The best split and its modelled gain over cloud-only, as a fraction of cloud-only.
+  auto solve = [](const OffloadInputs& in) {
+    const Model m = BuildModel(in);
+    const SolveResult r = Solve(m);
+    const double one = SplitMakespan(m, {0, 0, in.particles});
+    return std::make_pair(r.x, (one - r.makespan_s) / one);
+  };
+  for (int s = 0; s < 10; ++s)
+    cloud.AddStep(20, 20 * 1.8 * 0.00043, LinkTime(20, 15, 0.0, s), kScanBytes, ResultBytes(20));
+  for (int s = 0; s < 10; ++s) {
+    robot.Idle(0.05);
+    edge.Idle(0.05);
+  }
+  const auto at_priors = solve(Inputs(20, robot, edge, cloud));
+  EXPECT_GT(at_priors.second, 0.3) << "idle tiers at their priors";
+
+  const double scale = WorkScale({{cloud.ProcessS(), cloud.PriorProcessS()}}, 2.0);
+  EXPECT_NEAR(scale, 1.8, 1e-9);
+  robot.Idle(0.05, scale);
+  edge.Idle(0.05, scale);
+  EXPECT_NEAR(edge.ProcessS(), 1.8 * 0.00093, 1e-12);
+  EXPECT_NEAR(robot.ProcessS(), 1.8 * 0.0021, 1e-12);
+  const OffloadInputs scaled_in = Inputs(20, robot, edge, cloud);
+  const auto scaled = solve(scaled_in);
+  OffloadInputs heavier = scaled_in;  // every tier measured on the heavier steps
+  heavier.robot.process_s = 1.8 * 0.0021 + scaled_in.robot.process_s - robot.ProcessS();
+  heavier.workers[0].process_s = 1.8 * 0.00093;
+  heavier.workers[1].process_s = 1.8 * 0.00043;
+  const auto all_measured = solve(heavier);
+  EXPECT_EQ(scaled.first, all_measured.first);
+  EXPECT_NEAR(scaled.second, all_measured.second, 1e-6);
+  EXPECT_LT(scaled.second, at_priors.second - 0.1);
+
+  MeasuredTier measured(Options(), pe);
+  for (int s = 0; s < 10; ++s)
+    measured.AddStep(5, 5 * 0.003, LinkTime(5, 1000, 0.0003, s), kScanBytes, ResultBytes(5));
+  for (int s = 0; s < 200; ++s) measured.Idle(0.05, 1.5);
+  EXPECT_NEAR(measured.ProcessS(), 1.5 * 0.00093, 1e-7);  // 0.95^200 of the gap left
+  EXPECT_THROW(measured.Idle(0.05, 0.0), std::invalid_argument);
+  EXPECT_THROW(measured.Idle(0.05, NAN), std::invalid_argument);
 }
 
 }  // namespace

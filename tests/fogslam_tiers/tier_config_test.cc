@@ -127,7 +127,7 @@ TEST(TierConfig, MigrationChargeKeys) {
   const TierConfig d;
   EXPECT_EQ(d.broker_drift_min_gain, 0.1);
   EXPECT_EQ(d.broker_replay_insert_fraction, 0.15);
-  EXPECT_EQ(d.broker_split_min_gain, 0.1);
+  EXPECT_EQ(d.broker_split_min_gain, 0.05);
   EXPECT_TRUE(d.edge_async_step);
   EXPECT_FALSE(d.replay_recompute);
   fogslam_test::TempDir dir;

@@ -135,6 +135,15 @@ assert ("every scan placed as cloud-only" in mark) == (slower and cloud_only), (
 pairs = zip(rows["static_cloud"]["run_means_ms"].split(), rows["ilp"]["run_means_ms"].split())
 k = sum(1 for c, b in pairs if float(b) > float(c))
 assert ("in %d of 2 rounds" % k in mark) == slower, (row.group(0), k)
+# ... and the speed-up paired by round with its 95 % t interval (1 degree of freedom).
+import math, statistics
+lr = [math.log(float(c) / float(b)) for c, b in
+      zip(rows["static_cloud"]["run_means_ms"].split(), rows["ilp"]["run_means_ms"].split())]
+h = 12.706 * statistics.stdev(lr) / math.sqrt(2)
+ci = "paired %.2f×, 95 %% CI %.2f–%.2f" % (math.exp(statistics.mean(lr)),
+                                          math.exp(statistics.mean(lr) - h),
+                                          math.exp(statistics.mean(lr) + h))
+assert (ci in mark) == slower, (row.group(0), ci)
 # Placed as cloud-only on every scan: the line under the table compares the runs pair by pair.
 import math, statistics
 logs_r = [math.log(float(b) / float(c)) for c, b in

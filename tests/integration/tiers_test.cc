@@ -280,8 +280,8 @@ TEST_F(TiersTest, TwoCloudWorkersMigrateByReplayRecomputed) {
 }
 
 // The start split comes from the priors alone (deterministic): at 10 particles they model
-// cloud 8 / robot 2 about 2 % faster than the cloud alone. broker_split_min_gain decides
-// whether that is worth a split.
+// a split a little faster than the cloud alone (by less than 50 %). broker_split_min_gain
+// decides whether that is worth a split.
 TEST_F(TiersTest, ASplitNeedsAClearModelledGain) {
   auto start_tiers = [](const std::string& summary) {
     std::smatch m;

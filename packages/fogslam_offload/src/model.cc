@@ -373,12 +373,15 @@ double SplitCost(const Model& model, const std::vector<int64_t>& x) {
 
 double SplitMakespan(const Model& model, const std::vector<int64_t>& x) {
   double t = 0.0, serial = 0.0;
+  int used = 0;
   for (size_t k = 0; k < model.tiers.size(); ++k) {
     if (x[k] <= 0) continue;
     t = std::max(t, model.tiers[k].fixed_s + static_cast<double>(x[k]) * model.tiers[k].time_s);
     serial += model.tiers[k].serial_s;
+    ++used;
   }
-  return t + serial;
+  // H_k is the wait for the slowest of several tiers: one tier's block is its own finish.
+  return used >= 2 ? t + serial : t;
 }
 
 }  // namespace fogslam_offload

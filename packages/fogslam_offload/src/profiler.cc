@@ -314,16 +314,34 @@ void MeasuredTier::AddStep(int64_t particles, double compute_s, double link_s, d
   ++samples_;
 }
 
-void MeasuredTier::Idle(double weight) {
+void MeasuredTier::Idle(double weight, double work_scale) {
+  if (!(work_scale > 0) || !std::isfinite(work_scale))
+    throw std::invalid_argument("MeasuredTier::Idle: work_scale must be finite and > 0, got " +
+                                Num(work_scale));
+  work_scale_ = work_scale;
   const double bytes = scan_bytes_ + result_header_bytes_ + result_per_particle_bytes_;
-  profiler_.DecayCompute(0, prior_.process_s, weight);
-  decision_.DecayCompute(0, prior_.process_s, weight);
+  profiler_.DecayCompute(0, prior_.process_s * work_scale, weight);
+  decision_.DecayCompute(0, prior_.process_s * work_scale, weight);
   profiler_.DecayTransfer(0, bytes, bytes / prior_.bandwidth_bytes_per_s, weight);
 }
 
 double MeasuredTier::ProcessS() const {
   const OnlineProfiler& p = options_.decision_smoothing > 0 ? decision_ : profiler_;
-  return p.ProcessingTime(0).value_or(prior_.process_s);
+  return p.ProcessingTime(0).value_or(prior_.process_s * work_scale_);
+}
+
+double WorkScale(const std::vector<std::pair<double, double>>& busy, double max_scale) {
+  if (!(max_scale > 1.0) || !std::isfinite(max_scale)) return 1.0;
+  double sum = 0.0;
+  int n = 0;
+  for (const auto& [estimate, prior] : busy) {
+    if (!(estimate > 0) || !(prior > 0) || !std::isfinite(estimate) || !std::isfinite(prior))
+      continue;
+    sum += std::log(estimate / prior);
+    ++n;
+  }
+  if (n == 0) return 1.0;
+  return std::clamp(std::exp(sum / n), 1.0 / max_scale, max_scale);
 }
 
 double MeasuredTier::bandwidth_bytes_per_s() const {

@@ -161,6 +161,7 @@ ParamTable TierTable(fogslam_tiers::TierConfig* c) {
   t.AddDouble("broker_serial_s", &c->broker_serial_s);
   t.AddDouble("broker_edge_serial_s", &c->broker_edge_serial_s);
   t.AddDouble("broker_idle_decay", &c->broker_idle_decay);
+  t.AddDouble("broker_work_scale_max", &c->broker_work_scale_max);
   t.AddDouble("broker_drift_fraction", &c->broker_drift_fraction);
   t.AddDouble("broker_drift_min_gain", &c->broker_drift_min_gain);
   t.AddDouble("broker_drift_min_gain_s", &c->broker_drift_min_gain_s);

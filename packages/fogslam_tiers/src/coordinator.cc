@@ -497,8 +497,24 @@ std::map<std::string, int64_t> Coordinator::Decide(const std::string& reason,
   char model_ms[320];
   std::snprintf(model_ms, sizeof(model_ms), " [model %.1f ms%s%s]", 1000.0 * r.makespan_s,
                 per_tier.c_str(), infeasible ? ", infeasible under the deadline" : "");
+  // Tiers that held no particles were priced at their priors times the busy tiers' work.
+  std::string scale_note;
+  if (config_.broker_model == "per_step" && std::fabs(work_scale_ - 1.0) >= 0.005) {
+    std::string idle;
+    for (const auto& [id, w] : workers_) {
+      if (!w.alive || w.role.empty()) continue;
+      auto s = split_.find(id);
+      if (s == split_.end() || s->second <= 0) idle += (idle.empty() ? "" : ", ") + id;
+    }
+    if (!idle.empty()) {
+      char buf[96];
+      std::snprintf(buf, sizeof(buf), "; idle at %.2f× their priors: ", work_scale_);
+      scale_note = buf + idle;
+    }
+  }
   events_.push_back("step " + std::to_string(step_) + ": decision (" + reason + ", " + used +
-                    "): " + text + model_ms + hold_note + horizon_note + one_tier_note);
+                    "): " + text + model_ms + hold_note + horizon_note + one_tier_note +
+                    scale_note);
   return split;
 }
 
@@ -584,12 +600,22 @@ std::string Coordinator::MeasureStep() {
     Measured(id).AddStep(r.num_results, r.compute_s, link, scan_bytes,
                          static_cast<double>(r.getEncodedSize()));
   }
+  // The tiers holding particles say how heavy this stretch of the log is against their
+  // priors; a tier holding none is priced at its prior times that (broker_work_scale_max).
+  std::vector<std::pair<double, double>> busy;
+  for (const auto& [id, w] : workers_) {
+    if (!w.alive || w.role.empty() || !w.measured || w.measured->samples() == 0) continue;
+    auto s = split_.find(id);
+    if (s != split_.end() && s->second > 0)
+      busy.emplace_back(w.measured->ProcessS(), w.measured->PriorProcessS());
+  }
+  work_scale_ = fogslam_offload::WorkScale(busy, config_.broker_work_scale_max);
   std::string drifted;
   for (const auto& [id, w] : workers_) {
     if (!w.alive || w.role.empty()) continue;
     auto s = split_.find(id);
     if (s == split_.end() || s->second <= 0) {
-      Measured(id).Idle(config_.broker_idle_decay);
+      Measured(id).Idle(config_.broker_idle_decay, work_scale_);
       continue;
     }
     if (w.measured && w.measured->Drifted()) {

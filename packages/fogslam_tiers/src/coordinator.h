@@ -185,6 +185,7 @@ class Coordinator {
   // The last Decide's model makespan of the split it started from (`natural`), of its own
   // split, and its (amortised) migration time: a drift re-decision needs a real gain.
   double decided_from_s_ = 0.0, decided_makespan_s_ = 0.0, decided_migration_s_ = 0.0;
+  double work_scale_ = 1.0;  // the idle tiers' prior scale (MeasureStep, WorkScale)
   // Migrations rebuilt by replay stall the receiver's next step: the replay seconds the
   // last plan was expected to cost each destination, and the measured/expected ratio
   // (moving, 1 at first) that scales the broker's replay charge for that tier.

@@ -124,6 +124,9 @@ std::vector<std::string> TierConfig::Validate() const {
     e.push_back("broker_model: must be per_step or paper, got '" + broker_model + "'");
   if (!(broker_idle_decay > 0.0 && broker_idle_decay <= 1.0))
     e.push_back("broker_idle_decay: must be in (0, 1], got " + std::to_string(broker_idle_decay));
+  if (!(broker_work_scale_max >= 1.0 && broker_work_scale_max <= 100.0))
+    e.push_back("broker_work_scale_max: must be in [1, 100], got " +
+                std::to_string(broker_work_scale_max));
   if (!(broker_drift_min_gain >= 0.0 && broker_drift_min_gain < 1.0))
     e.push_back("broker_drift_min_gain: must be in [0, 1), got " +
                 std::to_string(broker_drift_min_gain));
@@ -334,6 +337,8 @@ TierConfig LoadTierConfig(const std::string& path) {
       dbl(&c.broker_edge_serial_s);
     else if (k == "broker_idle_decay")
       dbl(&c.broker_idle_decay);
+    else if (k == "broker_work_scale_max")
+      dbl(&c.broker_work_scale_max);
     else if (k == "broker_drift_fraction")
       dbl(&c.broker_drift_fraction);
     else if (k == "broker_drift_min_gain")
@@ -402,6 +407,7 @@ std::string TierConfigToText(const TierConfig& c) {
     << "\nbroker_serial_s = " << c.broker_serial_s
     << "\nbroker_edge_serial_s = " << c.broker_edge_serial_s
     << "\nbroker_idle_decay = " << c.broker_idle_decay
+    << "\nbroker_work_scale_max = " << c.broker_work_scale_max
     << "\nbroker_drift_fraction = " << c.broker_drift_fraction
     << "\nbroker_drift_min_gain = " << c.broker_drift_min_gain
     << "\nbroker_drift_min_gain_s = " << c.broker_drift_min_gain_s

@@ -38,9 +38,10 @@ struct PaperInputs {
   double robot_step_s = 0.0;  // Fr
   double edge_step_s = 0.0;   // Fe
   double cloud_step_s = 0.0;  // Fc
-  // Each tier's serial time per step when it holds particles (the coordinator forwards to
-  // and gathers from one tier after another): added to the makespan, summed over the
-  // tiers used, instead of overlapping with the others.
+  // Each tier's serial time per step when it holds particles in a split over two or more
+  // tiers (the wait for the slowest of several tiers whose step times jitter): added to
+  // the makespan, summed over the tiers used, instead of overlapping with the others. A
+  // split on one tier is not charged it: its block is its own finish (docs/offload.md).
   double robot_serial_s = 0.0;  // Hr
   double edge_serial_s = 0.0;   // He
   double cloud_serial_s = 0.0;  // Hc
@@ -132,14 +133,14 @@ struct Tier {
   TierKind kind = TierKind::kRobot;
   double time_s = 0.0;    // T_k: Pr, Te or Tc, per particle
   double fixed_s = 0.0;   // F_k: per step when x_k > 0, overlaps (the extension; 0 in the paper)
-  double serial_s = 0.0;  // H_k: per step when x_k > 0, added (the extension; 0 in the paper)
+  double serial_s = 0.0;  // H_k: per step when x_k > 0 in a split over >= 2 tiers, added
   double cost = 0.0;      // W_k: Er, We or Wc
   bool available = true;
   std::vector<Budget> budgets;
 };
 
 // minimise sum_k cost_k x_k + rho * (max_{k: x_k > 0} (fixed_k + time_k x_k)
-//                                    + sum_{k: x_k > 0} serial_k)
+//                                    + [two or more x_k > 0] sum_{k: x_k > 0} serial_k)
 // s.t. sum_k x_k = particles, x_k integer >= 0, each budget of tier k holds,
 //      fixed_k + time_k * x_k <= deadline_s for every k with x_k > 0, x_k = 0 when tier
 //      k is unavailable.
@@ -177,7 +178,7 @@ bool HasFixedTerms(const Model& model);
 
 // The objective terms of a split (no feasibility check). The makespan is
 // max over tiers with x_k > 0 of fixed_k + x_k * time_k, plus serial_k of every such
-// tier (0 for an empty split).
+// tier when there are two or more of them (0 for an empty split).
 double SplitCost(const Model& model, const std::vector<int64_t>& x);
 double SplitMakespan(const Model& model, const std::vector<int64_t>& x);
 

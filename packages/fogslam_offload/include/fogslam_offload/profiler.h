@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "fogslam_offload/model.h"
@@ -153,8 +154,12 @@ class MeasuredTier {
   // `particles` particle results. Throws std::invalid_argument on bad values.
   void AddStep(int64_t particles, double compute_s, double link_s, double scan_bytes,
                double result_bytes);
-  // One step with no particles on the tier: decays towards the prior with `weight`.
-  void Idle(double weight);
+  // One step with no particles on the tier: decays towards the prior times `work_scale`
+  // with `weight`; until the tier has been measured its process time is the prior times
+  // the last `work_scale` (WorkScale: how heavy the log's scans are for the busy tiers
+  // against their priors). Throws std::invalid_argument on a weight outside (0, 1] or a
+  // scale that is not finite and > 0.
+  void Idle(double weight, double work_scale = 1.0);
 
   // Per particle: process time and the result bytes' transfer.
   double ProcessS() const;
@@ -164,6 +169,7 @@ class MeasuredTier {
   double StepReturnS() const;
   double StepOverheadS() const;
   double SerialS() const { return prior_.serial_s; }
+  double PriorProcessS() const { return prior_.process_s; }
   // What ProcessS..StepOverheadS predict for a step of `particles` particles.
   double PredictStepS(int64_t particles) const;
   int64_t samples() const { return samples_; }
@@ -179,9 +185,19 @@ class MeasuredTier {
   OnlineProfiler decision_;  // compute samples only, at decision_smoothing (when > 0)
   RedecideTrigger trigger_;
   int64_t samples_ = 0;
+  double work_scale_ = 1.0;  // the last Idle()'s: the prior's scale while unmeasured
   // Sizes last seen: the scan, a result message's fixed part, one particle's result.
   double scan_bytes_ = 1000.0, result_header_bytes_ = 100.0, result_per_particle_bytes_ = 41.0;
 };
+
+// How much heavier (above 1) or lighter the steps are now than the priors say, from the
+// tiers that hold particles: the geometric mean of their process time over their prior's,
+// each pair (estimate, prior) in seconds per particle, clamped to [1 / max_scale,
+// max_scale]. The tiers run the same filter on the same scans, so a stretch of the log
+// that costs one tier more costs the others about as much more (docs/offload.md, "Idle
+// tiers"). 1 with no pairs or max_scale <= 1; a pair with a value not finite and > 0 is
+// skipped.
+double WorkScale(const std::vector<std::pair<double, double>>& busy, double max_scale);
 
 // The per-step model's inputs of one tier from its measurements: process time (the robot:
 // plus its results' transfer per particle, which RobotInputs has no field for), per-particle

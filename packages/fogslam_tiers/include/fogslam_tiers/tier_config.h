@@ -88,6 +88,10 @@ struct TierConfig {
                                           //   worker (3 ms before it stepped on a thread
                                           //   of its own; docs/offload.md)
   double broker_idle_decay = 0.05;        // broker_idle_decay: per step, towards the prior
+  // broker_work_scale_max: a tier holding no particles is priced at its prior times how
+  // much heavier the busy tiers' steps are than their priors, clamped to [1/max, max];
+  // 1: at its prior (docs/offload.md, "Idle tiers").
+  double broker_work_scale_max = 2.0;
   double broker_drift_fraction = 0.2;     // broker_drift_fraction: re-decide on this drift
   // broker_drift_min_gain: a drift re-decision moves particles only when the modelled
   // makespan falls by at least this fraction, the moves' amortised cost included.
@@ -126,7 +130,7 @@ struct TierConfig {
   // this fraction. A split waits every step for the slowest of its tiers, whose step
   // times jitter independently, and coordinates them; one tier does neither, and the
   // model prices neither.
-  double broker_split_min_gain = 0.1;
+  double broker_split_min_gain = 0.05;
   // broker_replay_insert_fraction: inserting one scan into a map, as a fraction of one
   // particle step (the broker's charge for a migration rebuilt by replay; the filter's
   // profile has insertion at 13-15 % of a step).
