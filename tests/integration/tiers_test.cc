@@ -305,6 +305,20 @@ TEST_F(TiersTest, ASplitNeedsAClearModelledGain) {
     // The replay charge's insert fraction was measured (step 5), never below the prior.
     EXPECT_NE(summary.find("step 5: replay insert fraction"), std::string::npos) << summary;
     EXPECT_GE(JsonNumber(summary, "replay_insert_fraction"), 0.15) << summary;
+    // The factors learnt from measured replay stalls are reported, within their clamp.
+    {
+      std::smatch m;
+      ASSERT_TRUE(std::regex_search(summary, m, std::regex("\"replay_scales\": *\\{([^}]*)\\}")))
+          << summary;
+      const std::string body = m[1].str();
+      const std::regex kv("\"[a-z0-9_-]+\": *([0-9.eE+-]+)");
+      for (auto it = std::sregex_iterator(body.begin(), body.end(), kv);
+           it != std::sregex_iterator(); ++it) {
+        const double v = std::stod((*it)[1].str());
+        EXPECT_GE(v, 0.25) << body;
+        EXPECT_LE(v, 20.0) << body;
+      }
+    }
     const bool taken = summary.find(
                            "step -1: decision (start, ilp): cloud=10 edge=0 robot=0 "
                            "[model") != std::string::npos;

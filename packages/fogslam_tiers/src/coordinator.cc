@@ -1242,8 +1242,10 @@ void Coordinator::WriteOutputs() {
       .Add("config",
            config_.filter_config.empty() ? std::string("(defaults)") : config_.filter_config);
   fogslam_io::WriteFileAtomically(config_.out_dir + "/stats.json", stats.str() + "\n");
-  fogslam_io::JsonObject summary, split;
+  fogslam_io::JsonObject summary, split, replay_scales;
   for (const auto& [w, n] : split_) split.Add(w, n);
+  // The per-tier factor learnt from measured replay stalls (1 until a stall is measured).
+  for (const auto& [w, v] : replay_scale_) replay_scales.Add(w, v);
   std::string events;
   for (const auto& e : events_) events += (events.empty() ? "" : "; ") + e;
   summary.Add("policy", config_.policy)
@@ -1275,6 +1277,7 @@ void Coordinator::WriteOutputs() {
       .Add("one_tier_kept", one_tier_kept_)
       .Add("replay_insert_fraction",
            insert_fraction_ > 0.0 ? insert_fraction_ : config_.broker_replay_insert_fraction)
+      .Add("replay_scales", replay_scales)
       .Add("infeasible_decisions", infeasible_decisions_)
       .Add("tiers_lost", tiers_lost_)
       .Add("retransmissions", lcm_->retransmissions())
