@@ -405,6 +405,34 @@ TEST(CarmenReader, SideAndAngularOffsetParams) {
   EXPECT_EQ(scans[0].laser_offset.theta, 0.3);
 }
 
+TEST(CarmenReader, FieldOfViewParamSetsTheFlaserBeamAngles) {
+  TempDir dir;
+  const std::string path = dir / "log.clf";
+  // 180 degrees until PARAM laser_front_laser_fov says otherwise; from then on beam 0 at
+  // -fov/2, step fov/n (even n) or fov/(n-1) (odd n).
+  WriteFile(path,
+            "FLASER 4 1 1 1 1 0 0 0 0 0 0 1.0 host 0\n"
+            "PARAM laser_front_laser_fov 270 nohost 0\n"
+            "FLASER 4 1 1 1 1 0 0 0 0 0 0 2.0 host 0\n"
+            "FLASER 5 1 1 1 1 1 0 0 0 0 0 0 3.0 host 0\n");
+  LogInfo info;
+  const auto scans = ReadAll(path, {}, &info);
+  ASSERT_EQ(scans.size(), 3u);
+  EXPECT_EQ(scans[0].angle_min_rad, -M_PI / 2);
+  EXPECT_EQ(scans[0].angle_increment_rad, M_PI / 4);
+  const double fov = 1.5 * M_PI;
+  EXPECT_DOUBLE_EQ(info.front_laser_fov_rad, fov);
+  EXPECT_DOUBLE_EQ(scans[1].angle_min_rad, -fov / 2);
+  EXPECT_DOUBLE_EQ(scans[1].angle_increment_rad, fov / 4);
+  EXPECT_DOUBLE_EQ(scans[2].angle_min_rad, -fov / 2);
+  EXPECT_DOUBLE_EQ(scans[2].angle_increment_rad, fov / 4);  // 5 beams: both ends included
+  // Without the PARAM a log says nothing about its field of view.
+  const std::string plain = dir / "plain.clf";
+  WriteFile(plain, "FLASER 2 1 1 0 0 0 0 0 0 1.0 host 0\n");
+  ReadAll(plain, {}, &info);
+  EXPECT_EQ(info.front_laser_fov_rad, 0.0);
+}
+
 TEST(CarmenReader, LaserPoseDisagreeingWithParamKeepsTheLinesOwnOffset) {
   TempDir dir;
   const std::string path = dir / "log.clf";
@@ -523,6 +551,9 @@ TEST(CarmenReaderErrors, BadBeamCountAndParam) {
   const std::string param = dir / "param.clf";
   WriteFile(param, "PARAM robot_front_laser_max abc nohost 0\n");
   ExpectLogError(param, 1, "not a number: 'abc'");
+  const std::string fov = dir / "fov.clf";
+  WriteFile(fov, "PARAM laser_front_laser_fov 400 nohost 0\n");
+  ExpectLogError(fov, 1, "laser_front_laser_fov must be in (0, 360]");
   const std::string robot = dir / "robot.clf";
   WriteFile(robot, "ROBOTLASER1 0 -1.5 3.0 0.75 5.0 0.01 0 5 1 2 5 6 7 0 0 0 0 1.0 host 0\n");
   ExpectLogError(robot, 1, "ROBOTLASER1: expected");

@@ -13,7 +13,10 @@
 //
 // Beam geometry. FLASER stores no field of view: 180 degrees with beam 0 at -90 degrees
 // (SICK LMS), step pi/n for an even n (180 -> 1 deg, 360 -> 0.5 deg), pi/(n-1) for an
-// odd n (181, 361: both ends included). ROBOTLASER1 states start angle and resolution.
+// odd n (181, 361: both ends included). A PARAM laser_front_laser_fov line (degrees, the
+// name of CARMEN's laser module parameter) replaces the 180 for the FLASER lines after
+// it: beam 0 at -fov/2, step fov/n or fov/(n-1) the same way. ROBOTLASER1 states start
+// angle and resolution.
 // (mit-killian's relations fit this 1-degree geometry better than MRPT's pi/179 spacing
 // or a half-degree offset; mit-killian.ini.)
 //
@@ -232,8 +235,9 @@ class CarmenReader final : public LogReaderInterface {
                  "logger_timestamp");
     Number(static_cast<size_t>(n) + 10, "logger_timestamp");
     const size_t base = 2 + static_cast<size_t>(n);
-    scan->angle_min_rad = -M_PI / 2.0;
-    scan->angle_increment_rad = (n % 2 == 0) ? M_PI / n : M_PI / (n - 1);
+    const double fov = info_.front_laser_fov_rad > 0.0 ? info_.front_laser_fov_rad : M_PI;
+    scan->angle_min_rad = -fov / 2.0;
+    scan->angle_increment_rad = (n % 2 == 0) ? fov / n : fov / (n - 1);
     scan->max_range_m = flaser_max_range_m_;
     FillCommon(2, n, base, base + 3, base + 6, scan);
   }
@@ -313,6 +317,13 @@ class CarmenReader final : public LogReaderInterface {
       ParamValue(&theta);
       info_.front_laser_offset.theta = NormalizeAngle(theta);
       info_.has_front_laser_offset = true;
+    } else if (name == "laser_front_laser_fov") {
+      double fov_deg = 0.0;
+      ParamValue(&fov_deg);
+      if (!(fov_deg > 0.0 && fov_deg <= 360.0))
+        Fail("PARAM laser_front_laser_fov must be in (0, 360] degrees, got " +
+             std::string(tokens_[2]));
+      info_.front_laser_fov_rad = M_PI * (fov_deg / 180.0);
     } else if (name == "robot_front_laser_max") {
       double max_range = 0.0;
       ParamValue(&max_range);

@@ -52,6 +52,10 @@ struct LogInfo {
   // else the first ROBOTLASER1's maximum_range; MRPT maxRange; LaserScan range_max.
   // 0 when the log does not say.
   double front_laser_max_m = 0.0;
+  // CARMEN: the front laser's field of view from PARAM laser_front_laser_fov (given in
+  // degrees), which sets the beam angles of FLASER lines; 0 when the log does not say
+  // (FLASER: 180 degrees).
+  double front_laser_fov_rad = 0.0;
   // The no-return threshold given to the most recent scan, and where it came from
   // (ReaderOptions::max_range_m wins over the log, the log over the default).
   double max_range_m = kDefaultNoReturnRangeM;
