@@ -53,3 +53,8 @@ target_compile_definitions(ros_tiers_test PRIVATE FOGSLAM_DEVEL_DIR="${CATKIN_DE
   FOGSLAM_SOURCE_DIR_DEF="${CMAKE_SOURCE_DIR}")
 add_dependencies(ros_tiers_test fogslam fogslam_ros_nodelets fogslam_ros_policies
   robot_tier_node edge_tier_node cloud_tier_node)
+
+# The default filter on three small random worlds (fogslam simulate --world random | slam |
+# eval): below the divergence bound tools/bench-generalise uses.
+fogslam_add_gtest(random_worlds_test SOURCES random_worlds_test.cc LIBS fogslam_io TIMEOUT 300)
+add_dependencies(random_worlds_test fogslam)
