@@ -1,8 +1,11 @@
 #include "fogslam_rbpf/options.h"
 
 #include <gtest/gtest.h>
+#include <mrpt/config/CConfigFile.h>
 
+#include <filesystem>
 #include <fstream>
+#include <set>
 
 #include "test_util.h"
 
@@ -106,6 +109,30 @@ TEST(OptionsTest, ShippedConfigsLoadAndAreChosenByName) {
             ShippedConfigDir() + "/mit-killian.ini");
   EXPECT_EQ(ChooseConfig("/x/run3/sim.clf", ""), ShippedConfigDir() + "/sim.ini");
   EXPECT_EQ(ChooseConfig("/x/other.clf", "# CARMEN Logfile"), "");
+}
+
+// A shipped config states facts of the sensor and the log only: its [slam] section is
+// empty (every filter setting is the one default) and its [reader] keys are the ones
+// that describe how the log was recorded. A key a log seems to need beyond these is a
+// defect of the defaults.
+TEST(OptionsTest, ShippedConfigsStateOnlySensorAndLogFacts) {
+  const std::set<std::string> facts = {"odometry_lead_s", "max_range_m"};
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(ShippedConfigDir())) {
+    if (entry.path().extension() != ".ini") continue;
+    ++files;
+    const std::string path = entry.path().string();
+    mrpt::config::CConfigFile cfg(path);
+    std::vector<std::string> sections, keys;
+    cfg.getAllSections(sections);
+    for (const auto& sec : sections) EXPECT_EQ(sec, "reader") << path << ": section [" << sec << "]";
+    cfg.getAllKeys("slam", keys);
+    EXPECT_TRUE(keys.empty()) << path << ": sets filter key " << (keys.empty() ? "" : keys[0]);
+    keys.clear();
+    cfg.getAllKeys("reader", keys);
+    for (const auto& k : keys) EXPECT_TRUE(facts.count(k)) << path << ": [reader] " << k;
+  }
+  EXPECT_GE(files, 5);
 }
 
 }  // namespace

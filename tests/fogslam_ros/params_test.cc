@@ -124,8 +124,8 @@ TEST(FilterParams, ValidateFailureNamesTheParameter) {
 }
 
 // Every shipped .ini loads through the ROS loader to the same options as through
-// fogslam_rbpf::LoadOptions (so the two key tables agree on every key they use).
-TEST(FilterParams, ShippedConfigsLoadTheSameAsTheIniLoader) {
+// fogslam_rbpf::LoadOptions: the defaults, since a shipped config sets no filter key.
+TEST(FilterParams, ShippedConfigsLoadTheDefaultsThroughBothLoaders) {
   const std::string dir = fogslam_rbpf::ShippedConfigDir();
   int configs = 0;
   for (const char* name : {"intel", "aces", "fr079", "mit-killian", "sim"}) {
@@ -162,9 +162,11 @@ TEST(FilterParams, ShippedConfigsLoadTheSameAsTheIniLoader) {
         t[key] = value;
       ++keys;
     }
-    EXPECT_GT(keys, 0);
+    EXPECT_EQ(keys, 0);
     EXPECT_EQ(DumpFilterOptions(FilterOptionsFromParams(t, "/n/filter")),
               DumpFilterOptions(fogslam_rbpf::LoadOptions(path)));
+    EXPECT_EQ(DumpFilterOptions(fogslam_rbpf::LoadOptions(path)),
+              DumpFilterOptions(fogslam_rbpf::FilterOptions{}));
     ++configs;
   }
   EXPECT_EQ(configs, 5);

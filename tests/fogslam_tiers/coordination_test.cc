@@ -48,7 +48,7 @@ TEST(Coordination, PiecesReproduceFilterProcess) {
     const ProcessResult r = filter.Process(scan);
     fogslam_io::Pose2D u;
     bool first = false;
-    const bool pass = gate.Offer(scan.odom, &u, &first);
+    const bool pass = gate.Offer(scan, &u, &first);
     ASSERT_EQ(pass, r.processed) << "scan " << read;
     if (!pass) continue;
     ++processed;
@@ -105,17 +105,23 @@ TEST(Coordination, MotionGateAccumulates) {
   FilterOptions o;
   o.linear_update_m = 1.0;
   o.angular_update_rad = 0.5;
+  o.scan_odometry = false;  // the wheels' odometry as it is
   MotionGate gate(o);
   fogslam_io::Pose2D u;
   bool first = false;
-  EXPECT_TRUE(gate.Offer({0, 0, 0}, &u, &first));
+  auto at = [](double x, double y, double theta) {
+    fogslam_io::LaserScan s;
+    s.odom = {x, y, theta};
+    return s;
+  };
+  EXPECT_TRUE(gate.Offer(at(0, 0, 0), &u, &first));
   EXPECT_TRUE(first);
-  EXPECT_FALSE(gate.Offer({0.6, 0, 0}, &u, &first));
-  EXPECT_TRUE(gate.Offer({1.2, 0, 0}, &u, &first));  // 0.6 + 0.6 >= 1.0
+  EXPECT_FALSE(gate.Offer(at(0.6, 0, 0), &u, &first));
+  EXPECT_TRUE(gate.Offer(at(1.2, 0, 0), &u, &first));  // 0.6 + 0.6 >= 1.0
   EXPECT_FALSE(first);
   EXPECT_NEAR(u.x, 1.2, 1e-12);
-  EXPECT_FALSE(gate.Offer({1.2, 0, 0.3}, &u, &first));
-  EXPECT_TRUE(gate.Offer({1.2, 0, 0.6}, &u, &first));  // turned 0.6 rad
+  EXPECT_FALSE(gate.Offer(at(1.2, 0, 0.3), &u, &first));
+  EXPECT_TRUE(gate.Offer(at(1.2, 0, 0.6), &u, &first));  // turned 0.6 rad
   EXPECT_NEAR(u.theta, 0.6, 1e-12);
 }
 

@@ -13,12 +13,58 @@
 
 namespace fogslam_rbpf {
 
-MotionGate::MotionGate(const FilterOptions& options)
-    : linear_update_m_(options.linear_update_m), angular_update_rad_(options.angular_update_rad) {}
+ScanOdometry::ScanOdometry(const FilterOptions& options)
+    : options_(options), key_map_(options.resolution_m) {}
 
-bool MotionGate::Offer(const fogslam_io::Pose2D& odom, fogslam_io::Pose2D* u, bool* first) {
+void ScanOdometry::NewKeyframe(const PreparedScan& scan, const fogslam_io::Pose2D& corrected) {
+  key_map_ = TiledGrid(options_.resolution_m);
+  InsertScan(scan, fogslam_io::Pose2D{}, &key_map_);
+  key_corrected_ = corrected;
+  relative_ = fogslam_io::Pose2D{};
+}
+
+fogslam_io::Pose2D ScanOdometry::Correct(const fogslam_io::LaserScan& scan) {
+  const PreparedScan prepared = PrepareScan(scan, options_);
   if (!started_) {
     started_ = true;
+    last_raw_ = scan.odom;
+    NewKeyframe(prepared, scan.odom);
+    return scan.odom;
+  }
+  const fogslam_io::Pose2D predicted =
+      fogslam_io::Compose(relative_, fogslam_io::Between(last_raw_, scan.odom));
+  last_raw_ = scan.odom;
+  int match_beams = 0;
+  for (const auto& b : prepared.beams) match_beams += b.use_in_match;
+  ScanFit fit;
+  const fogslam_io::Pose2D match =
+      match_beams > 0 ? MatchScan(key_map_, prepared, predicted, options_, &fit) : predicted;
+  const bool held = match_beams > 0 &&
+                    fit.matched_beams >= options_.scan_odometry_min_matched * match_beams;
+  const fogslam_io::Pose2D relative = held ? match : predicted;
+  const fogslam_io::Pose2D corrected = fogslam_io::Compose(key_corrected_, relative);
+  if (!held || std::hypot(relative.x, relative.y) >= options_.scan_odometry_keyframe_m ||
+      std::fabs(relative.theta) >= options_.scan_odometry_keyframe_rad) {
+    NewKeyframe(prepared, corrected);
+  } else {
+    relative_ = relative;
+  }
+  return corrected;
+}
+
+MotionGate::MotionGate(const FilterOptions& options)
+    : linear_update_m_(options.linear_update_m),
+      angular_update_rad_(options.angular_update_rad),
+      trigger_rad_(options.scan_odometry_trigger_rad) {
+  if (options.scan_odometry) scan_odometry_ = std::make_unique<ScanOdometry>(options);
+}
+
+bool MotionGate::Offer(const fogslam_io::LaserScan& scan, fogslam_io::Pose2D* u, bool* first) {
+  const fogslam_io::Pose2D odom = scan.odom;
+  const fogslam_io::Pose2D seen = scan_odometry_ ? scan_odometry_->Correct(scan) : odom;
+  if (!started_) {
+    started_ = true;
+    last_seen_ = seen;
     last_odom_ = odom;
     prev_odom_ = odom;
     *u = fogslam_io::Pose2D{};
@@ -30,10 +76,18 @@ bool MotionGate::Offer(const fogslam_io::Pose2D& odom, fogslam_io::Pose2D* u, bo
   prev_odom_ = odom;
   acc_linear_ += std::hypot(move.x, move.y);
   acc_angular_ += std::fabs(move.theta);
-  if (acc_linear_ < linear_update_m_ && acc_angular_ < angular_update_rad_) return false;
+  bool disagree = false;
+  if (scan_odometry_) {
+    const fogslam_io::Pose2D d = fogslam_io::Between(fogslam_io::Between(last_seen_, seen),
+                                                     fogslam_io::Between(last_odom_, odom));
+    disagree = std::fabs(d.theta) >= trigger_rad_;
+  }
+  if (acc_linear_ < linear_update_m_ && acc_angular_ < angular_update_rad_ && !disagree)
+    return false;
   acc_linear_ = acc_angular_ = 0.0;
   *u = fogslam_io::Between(last_odom_, odom);
   last_odom_ = odom;
+  last_seen_ = seen;
   return true;
 }
 

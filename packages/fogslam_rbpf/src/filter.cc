@@ -117,7 +117,7 @@ ProcessResult Filter::Process(const fogslam_io::LaserScan& scan) {
   ProcessResult res;
   fogslam_io::Pose2D u;
   bool first = false;
-  if (!gate_.Offer(scan.odom, &u, &first)) return res;
+  if (!gate_.Offer(scan, &u, &first)) return res;
   const PreparedScan prepared = PrepareScan(scan, options_);
   res.processed = true;
   if (first) {

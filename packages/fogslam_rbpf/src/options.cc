@@ -131,6 +131,12 @@ std::vector<std::string> FilterOptions::Validate() const {
   Check(motion_srt >= 0.0, "motion_srt", "must be >= 0", &e);
   Check(motion_str >= 0.0, "motion_str", "must be >= 0", &e);
   Check(motion_stt >= 0.0, "motion_stt", "must be >= 0", &e);
+  Check(scan_odometry_min_matched > 0.0 && scan_odometry_min_matched <= 1.0,
+        "scan_odometry_min_matched", "must be in (0, 1]", &e);
+  Check(scan_odometry_keyframe_m > 0.0, "scan_odometry_keyframe_m", "must be > 0", &e);
+  Check(scan_odometry_keyframe_rad > 0.0 && scan_odometry_keyframe_rad <= 1.0,
+        "scan_odometry_keyframe_rad", "must be in (0, 1]", &e);
+  Check(scan_odometry_trigger_rad > 0.0, "scan_odometry_trigger_rad", "must be > 0", &e);
   Check(linear_update_m >= 0.0, "linear_update_m", "must be >= 0", &e);
   Check(angular_update_rad >= 0.0, "angular_update_rad", "must be >= 0", &e);
   Check(resample_threshold >= 0.0 && resample_threshold <= 1.0, "resample_threshold",
@@ -211,6 +217,11 @@ FilterOptions LoadOptions(const std::string& path) {
       {"motion_srt", dbl(&o.motion_srt)},
       {"motion_str", dbl(&o.motion_str)},
       {"motion_stt", dbl(&o.motion_stt)},
+      {"scan_odometry", boolean(&o.scan_odometry)},
+      {"scan_odometry_min_matched", dbl(&o.scan_odometry_min_matched)},
+      {"scan_odometry_keyframe_m", dbl(&o.scan_odometry_keyframe_m)},
+      {"scan_odometry_keyframe_rad", dbl(&o.scan_odometry_keyframe_rad)},
+      {"scan_odometry_trigger_rad", dbl(&o.scan_odometry_trigger_rad)},
       {"linear_update_m", dbl(&o.linear_update_m)},
       {"angular_update_rad", dbl(&o.angular_update_rad)},
       {"resample_threshold", dbl(&o.resample_threshold)},

@@ -92,6 +92,11 @@ ParamTable FilterTable(fogslam_rbpf::FilterOptions* o) {
   t.AddDouble("motion_srt", &o->motion_srt);
   t.AddDouble("motion_str", &o->motion_str);
   t.AddDouble("motion_stt", &o->motion_stt);
+  t.AddBool("scan_odometry", &o->scan_odometry);
+  t.AddDouble("scan_odometry_min_matched", &o->scan_odometry_min_matched);
+  t.AddDouble("scan_odometry_keyframe_m", &o->scan_odometry_keyframe_m);
+  t.AddDouble("scan_odometry_keyframe_rad", &o->scan_odometry_keyframe_rad);
+  t.AddDouble("scan_odometry_trigger_rad", &o->scan_odometry_trigger_rad);
   t.AddDouble("linear_update_m", &o->linear_update_m);
   t.AddDouble("angular_update_rad", &o->angular_update_rad);
   t.AddDouble("resample_threshold", &o->resample_threshold);

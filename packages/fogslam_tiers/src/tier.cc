@@ -60,7 +60,7 @@ int64_t CountLogSteps(const std::string& path, int64_t max_scans,
   while (source->Next(&scan) == ScanSourceInterface::Status::kScan) {
     fogslam_io::Pose2D u;
     bool first = false;
-    if (gate.Offer(scan.odom, &u, &first)) ++steps;
+    if (gate.Offer(scan, &u, &first)) ++steps;
   }
   return steps;
 }
@@ -118,7 +118,7 @@ class Streamer {
       ++read_;
       fogslam_io::Pose2D u;
       bool first = false;
-      if (!gate_.Offer(scan.odom, &u, &first)) continue;
+      if (!gate_.Offer(scan, &u, &first)) continue;
       if (first) {
         first_ts_ = scan.ipc_timestamp;
         start_s_ = Now();

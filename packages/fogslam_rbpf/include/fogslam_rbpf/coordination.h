@@ -7,6 +7,7 @@
 // filter and the distributed edge coordinator both use these, so they cannot diverge.
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -16,22 +17,54 @@
 
 namespace fogslam_rbpf {
 
+// The robot's motion as the laser sees it, scan by scan. Each scan read is matched
+// (MatchScan, the filter's matcher options) against a keyframe, a map of one earlier
+// scan, starting from where the wheel odometry since the keyframe puts it; the result
+// is the keyframe's pose composed with the match. A match that finds a mapped cell for
+// fewer than scan_odometry_min_matched of the scan's matching beams is not used (the
+// wheels' increment stands for that reading) and the scan becomes the next keyframe, as
+// does one that moved scan_odometry_keyframe_m / _rad from the keyframe. A function of
+// the scans read, so every tier that gates the same log gets the same result.
+class ScanOdometry {
+ public:
+  explicit ScanOdometry(const FilterOptions& options);
+  // The corrected odometry pose of `scan` (the first scan: its wheel odometry).
+  fogslam_io::Pose2D Correct(const fogslam_io::LaserScan& scan);
+
+ private:
+  void NewKeyframe(const PreparedScan& scan, const fogslam_io::Pose2D& corrected);
+
+  FilterOptions options_;
+  bool started_ = false;
+  fogslam_io::Pose2D last_raw_;      // wheel odometry of the previous scan read
+  fogslam_io::Pose2D key_corrected_;  // corrected pose of the keyframe
+  fogslam_io::Pose2D relative_;      // previous scan's pose in the keyframe's frame
+  TiledGrid key_map_;
+};
+
 // GMapping-style motion gate: the first scan passes; afterwards a scan passes once the
-// odometry moved >= linear_update_m or turned >= angular_update_rad, accumulated over
-// consecutive scans since the last scan that passed.
+// wheel odometry moved >= linear_update_m or turned >= angular_update_rad, accumulated
+// over consecutive scans since the last scan that passed, or (scan_odometry) once the
+// laser's heading change since that scan (ScanOdometry) differs from the wheels' by
+// scan_odometry_trigger_rad. Between gated scans the wheels are trusted for up to
+// 1 m and 0.5 rad; a slip or a turn the encoders misjudge within them (fr079: 0.66 rad
+// in 7 s while the wheels barely moved) leaves every particle's hill climbing outside
+// its basin at the next processed scan. The increment *u stays the wheels': the
+// particles' own matching corrects it, from closer.
 class MotionGate {
  public:
   explicit MotionGate(const FilterOptions& options);
 
-  // Offers the odometry of the next scan read. Returns true when that scan is to be
-  // processed; then *u is the odometry increment (robot frame) since the last processed
-  // scan (zero for the first) and *first tells whether it is the first scan.
-  bool Offer(const fogslam_io::Pose2D& odom, fogslam_io::Pose2D* u, bool* first);
+  // Offers the next scan read. Returns true when that scan is to be processed; then *u
+  // is the odometry increment (robot frame) since the last processed scan (zero for the
+  // first) and *first tells whether it is the first scan.
+  bool Offer(const fogslam_io::LaserScan& scan, fogslam_io::Pose2D* u, bool* first);
 
  private:
-  double linear_update_m_, angular_update_rad_;
+  double linear_update_m_, angular_update_rad_, trigger_rad_;
+  std::unique_ptr<ScanOdometry> scan_odometry_;
   bool started_ = false;
-  fogslam_io::Pose2D last_odom_, prev_odom_;
+  fogslam_io::Pose2D last_odom_, prev_odom_, last_seen_;
   double acc_linear_ = 0.0, acc_angular_ = 0.0;
 };
 

@@ -97,6 +97,20 @@ struct FilterOptions {
   double motion_srt = 0.2;  // rad/m
   double motion_str = 0.1;  // m/rad
   double motion_stt = 0.2;  // rad/rad
+  // Process a scan early when the laser's heading change since the last processed scan
+  // (ScanOdometry, coordination.h: each scan read matched against a keyframe scan, used
+  // when the match finds a mapped cell for at least scan_odometry_min_matched of the
+  // matching beams, a new keyframe after scan_odometry_keyframe_m / _rad) differs from
+  // the wheels' by scan_odometry_trigger_rad: twice the matcher's first angular step,
+  // beyond which hill climbing from the odometry prediction is not reliable. Only the
+  // heading: a match against one keyframe scan slides along corridors, and processing
+  // more scans there made a long-corridor world worse (random world 8: 0.10 m with 152
+  // processed scans, 0.67 m with 518 when 0.2 m of translation also triggered).
+  bool scan_odometry = true;
+  double scan_odometry_min_matched = 0.75;
+  double scan_odometry_keyframe_m = 0.5;
+  double scan_odometry_keyframe_rad = 0.25;
+  double scan_odometry_trigger_rad = 0.1;
   // Gating and resampling.
   double linear_update_m = 1.0;
   double angular_update_rad = 0.5;
