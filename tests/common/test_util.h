@@ -16,6 +16,10 @@ CommandResult RunFogslam(const std::string& args);
 // Runs any shell command and captures stdout and stderr.
 CommandResult RunShell(const std::string& command);
 
+// The number after "key": in a one-line JSON text (fogslam eval --json, stats.json);
+// records a test failure and returns -1 when it is not there.
+double JsonNumberField(const std::string& json, const std::string& key);
+
 // Path of a file in the shared datasets folder. When the file is missing this returns ""
 // and records a test failure if CI=true; otherwise the caller should GTEST_SKIP.
 // Use through FOGSLAM_REQUIRE_DATASET.

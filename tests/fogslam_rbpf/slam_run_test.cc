@@ -2,26 +2,16 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
-#include <regex>
 #include <string>
 
 #include "test_util.h"
 
 namespace {
 
+using fogslam_test::JsonNumberField;
 using fogslam_test::ReadFile;
 using fogslam_test::RunFogslam;
 using fogslam_test::TempDir;
-
-double JsonNumberField(const std::string& json, const std::string& key) {
-  const std::regex re("\"" + key + "\":(-?[0-9.eE+-]+)");
-  std::smatch m;
-  if (!std::regex_search(json, m, re)) {
-    ADD_FAILURE() << "no " << key << " in " << json;
-    return -1;
-  }
-  return std::stod(m[1]);
-}
 
 TEST(SlamRunTest, SimulatedWorldWithinStatedAte) {
   TempDir dir;

@@ -2,7 +2,6 @@
 // fogslam simulate --world random | slam | eval.
 #include <gtest/gtest.h>
 
-#include <regex>
 #include <string>
 #include <vector>
 
@@ -12,20 +11,11 @@
 
 namespace {
 
+using fogslam_test::JsonNumberField;
 using fogslam_test::ReadFile;
 using fogslam_test::RunFogslam;
 using fogslam_test::RunShell;
 using fogslam_test::TempDir;
-
-double JsonNumberField(const std::string& json, const std::string& key) {
-  const std::regex re("\"" + key + "\":(-?[0-9.eE+-]+)");
-  std::smatch m;
-  if (!std::regex_search(json, m, re)) {
-    ADD_FAILURE() << "no " << key << " in " << json;
-    return -1;
-  }
-  return std::stod(m[1]);
-}
 
 // The log's odometry as a trajectory: what dead reckoning alone scores.
 void WriteOdometryTrajectory(const std::string& log, const std::string& path) {
