@@ -176,6 +176,13 @@ class PlanBuilder {
   void WallV(double x, double y0, double y1, bool glass = false) {
     Set(VBox(x, y0, y1), kWall, glass ? kFree : kWall);
   }
+  // The outer walls of a w x h plan with its corner at the origin.
+  void OuterWalls(double w, double h) {
+    WallH(0, w, 0);
+    WallH(0, w, h);
+    WallV(0, 0, h);
+    WallV(w, 0, h);
+  }
   // A gap of width_m centred on xc through a wall on y (or yc through a wall on x).
   void DoorH(double xc, double y, double width_m) {
     Free({xc - width_m / 2, y - kWallThicknessM, xc + width_m / 2, y + kWallThicknessM});
@@ -363,10 +370,7 @@ void CorridorPlan(Rng* rng, const SimulatorOptions& o, bool glass, World* w, Pla
   const double glass_p = glass ? rng->UniformIn(0.3, 0.6) : 0.0;
   PlanBuilder plan(w, st->width_m, st->height_m, o.resolution_m, glass);
   const double W = st->width_m, H = st->height_m;
-  plan.WallH(0, W, 0);
-  plan.WallH(0, W, H);
-  plan.WallV(0, 0, H);
-  plan.WallV(W, 0, H);
+  plan.OuterWalls(W, H);
   // Windows along the outer walls (glass worlds), then pillars standing out of them.
   if (glass) {
     for (int side = 0; side < 4; ++side) {
@@ -494,10 +498,7 @@ void LongCorridorPlan(Rng* rng, const SimulatorOptions& o, World* w, PlanStats* 
   while (RouteLength(w->route) < kMinRouteM) w->route = GridRoute(xs, ys, xs[0] + 2.0, ++st->laps);
   PlanBuilder plan(w, st->width_m, st->height_m, o.resolution_m, false);
   const double W = st->width_m, H = st->height_m;
-  plan.WallH(0, W, 0);
-  plan.WallH(0, W, H);
-  plan.WallV(0, 0, H);
-  plan.WallV(W, 0, H);
+  plan.OuterWalls(W, H);
   plan.Unknown({cw, cw, W - cw, H - cw});
   plan.WallH(cw, W - cw, cw);
   plan.WallH(cw, W - cw, H - cw);
