@@ -76,12 +76,11 @@ bool MotionGate::Offer(const fogslam_io::LaserScan& scan, fogslam_io::Pose2D* u,
   prev_odom_ = odom;
   acc_linear_ += std::hypot(move.x, move.y);
   acc_angular_ += std::fabs(move.theta);
-  bool disagree = false;
-  if (scan_odometry_) {
-    const fogslam_io::Pose2D d = fogslam_io::Between(fogslam_io::Between(last_seen_, seen),
-                                                     fogslam_io::Between(last_odom_, odom));
-    disagree = std::fabs(d.theta) >= trigger_rad_;
-  }
+  // The laser's heading change since the last processed scan against the wheels'.
+  const bool disagree =
+      scan_odometry_ && std::fabs(fogslam_io::NormalizeAngle(
+                            (seen.theta - last_seen_.theta) - (odom.theta - last_odom_.theta))) >=
+                            trigger_rad_;
   if (acc_linear_ < linear_update_m_ && acc_angular_ < angular_update_rad_ && !disagree)
     return false;
   acc_linear_ = acc_angular_ = 0.0;

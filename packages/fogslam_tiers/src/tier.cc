@@ -18,7 +18,9 @@
 #include <memory>
 #include <mutex>
 #include <set>
+#include <stdexcept>
 #include <thread>
+#include <vector>
 
 #include "coordinator.h"
 #include "fogslam/heartbeat_t.hpp"
@@ -47,38 +49,55 @@ double RssMb() {
   return ru.ru_maxrss / 1024.0;
 }
 
-// The steps a run over this log has: the scans read (up to max_scans, 0: all) that pass
-// the motion gate, as the streamer reads them. A log is read end to end in well under a
-// second (intel: 0.15 s), so the robot counts them when it starts.
-int64_t CountLogSteps(const std::string& path, int64_t max_scans,
-                      const fogslam_io::ReaderOptions& reader,
-                      const fogslam_rbpf::FilterOptions& options) {
+// The motion gate's decision for one scan read.
+struct GateDecision {
+  bool pass = false;
+  bool first = false;
+  fogslam_io::Pose2D u;
+};
+
+// The motion gate over the log as the streamer reads it (up to max_scans, 0: all), one
+// decision per scan read. The robot gates the log once when it starts, so that it can
+// tell the edge how many steps the run has (broker_end_horizon), and the streamer
+// replays these decisions rather than gating again: with scan_odometry the gate matches
+// every scan read (intel: about 4 s), work worth doing once.
+std::vector<GateDecision> GateLog(const std::string& path, int64_t max_scans,
+                                  const fogslam_io::ReaderOptions& reader,
+                                  const fogslam_rbpf::FilterOptions& options) {
   auto source = CreateLogScanSource(path, max_scans, reader);
   fogslam_rbpf::MotionGate gate(options);
   fogslam_io::LaserScan scan;
-  int64_t steps = 0;
+  std::vector<GateDecision> decisions;
   while (source->Next(&scan) == ScanSourceInterface::Status::kScan) {
-    fogslam_io::Pose2D u;
-    bool first = false;
-    if (gate.Offer(scan, &u, &first)) ++steps;
+    GateDecision d;
+    d.pass = gate.Offer(scan, &d.u, &d.first);
+    decisions.push_back(d);
   }
-  return steps;
+  return decisions;
 }
 
-// The robot's streamer: takes the scans from its source, applies the motion gate and
-// sends each scan that passes to the edge, one at a time (the next after the pose for
-// the last came back: as fast as the pipeline allows).
+int64_t PassCount(const std::vector<GateDecision>& decisions) {
+  return std::count_if(decisions.begin(), decisions.end(),
+                       [](const GateDecision& d) { return d.pass; });
+}
+
+// The robot's streamer: takes the scans from its source, applies the motion gate (or,
+// for a log, replays GateLog's decisions) and sends each scan that passes to the edge,
+// one at a time (the next after the pose for the last came back: as fast as the pipeline
+// allows).
 class Streamer {
  public:
   Streamer(const TierConfig& config, const fogslam_rbpf::FilterOptions& options, SecureLcm* lcm,
-           std::shared_ptr<ScanSourceInterface> source, bool from_log, int64_t run_steps,
+           std::shared_ptr<ScanSourceInterface> source, bool from_log,
+           std::vector<GateDecision> gated,
            std::function<void(const fogslam::location_update_t&)> on_pose)
       : config_(config),
         lcm_(lcm),
         gate_(options),
         source_(std::move(source)),
         from_log_(from_log),
-        run_steps_(run_steps),
+        gated_(std::move(gated)),
+        run_steps_(PassCount(gated_)),
         on_pose_(std::move(on_pose)) {
     lcm_->Subscribe<fogslam::location_update_t>(
         kPoseChannel,
@@ -116,10 +135,17 @@ class Streamer {
         return;
       }
       ++read_;
-      fogslam_io::Pose2D u;
-      bool first = false;
-      if (!gate_.Offer(scan, &u, &first)) continue;
-      if (first) {
+      GateDecision gate;
+      if (gated_.empty()) {
+        gate.pass = gate_.Offer(scan, &gate.u, &gate.first);
+      } else if (static_cast<size_t>(read_) <= gated_.size()) {
+        gate = gated_[static_cast<size_t>(read_ - 1)];
+      } else {
+        throw std::logic_error(config_.log + ": more scans than when the log was gated");
+      }
+      if (!gate.pass) continue;
+      const fogslam_io::Pose2D& u = gate.u;
+      if (gate.first) {
         first_ts_ = scan.ipc_timestamp;
         start_s_ = Now();
       }
@@ -161,10 +187,11 @@ class Streamer {
  private:
   TierConfig config_;
   SecureLcm* lcm_;
-  fogslam_rbpf::MotionGate gate_;
+  fogslam_rbpf::MotionGate gate_;  // live sources only
   std::shared_ptr<ScanSourceInterface> source_;
   bool from_log_;
-  int64_t run_steps_;  // 0: not known
+  std::vector<GateDecision> gated_;  // a log's decisions, one per scan read; empty: live
+  int64_t run_steps_;                // 0: not known
   std::function<void(const fogslam::location_update_t&)> on_pose_;
   int64_t read_ = 0, step_ = 0, waiting_ = -1;
   bool finished_ = false, failed_ = false;
@@ -398,20 +425,20 @@ void Tier::Start() {
     std::shared_ptr<ScanSourceInterface> source = options_.source;
     // The log as `fogslam slam` reads it: the filter config's [reader] section applies
     // (e.g. mit-killian.ini's odometry_lead_s).
-    int64_t run_steps = 0;
+    std::vector<GateDecision> gated;
     if (from_log) {
       const fogslam_io::ReaderOptions reader =
           config_.filter_config.empty() ? fogslam_io::ReaderOptions{}
                                         : fogslam_rbpf::LoadReaderOptions(config_.filter_config);
       source = CreateLogScanSource(config_.log, 0, reader);
       // The scans tell the edge where the run ends (broker_end_horizon).
-      run_steps = CountLogSteps(config_.log, config_.max_scans, reader, filter);
+      gated = GateLog(config_.log, config_.max_scans, reader, filter);
       std::fprintf(stderr, "%s: %s: %lld steps to process%s\n", config_.worker_id.c_str(),
-                   config_.log.c_str(), static_cast<long long>(run_steps),
+                   config_.log.c_str(), static_cast<long long>(PassCount(gated)),
                    config_.max_scans > 0 ? " (max_scans applied)" : "");
     }
     streamer_ = std::make_unique<Streamer>(
-        config_, filter, lcm_.get(), std::move(source), from_log, run_steps,
+        config_, filter, lcm_.get(), std::move(source), from_log, std::move(gated),
         [this](const fogslam::location_update_t& m) { OnEstimate(m); });
   }
   lcm_->Subscribe<fogslam::heartbeat_t>(kHeartbeatChannel, [this](const fogslam::heartbeat_t& m) {
