@@ -12,6 +12,8 @@ add_library(fogslam_offload
   src/policy.cc
   src/profiler.cc
   src/bench.cc
+  src/broker_options.cc
+  src/broker.cc
 )
 target_include_directories(fogslam_offload PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(fogslam_offload PUBLIC cxx_std_17)

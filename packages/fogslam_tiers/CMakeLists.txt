@@ -13,6 +13,9 @@ add_library(fogslam_tiers
   src/tier_config.cc
   src/tile_codec.cc
   src/worker.cc
+  src/placement.cc
+  src/scan_history.cc
+  src/step_report.cc
   src/coordinator.cc
   src/tier.cc
 )

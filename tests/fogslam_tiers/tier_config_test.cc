@@ -89,26 +89,26 @@ TEST(TierConfig, LoadNamesFileLineAndKey) {
 
 TEST(TierConfig, BrokerInputsAreKeysWithTheOldDefaults) {
   const TierConfig d;
-  EXPECT_EQ(d.prior_robot_particle_s, 0.004);
-  EXPECT_EQ(d.prior_edge_particle_s, 0.002);
-  EXPECT_EQ(d.prior_cloud_particle_s, 0.001);
-  EXPECT_EQ(d.broker_rho, 1000.0);
-  EXPECT_EQ(d.broker_deadline_s, 1e6);
-  EXPECT_EQ(d.migration_bytes_prior, 20000.0);
+  EXPECT_EQ(d.broker.prior_robot_particle_s, 0.004);
+  EXPECT_EQ(d.broker.prior_edge_particle_s, 0.002);
+  EXPECT_EQ(d.broker.prior_cloud_particle_s, 0.001);
+  EXPECT_EQ(d.broker.rho, 1000.0);
+  EXPECT_EQ(d.broker.deadline_s, 1e6);
+  EXPECT_EQ(d.broker.migration_bytes_prior, 20000.0);
   fogslam_test::TempDir dir;
   std::ofstream(dir / "edge.conf") << TierConfigToText(Valid()) << "edge_cost = 0.25\n"
                                    << "prior_cloud_particle_s = 0.0125\nbroker_rho = 7\n"
                                    << "broker_deadline_s = 0.5\nscan_bytes = 1234\n";
   const TierConfig c = LoadTierConfig(dir / "edge.conf");
-  EXPECT_EQ(c.edge_cost, 0.25);
-  EXPECT_EQ(c.prior_cloud_particle_s, 0.0125);
-  EXPECT_EQ(c.broker_rho, 7.0);
-  EXPECT_EQ(c.broker_deadline_s, 0.5);
-  EXPECT_EQ(c.scan_bytes, 1234.0);
+  EXPECT_EQ(c.broker.edge_cost, 0.25);
+  EXPECT_EQ(c.broker.prior_cloud_particle_s, 0.0125);
+  EXPECT_EQ(c.broker.rho, 7.0);
+  EXPECT_EQ(c.broker.deadline_s, 0.5);
+  EXPECT_EQ(c.broker.scan_bytes, 1234.0);
   EXPECT_EQ(TierConfigToText(LoadTierConfig(dir / "edge.conf")), TierConfigToText(c));
   TierConfig bad = Valid();
-  bad.prior_edge_particle_s = 0.0;
-  bad.cloud_cost = -1.0;
+  bad.broker.prior_edge_particle_s = 0.0;
+  bad.broker.cloud_cost = -1.0;
   const auto e = bad.Validate();
   ASSERT_EQ(e.size(), 2u);
   EXPECT_EQ(e[0].rfind("prior_edge_particle_s: must be > 0", 0), 0u) << e[0];
@@ -125,9 +125,9 @@ TEST(TierConfig, BrokerInputsAreKeysWithTheOldDefaults) {
 
 TEST(TierConfig, MigrationChargeKeys) {
   const TierConfig d;
-  EXPECT_EQ(d.broker_drift_min_gain, 0.1);
-  EXPECT_EQ(d.broker_replay_insert_fraction, 0.15);
-  EXPECT_EQ(d.broker_split_min_gain, 0.05);
+  EXPECT_EQ(d.broker.drift_min_gain, 0.1);
+  EXPECT_EQ(d.broker.replay_insert_fraction, 0.15);
+  EXPECT_EQ(d.broker.split_min_gain, 0.05);
   EXPECT_TRUE(d.edge_async_step);
   EXPECT_FALSE(d.replay_recompute);
   fogslam_test::TempDir dir;
@@ -137,23 +137,23 @@ TEST(TierConfig, MigrationChargeKeys) {
                                    << "edge_async_step = false\n";
   const TierConfig c = LoadTierConfig(dir / "edge.conf");
   EXPECT_FALSE(c.edge_async_step);
-  EXPECT_EQ(c.broker_drift_min_gain, 0.2);
-  EXPECT_EQ(c.broker_replay_insert_fraction, 0.3);
-  EXPECT_EQ(c.broker_split_min_gain, 0.25);
+  EXPECT_EQ(c.broker.drift_min_gain, 0.2);
+  EXPECT_EQ(c.broker.replay_insert_fraction, 0.3);
+  EXPECT_EQ(c.broker.split_min_gain, 0.25);
   EXPECT_EQ(TierConfigToText(LoadTierConfig(dir / "edge.conf")), TierConfigToText(c));
   TierConfig bad = Valid();
-  bad.broker_drift_min_gain = 1.0;
-  bad.broker_replay_insert_fraction = -0.1;
-  bad.broker_split_min_gain = -0.5;
+  bad.broker.drift_min_gain = 1.0;
+  bad.broker.replay_insert_fraction = -0.1;
+  bad.broker.split_min_gain = -0.5;
   const auto e = bad.Validate();
   ASSERT_EQ(e.size(), 3u);
   EXPECT_EQ(e[0].rfind("broker_drift_min_gain: must be in [0, 1)", 0), 0u) << e[0];
   EXPECT_EQ(e[1].rfind("broker_split_min_gain: must be in [0, 1)", 0), 0u) << e[1];
   EXPECT_EQ(e[2].rfind("broker_replay_insert_fraction: must be in [0, 10]", 0), 0u) << e[2];
   // broker_drift_min_samples: an integer >= 0, 10 by default.
-  EXPECT_EQ(d.broker_drift_min_samples, 10);
+  EXPECT_EQ(d.broker.drift_min_samples, 10);
   std::ofstream(dir / "n.conf") << TierConfigToText(Valid()) << "broker_drift_min_samples = 0\n";
-  EXPECT_EQ(LoadTierConfig(dir / "n.conf").broker_drift_min_samples, 0);
+  EXPECT_EQ(LoadTierConfig(dir / "n.conf").broker.drift_min_samples, 0);
   std::ofstream(dir / "f.conf") << TierConfigToText(Valid()) << "broker_drift_min_samples = 2.5\n";
   try {
     LoadTierConfig(dir / "f.conf");
@@ -164,26 +164,26 @@ TEST(TierConfig, MigrationChargeKeys) {
         << ex.what();
   }
   // broker_drift_repeat likewise, 3 by default (0: off).
-  EXPECT_EQ(d.broker_drift_repeat, 3);
+  EXPECT_EQ(d.broker.drift_repeat, 3);
   std::ofstream(dir / "r.conf") << TierConfigToText(Valid()) << "broker_drift_repeat = 0\n";
-  EXPECT_EQ(LoadTierConfig(dir / "r.conf").broker_drift_repeat, 0);
+  EXPECT_EQ(LoadTierConfig(dir / "r.conf").broker.drift_repeat, 0);
   // broker_drift_horizon_steps: 30 by default (0: no floor).
-  EXPECT_EQ(d.broker_drift_horizon_steps, 30);
+  EXPECT_EQ(d.broker.drift_horizon_steps, 30);
   std::ofstream(dir / "h.conf") << TierConfigToText(Valid()) << "broker_drift_horizon_steps = 0\n";
-  EXPECT_EQ(LoadTierConfig(dir / "h.conf").broker_drift_horizon_steps, 0);
+  EXPECT_EQ(LoadTierConfig(dir / "h.conf").broker.drift_horizon_steps, 0);
   // broker_drift_min_gain_s: 1.5 ms by default, in [0, 1).
-  EXPECT_EQ(d.broker_drift_min_gain_s, 0.0015);
+  EXPECT_EQ(d.broker.drift_min_gain_s, 0.0015);
   std::ofstream(dir / "m.conf") << TierConfigToText(Valid()) << "broker_drift_min_gain_s = 0\n";
-  EXPECT_EQ(LoadTierConfig(dir / "m.conf").broker_drift_min_gain_s, 0.0);
+  EXPECT_EQ(LoadTierConfig(dir / "m.conf").broker.drift_min_gain_s, 0.0);
   TierConfig neg_s = Valid();
-  neg_s.broker_drift_min_gain_s = -0.001;
+  neg_s.broker.drift_min_gain_s = -0.001;
   const auto nse = neg_s.Validate();
   ASSERT_EQ(nse.size(), 1u);
   EXPECT_EQ(nse[0].rfind("broker_drift_min_gain_s: must be in [0, 1), got -0.001", 0), 0u) << nse[0];
   // broker_end_horizon: on by default; true/false (or 1/0), anything else an error.
-  EXPECT_TRUE(d.broker_end_horizon);
+  EXPECT_TRUE(d.broker.end_horizon);
   std::ofstream(dir / "e.conf") << TierConfigToText(Valid()) << "broker_end_horizon = false\n";
-  EXPECT_FALSE(LoadTierConfig(dir / "e.conf").broker_end_horizon);
+  EXPECT_FALSE(LoadTierConfig(dir / "e.conf").broker.end_horizon);
   std::ofstream(dir / "e2.conf") << TierConfigToText(Valid()) << "broker_end_horizon = maybe\n";
   try {
     LoadTierConfig(dir / "e2.conf");
@@ -194,19 +194,19 @@ TEST(TierConfig, MigrationChargeKeys) {
         << ex.what();
   }
   // broker_drift_repeat_gain: 0.05 by default (half broker_drift_min_gain).
-  EXPECT_EQ(d.broker_drift_repeat_gain, 0.05);
+  EXPECT_EQ(d.broker.drift_repeat_gain, 0.05);
   std::ofstream(dir / "g.conf") << TierConfigToText(Valid()) << "broker_drift_repeat_gain = 0.025\n";
-  EXPECT_EQ(LoadTierConfig(dir / "g.conf").broker_drift_repeat_gain, 0.025);
+  EXPECT_EQ(LoadTierConfig(dir / "g.conf").broker.drift_repeat_gain, 0.025);
   // broker_decision_smoothing: in [0, 1], 0 by default.
-  EXPECT_EQ(d.broker_decision_smoothing, 0.0);
+  EXPECT_EQ(d.broker.decision_smoothing, 0.0);
   std::ofstream(dir / "s.conf") << TierConfigToText(Valid()) << "broker_decision_smoothing = 0.05\n";
-  EXPECT_EQ(LoadTierConfig(dir / "s.conf").broker_decision_smoothing, 0.05);
+  EXPECT_EQ(LoadTierConfig(dir / "s.conf").broker.decision_smoothing, 0.05);
   TierConfig neg = Valid();
-  neg.broker_drift_min_samples = -1;
-  neg.broker_drift_repeat = -2;
-  neg.broker_drift_horizon_steps = -3;
-  neg.broker_decision_smoothing = 2;
-  neg.broker_drift_repeat_gain = 1;
+  neg.broker.drift_min_samples = -1;
+  neg.broker.drift_repeat = -2;
+  neg.broker.drift_horizon_steps = -3;
+  neg.broker.decision_smoothing = 2;
+  neg.broker.drift_repeat_gain = 1;
   const auto ne = neg.Validate();
   ASSERT_EQ(ne.size(), 5u);
   EXPECT_EQ(ne[0], "broker_drift_min_samples: must be >= 0, got -1");

@@ -101,11 +101,10 @@ void ApplyLinks(const std::string& path, fogslam_tiers::TierConfig* base,
       base->migrate_by_replay = num() != 0.0;
     else if (k == "replay_recompute")
       base->replay_recompute = num() != 0.0;
-    else if (k == "broker_split_min_gain")
-      base->broker_split_min_gain = num();
-    else if (k == "broker_end_horizon")
-      base->broker_end_horizon = num() != 0.0;
-    else
+    else if (const auto* f = fogslam_offload::FindBrokerOption(k)) {
+      const std::string bad = fogslam_offload::SetBrokerOption(*f, v, &base->broker);
+      if (!bad.empty()) throw std::runtime_error(where + k + ": " + bad);
+    } else
       throw std::runtime_error(where + "unknown key '" + k + "'");
   }
 }
@@ -164,8 +163,7 @@ int RunRun(int argc, char** argv, int first) {
       "loss_timeout_s, retransmit_after_s, join_wait_s, deadline_s, migrate_by_replay (1: "
       "migrations as trajectories rebuilt from scans), replay_recompute (1: the receiver "
       "recomputes the steps, only ids travel; 0, the default: the poses travel), "
-      "broker_split_min_gain, broker_end_horizon (0: moves near the log's end are paid "
-      "as anywhere else)");
+      "and any broker key (docs/offload.md), e.g. broker_split_min_gain, broker_end_horizon");
   flags.AddString("config", &config_path, "filter .ini (default: chosen as `fogslam slam` does)");
   flags.AddInt("clouds", &clouds, "cloud workers to start (0: the no-cloud model)");
   flags.AddInt("threads", &threads, "threads per tier stepping particles");

@@ -37,6 +37,7 @@ class IlpPolicy : public PolicyInterface {
   SolveResult Decide(const Model& model, const Migration* migration) const override {
     return Solve(model, options_, migration);
   }
+  bool AdaptsToEstimates() const override { return true; }
 
  private:
   SolveOptions options_;

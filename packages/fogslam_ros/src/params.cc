@@ -143,41 +143,23 @@ ParamTable TierTable(fogslam_tiers::TierConfig* c) {
   t.AddBool("edge_async_step", &c->edge_async_step);
   t.AddBool("migrate_by_replay", &c->migrate_by_replay);
   t.AddBool("replay_recompute", &c->replay_recompute);
-  t.AddDouble("prior_robot_particle_s", &c->prior_robot_particle_s);
-  t.AddDouble("prior_edge_particle_s", &c->prior_edge_particle_s);
-  t.AddDouble("prior_cloud_particle_s", &c->prior_cloud_particle_s);
-  t.AddDouble("robot_particle_power_w", &c->robot_particle_power_w);
-  t.AddDouble("robot_comm_energy_j", &c->robot_comm_energy_j);
-  t.AddDouble("robot_energy_factor", &c->robot_energy_factor);
-  t.AddDouble("robot_energy_budget_j", &c->robot_energy_budget_j);
-  t.AddDouble("edge_cost", &c->edge_cost);
-  t.AddDouble("cloud_cost", &c->cloud_cost);
-  t.AddDouble("edge_cost_weight", &c->edge_cost_weight);
-  t.AddDouble("cloud_cost_weight", &c->cloud_cost_weight);
-  t.AddDouble("broker_rho", &c->broker_rho);
-  t.AddDouble("broker_deadline_s", &c->broker_deadline_s);
-  t.AddDouble("scan_bytes", &c->scan_bytes);
-  t.AddDouble("update_bytes", &c->update_bytes);
-  t.AddDouble("migration_bytes_prior", &c->migration_bytes_prior);
-  t.AddString("broker_model", &c->broker_model);
-  t.AddDouble("prior_robot_step_s", &c->prior_robot_step_s);
-  t.AddDouble("prior_edge_step_s", &c->prior_edge_step_s);
-  t.AddDouble("prior_cloud_step_s", &c->prior_cloud_step_s);
-  t.AddDouble("broker_serial_s", &c->broker_serial_s);
-  t.AddDouble("broker_edge_serial_s", &c->broker_edge_serial_s);
-  t.AddDouble("broker_idle_decay", &c->broker_idle_decay);
-  t.AddDouble("broker_work_scale_max", &c->broker_work_scale_max);
-  t.AddDouble("broker_drift_fraction", &c->broker_drift_fraction);
-  t.AddDouble("broker_drift_min_gain", &c->broker_drift_min_gain);
-  t.AddDouble("broker_drift_min_gain_s", &c->broker_drift_min_gain_s);
-  t.AddInt("broker_drift_min_samples", &c->broker_drift_min_samples);
-  t.AddInt("broker_drift_repeat", &c->broker_drift_repeat);
-  t.AddInt("broker_drift_horizon_steps", &c->broker_drift_horizon_steps);
-  t.AddBool("broker_end_horizon", &c->broker_end_horizon);
-  t.AddDouble("broker_drift_repeat_gain", &c->broker_drift_repeat_gain);
-  t.AddDouble("broker_decision_smoothing", &c->broker_decision_smoothing);
-  t.AddDouble("broker_split_min_gain", &c->broker_split_min_gain);
-  t.AddDouble("broker_replay_insert_fraction", &c->broker_replay_insert_fraction);
+  // The broker's keys, from its one table.
+  for (const auto& f : fogslam_offload::BrokerOptionFields()) {
+    switch (f.type) {
+      case fogslam_offload::OptionType::kDouble:
+        t.AddDouble(f.key, &(c->broker.*f.dbl));
+        break;
+      case fogslam_offload::OptionType::kInt:
+        t.AddInt(f.key, &(c->broker.*f.i32));
+        break;
+      case fogslam_offload::OptionType::kBool:
+        t.AddBool(f.key, &(c->broker.*f.flag));
+        break;
+      case fogslam_offload::OptionType::kChoice:
+        t.AddString(f.key, &(c->broker.*f.str));
+        break;
+    }
+  }
   t.AddDouble("exit_after_s", &c->exit_after_s);
   return t;
 }

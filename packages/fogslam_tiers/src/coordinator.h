@@ -7,9 +7,7 @@
 #include <map>
 #include <memory>
 #include <optional>
-#include <set>
 #include <string>
-#include <unordered_set>
 #include <vector>
 
 #include "fogslam/control_t.hpp"
@@ -17,13 +15,17 @@
 #include "fogslam/location_update_t.hpp"
 #include "fogslam/scan_t.hpp"
 #include "fogslam/step_result_t.hpp"
+#include "fogslam_io/stats_writer.h"
+#include "fogslam_offload/broker.h"
 #include "fogslam_offload/policy.h"
-#include "fogslam_offload/profiler.h"
+#include "fogslam_rbpf/coordination.h"
 #include "fogslam_rbpf/options.h"
 #include "fogslam_rbpf/particle.h"
 #include "fogslam_tiers/liveness.h"
 #include "fogslam_tiers/secure_lcm.h"
 #include "fogslam_tiers/tier_config.h"
+#include "placement.h"
+#include "scan_history.h"
 #include "worker.h"
 
 namespace fogslam_tiers {
@@ -52,7 +54,7 @@ class Coordinator {
   // Replaces the policy made from config.policy (e.g. a pluginlib plugin); call before
   // the first Poll().
   void SetPolicy(std::unique_ptr<fogslam_offload::PolicyInterface> policy) {
-    policy_ = std::move(policy);
+    broker_.SetPolicy(std::move(policy));
   }
   // Called with every location update once the step is complete (the tier's API).
   std::function<void(const fogslam::location_update_t&)> on_update;
@@ -64,24 +66,10 @@ class Coordinator {
   struct WorkerState {
     std::string role;
     bool alive = false;
-    double per_particle_s = 0.0;  // EWMA of compute_s / particles (0: unknown)
-    // The broker's measured inputs for this tier (per-step model, docs/offload.md).
-    std::shared_ptr<fogslam_offload::MeasuredTier> measured;
     int64_t bytes_sent = 0;  // as last reported
     int64_t migrations_sent = 0, migrated_bytes = 0, full_map_bytes = 0;
     int64_t rebuilt = 0, fallbacks = 0;
   };
-
-  void OnScan(const fogslam::scan_t& m);
-  void OnResult(const fogslam::step_result_t& m);
-  void OnEnd(const fogslam::control_t& m);
-  // A worker's request for scans it never saw (kScanRequestChannel): queued, then resent
-  // from the edge's cache by SendHistory at half the worker's link rate.
-  void OnScanRequest(const fogslam::control_t& m);
-  void SendHistory(double now);
-  void Start();
-  void ForwardNext();
-  void CompleteStep();
   // A group of particles that moves as one: a family of children (after a resampling;
   // siblings after the first cost no replay) or one particle (a drift re-decision).
   struct Mover {
@@ -89,51 +77,59 @@ class Coordinator {
     std::string holder;                                  // where it is now
     int64_t count = 0;
   };
-  // The lineage nodes of the particles each worker holds now (replay anchors), by worker.
-  using HeldNodes = std::map<std::string, std::unordered_set<const fogslam_rbpf::TrajectoryNode*>>;
-  // The work of rebuilding the lineage ending at `head` on `dest` by replay, in particle
-  // steps: broker_replay_insert_fraction per scan inserted up to the newest node `dest`
-  // holds (the edge: the whole lineage, inserted), one per step recomputed after it.
-  double ReplayUnits(const fogslam_rbpf::TrajectoryNode* head, const std::string& dest,
-                     HeldNodes* cache) const;
-  // The broker's split over the alive workers (ordered robot, edges, clouds). With
-  // `natural` (after a resampling, or a drift re-decision) it is migration-aware from
-  // there, `movers` being what could move.
-  std::map<std::string, int64_t> Decide(const std::string& reason,
-                                        const std::map<std::string, int64_t>* natural,
-                                        const std::vector<Mover>* movers = nullptr);
-  // Children (parent slots -> child ids) placed on workers to match `split`, keeping
-  // each child with its parent's holder where the split allows, and filling a tier with
-  // the families cheapest to replay there first.
-  std::vector<std::string> Place(const std::vector<int>& parents,
-                                 const std::map<std::string, int64_t>& split) const;
-  // Expected replay seconds on each destination of a placement (for the stall measure).
-  void NotePlannedReplay(const std::vector<int>& parents, const std::vector<std::string>& dests);
+
+  void OnScan(const fogslam::scan_t& m);
+  void OnResult(const fogslam::step_result_t& m);
+  void OnEnd(const fogslam::control_t& m);
+  void Start();
+  void ForwardNext();
+  // A step whose results are all in: weights, resampling, the update, the broker.
+  void CompleteStep();
+  // The replay charge's insert fraction, measured once for this log and config.
+  void MeasureInsertFraction();
+  // Appends this step's poses to the particles' lineages.
+  void ExtendLineages(const std::map<uint64_t, const fogslam::particle_result_t*>& by_id);
+  // Every particle was on tiers that are gone: the edge refills every slot from its copy
+  // of the best lineage and steps the scan again. False when it cannot (the run fails).
+  bool RefillOnEdge();
+  // This step's line in steps.jsonl, without the broker's part.
+  fogslam_io::JsonObject StepLine(const fogslam_rbpf::ResampleDecision& d, double block_s,
+                                  const std::vector<double>& lw);
+  // Feeds the step to the broker; returns the holders whose estimates drifted.
+  std::vector<fogslam_offload::DriftedTier> ObserveStep();
+  void Resample(const fogslam_rbpf::ResampleDecision& d, bool missing, fogslam_io::JsonObject* line);
+  void RedecideOnDrift(std::vector<fogslam_offload::DriftedTier> drifted,
+                       fogslam_io::JsonObject* line);
+  // Asks the broker for the split over the alive workers (ordered robot, edges, clouds).
+  // With `natural` (after a resampling, or a drift re-decision) it is migration-aware from
+  // there, `movers` being what could move. Publishes and logs the decision.
+  fogslam_offload::Decision Decide(fogslam_offload::Trigger trigger,
+                                   const std::map<std::string, int64_t>* natural,
+                                   const std::vector<Mover>* movers, bool resampled,
+                                   std::vector<fogslam_offload::DriftedTier> drifted = {});
+  // Places particles (parent slots -> destinations) per `split`, sends the plan and
+  // notes the replays it is expected to cost.
+  std::vector<std::string> PlaceAndNote(const std::vector<int>& parents,
+                                        const std::map<std::string, int64_t>& split);
+  ReplayPricing Pricing() const;
+  fogslam_offload::TierKind Kind(const std::string& id) const;
   void SendPlan(int64_t step, const std::vector<uint64_t>& child_ids,
                 const std::vector<uint64_t>& parent_ids, const std::vector<std::string>& dests);
   void Finish();
   void WriteOutputs();
+  // Declares `w` lost; false when the run cannot go on.
+  bool Lost(const std::string& w);
+  void MaybeStart(double now);
+  void Shutdown(double now);
   std::vector<std::string> OrderedAlive() const;
-  // The broker's measurements of a worker (made on first use, from the config's priors).
-  fogslam_offload::MeasuredTier& Measured(const std::string& id);
-  // The tiers holding particles measured on fewer than broker_drift_min_samples steps,
-  // as "id samples, ..." ("" when none).
-  std::string UnmeasuredHolders();
-  // After a step: feeds each tier's compute and link times to its MeasuredTier and decays
-  // the idle ones; returns the tiers whose estimates drifted since the last decision.
-  std::string MeasureStep();
   double Now() const;
 
   TierConfig config_;
   fogslam_rbpf::FilterOptions options_;
   SecureLcm* lcm_;
   Worker* local_;
-  // Scans to resend, by worker, and each one's send budget (bytes; a token bucket).
-  std::map<std::string, std::set<int64_t>> history_queue_;
-  std::map<std::string, double> history_tokens_;
-  double history_last_s_ = 0.0;
-  int64_t history_sent_ = 0, history_bytes_ = 0, history_unavailable_ = 0;
-  std::unique_ptr<fogslam_offload::PolicyInterface> policy_, fallback_;
+  ScanHistory history_;
+  fogslam_offload::Broker broker_;
   LivenessTracker liveness_;                  // without a watcher
   std::unique_ptr<LivenessWatcher> watcher_;  // with one
   void Returned(const std::string& worker);   // heard first, or again after a loss
@@ -148,48 +144,28 @@ class Coordinator {
   bool gathering_ = false;
   double forward_s_ = 0.0;
   std::map<std::string, fogslam::step_result_t> results_;  // for step_
-  std::vector<uint64_t> slots_;                            // particle id per slot
-  std::map<uint64_t, std::string> holder_;                 // particle id -> worker
+  ParticleBook book_;                                      // slots, holders, lineages
   std::map<std::string, int64_t> split_;                   // current particles per worker
-  // Every particle's lineage, built from the step results (poses) and the scans: the
-  // edge can rebuild any particle, and knows which ancestry nodes each worker holds.
-  std::map<uint64_t, std::shared_ptr<const fogslam_rbpf::TrajectoryNode>> heads_;
   uint64_t next_id_ = 0;
   int64_t plan_step_ = -1;
   // The last plan, to release receivers waiting for a lost holder's particles.
   std::vector<uint64_t> plan_children_;
   std::vector<std::string> plan_parent_holders_, plan_dests_;
   bool redecide_ = false;  // a tier was lost or returned: re-decide at the next chance
-  std::string redecide_reason_;
+  fogslam_offload::Trigger redecide_reason_ = fogslam_offload::Trigger::kTierLost;
   uint64_t final_id_ = 0, best_id_ = 0;
   bool wrote_ = false;
+  bool insert_measured_ = false;
   fogslam::scan_t current_scan_;
   double finish_s_ = 0.0;
   // Statistics.
-  int resamplings_ = 0, decisions_ = 0, deadline_misses_ = 0, tiers_lost_ = 0;
+  int deadline_misses_ = 0, tiers_lost_ = 0;
   double last_neff_ = 0.0;
   std::vector<std::string> events_;
   std::ofstream steps_;
   std::map<std::string, int64_t> last_link_bytes_;
   std::map<std::string, double> arrival_s_;  // when each result of step_ came in
   std::map<std::string, double> link_s_;     // this step's link times (steps.jsonl)
-  int drift_decisions_ = 0, infeasible_decisions_ = 0, drift_kept_ = 0;
-  int one_tier_kept_ = 0;
-  int drift_moves_ = 0;           // drift re-decisions that moved particles
-  int end_capped_ = 0;            // placements paid over the steps left (broker_end_horizon)
-  int resampling_held_ = 0;       // resamplings whose children stayed on their parents' tiers
-  int drift_near_ = 0;            // drift re-decisions in a row with half the gain asked
-  int drift_repeat_moves_ = 0;    // moves on such a run of them
-  double insert_fraction_ = 0.0;  // measured (Worker::MeasureInsertCost); 0: not yet  // decisions
-                                  // where broker_split_min_gain kept one tier
-  // The last Decide's model makespan of the split it started from (`natural`), of its own
-  // split, and its (amortised) migration time: a drift re-decision needs a real gain.
-  double decided_from_s_ = 0.0, decided_makespan_s_ = 0.0, decided_migration_s_ = 0.0;
-  double work_scale_ = 1.0;  // the idle tiers' prior scale (MeasureStep, WorkScale)
-  // Migrations rebuilt by replay stall the receiver's next step: the replay seconds the
-  // last plan was expected to cost each destination, and the measured/expected ratio
-  // (moving, 1 at first) that scales the broker's replay charge for that tier.
-  std::map<std::string, double> planned_replay_s_, replay_scale_;
 };
 
 }  // namespace fogslam_tiers

@@ -292,6 +292,7 @@ class SharedPolicy : public fogslam_offload::PolicyInterface {
                                       const fogslam_offload::Migration* migration) const override {
     return policy_->Decide(model, migration);
   }
+  bool AdaptsToEstimates() const override { return policy_->AdaptsToEstimates(); }
 
  private:
   std::shared_ptr<const fogslam_offload::PolicyInterface> policy_;

@@ -89,72 +89,7 @@ std::vector<std::string> TierConfig::Validate() const {
   if (!(edge_cloud_mbps > 0.0)) e.push_back("edge_cloud_mbps: must be > 0");
   if (!(deadline_s > 0.0)) e.push_back("deadline_s: must be > 0");
   if (!(exit_after_s >= 0.0)) e.push_back("exit_after_s: must be >= 0");
-  const std::pair<const char*, double> positive[] = {
-      {"prior_robot_particle_s", prior_robot_particle_s},
-      {"prior_edge_particle_s", prior_edge_particle_s},
-      {"prior_cloud_particle_s", prior_cloud_particle_s},
-      {"robot_energy_budget_j", robot_energy_budget_j},
-      {"broker_deadline_s", broker_deadline_s},
-      {"scan_bytes", scan_bytes},
-      {"update_bytes", update_bytes},
-      {"migration_bytes_prior", migration_bytes_prior}};
-  for (const auto& [name, v] : positive)
-    if (!(v > 0.0)) e.push_back(std::string(name) + ": must be > 0, got " + std::to_string(v));
-  const std::pair<const char*, double> non_negative[] = {
-      {"robot_particle_power_w", robot_particle_power_w},
-      {"robot_comm_energy_j", robot_comm_energy_j},
-      {"robot_energy_factor", robot_energy_factor},
-      {"edge_cost", edge_cost},
-      {"cloud_cost", cloud_cost},
-      {"edge_cost_weight", edge_cost_weight},
-      {"cloud_cost_weight", cloud_cost_weight},
-      {"broker_rho", broker_rho}};
-  for (const auto& [name, v] : non_negative)
-    if (!(v >= 0.0)) e.push_back(std::string(name) + ": must be >= 0, got " + std::to_string(v));
-  const std::pair<const char*, double> step_terms[] = {
-      {"prior_robot_step_s", prior_robot_step_s},
-      {"prior_edge_step_s", prior_edge_step_s},
-      {"prior_cloud_step_s", prior_cloud_step_s},
-      {"broker_serial_s", broker_serial_s},
-      {"broker_edge_serial_s", broker_edge_serial_s}};
-  for (const auto& [name, v] : step_terms)
-    if (!(v >= 0.0 && v < 1e6))
-      e.push_back(std::string(name) + ": must be in [0, 1e6), got " + std::to_string(v));
-  if (broker_model != "per_step" && broker_model != "paper")
-    e.push_back("broker_model: must be per_step or paper, got '" + broker_model + "'");
-  if (!(broker_idle_decay > 0.0 && broker_idle_decay <= 1.0))
-    e.push_back("broker_idle_decay: must be in (0, 1], got " + std::to_string(broker_idle_decay));
-  if (!(broker_work_scale_max >= 1.0 && broker_work_scale_max <= 100.0))
-    e.push_back("broker_work_scale_max: must be in [1, 100], got " +
-                std::to_string(broker_work_scale_max));
-  if (!(broker_drift_min_gain >= 0.0 && broker_drift_min_gain < 1.0))
-    e.push_back("broker_drift_min_gain: must be in [0, 1), got " +
-                std::to_string(broker_drift_min_gain));
-  if (!(broker_drift_min_gain_s >= 0.0 && broker_drift_min_gain_s < 1.0))
-    e.push_back("broker_drift_min_gain_s: must be in [0, 1), got " +
-                std::to_string(broker_drift_min_gain_s));
-  if (broker_drift_min_samples < 0)
-    e.push_back("broker_drift_min_samples: must be >= 0, got " +
-                std::to_string(broker_drift_min_samples));
-  if (broker_drift_repeat < 0)
-    e.push_back("broker_drift_repeat: must be >= 0, got " + std::to_string(broker_drift_repeat));
-  if (!(broker_drift_repeat_gain >= 0.0 && broker_drift_repeat_gain < 1.0))
-    e.push_back("broker_drift_repeat_gain: must be in [0, 1), got " +
-                std::to_string(broker_drift_repeat_gain));
-  if (!(broker_decision_smoothing >= 0.0 && broker_decision_smoothing <= 1.0))
-    e.push_back("broker_decision_smoothing: must be in [0, 1], got " +
-                std::to_string(broker_decision_smoothing));
-  if (broker_drift_horizon_steps < 0 || broker_drift_horizon_steps > 1000000)
-    e.push_back("broker_drift_horizon_steps: must be in [0, 1000000], got " +
-                std::to_string(broker_drift_horizon_steps));
-  if (!(broker_split_min_gain >= 0.0 && broker_split_min_gain < 1.0))
-    e.push_back("broker_split_min_gain: must be in [0, 1), got " +
-                std::to_string(broker_split_min_gain));
-  if (!(broker_replay_insert_fraction >= 0.0 && broker_replay_insert_fraction <= 10.0))
-    e.push_back("broker_replay_insert_fraction: must be in [0, 10], got " +
-                std::to_string(broker_replay_insert_fraction));
-  if (!(broker_drift_fraction > 0.0 && broker_drift_fraction < 1e6))
-    e.push_back("broker_drift_fraction: must be > 0, got " + std::to_string(broker_drift_fraction));
+  for (const auto& b : broker.Validate()) e.push_back(b);
   return e;
 }
 
@@ -254,13 +189,6 @@ TierConfig LoadTierConfig(const std::string& path) {
         c.realtime = false;
       else
         errors.push_back(where + k + ": must be true or false, got '" + v + "'");
-    } else if (k == "broker_end_horizon") {
-      if (v == "true" || v == "1")
-        c.broker_end_horizon = true;
-      else if (v == "false" || v == "0")
-        c.broker_end_horizon = false;
-      else
-        errors.push_back(where + k + ": must be true or false, got '" + v + "'");
     } else if (k == "edge_async_step") {
       if (v == "true" || v == "1")
         c.edge_async_step = true;
@@ -291,74 +219,10 @@ TierConfig LoadTierConfig(const std::string& path) {
         errors.push_back(where + k + ": must be true or false, got '" + v + "'");
     } else if (k == "exit_after_s")
       dbl(&c.exit_after_s);
-    else if (k == "prior_robot_particle_s")
-      dbl(&c.prior_robot_particle_s);
-    else if (k == "prior_edge_particle_s")
-      dbl(&c.prior_edge_particle_s);
-    else if (k == "prior_cloud_particle_s")
-      dbl(&c.prior_cloud_particle_s);
-    else if (k == "robot_particle_power_w")
-      dbl(&c.robot_particle_power_w);
-    else if (k == "robot_comm_energy_j")
-      dbl(&c.robot_comm_energy_j);
-    else if (k == "robot_energy_factor")
-      dbl(&c.robot_energy_factor);
-    else if (k == "robot_energy_budget_j")
-      dbl(&c.robot_energy_budget_j);
-    else if (k == "edge_cost")
-      dbl(&c.edge_cost);
-    else if (k == "cloud_cost")
-      dbl(&c.cloud_cost);
-    else if (k == "edge_cost_weight")
-      dbl(&c.edge_cost_weight);
-    else if (k == "cloud_cost_weight")
-      dbl(&c.cloud_cost_weight);
-    else if (k == "broker_rho")
-      dbl(&c.broker_rho);
-    else if (k == "broker_deadline_s")
-      dbl(&c.broker_deadline_s);
-    else if (k == "scan_bytes")
-      dbl(&c.scan_bytes);
-    else if (k == "update_bytes")
-      dbl(&c.update_bytes);
-    else if (k == "migration_bytes_prior")
-      dbl(&c.migration_bytes_prior);
-    else if (k == "broker_model")
-      str(&c.broker_model);
-    else if (k == "prior_robot_step_s")
-      dbl(&c.prior_robot_step_s);
-    else if (k == "prior_edge_step_s")
-      dbl(&c.prior_edge_step_s);
-    else if (k == "prior_cloud_step_s")
-      dbl(&c.prior_cloud_step_s);
-    else if (k == "broker_serial_s")
-      dbl(&c.broker_serial_s);
-    else if (k == "broker_edge_serial_s")
-      dbl(&c.broker_edge_serial_s);
-    else if (k == "broker_idle_decay")
-      dbl(&c.broker_idle_decay);
-    else if (k == "broker_work_scale_max")
-      dbl(&c.broker_work_scale_max);
-    else if (k == "broker_drift_fraction")
-      dbl(&c.broker_drift_fraction);
-    else if (k == "broker_drift_min_gain")
-      dbl(&c.broker_drift_min_gain);
-    else if (k == "broker_drift_min_gain_s")
-      dbl(&c.broker_drift_min_gain_s);
-    else if (k == "broker_drift_min_samples")
-      i32(&c.broker_drift_min_samples);
-    else if (k == "broker_drift_repeat")
-      i32(&c.broker_drift_repeat);
-    else if (k == "broker_drift_repeat_gain")
-      dbl(&c.broker_drift_repeat_gain);
-    else if (k == "broker_drift_horizon_steps")
-      i32(&c.broker_drift_horizon_steps);
-    else if (k == "broker_decision_smoothing")
-      dbl(&c.broker_decision_smoothing);
-    else if (k == "broker_split_min_gain")
-      dbl(&c.broker_split_min_gain);
-    else if (k == "broker_replay_insert_fraction")
-      dbl(&c.broker_replay_insert_fraction);
+    else if (const auto* f = fogslam_offload::FindBrokerOption(k)) {
+      const std::string bad = fogslam_offload::SetBrokerOption(*f, v, &c.broker);
+      if (!bad.empty()) errors.push_back(where + k + ": " + bad);
+    }
     else
       errors.push_back(where + "unknown key '" + k + "'");
   }
@@ -389,39 +253,11 @@ std::string TierConfigToText(const TierConfig& c) {
     << "\ndeadline_s = " << c.deadline_s
     << "\nmeasure_full_map = " << (c.measure_full_map ? "true" : "false")
     << "\nexit_after_s = " << c.exit_after_s
-    << "\nprior_robot_particle_s = " << c.prior_robot_particle_s
-    << "\nprior_edge_particle_s = " << c.prior_edge_particle_s
-    << "\nprior_cloud_particle_s = " << c.prior_cloud_particle_s
-    << "\nrobot_particle_power_w = " << c.robot_particle_power_w
-    << "\nrobot_comm_energy_j = " << c.robot_comm_energy_j
-    << "\nrobot_energy_factor = " << c.robot_energy_factor
-    << "\nrobot_energy_budget_j = " << c.robot_energy_budget_j << "\nedge_cost = " << c.edge_cost
-    << "\ncloud_cost = " << c.cloud_cost << "\nedge_cost_weight = " << c.edge_cost_weight
-    << "\ncloud_cost_weight = " << c.cloud_cost_weight << "\nbroker_rho = " << c.broker_rho
-    << "\nbroker_deadline_s = " << c.broker_deadline_s << "\nscan_bytes = " << c.scan_bytes
-    << "\nupdate_bytes = " << c.update_bytes
-    << "\nmigration_bytes_prior = " << c.migration_bytes_prior
-    << "\nbroker_model = " << c.broker_model << "\nprior_robot_step_s = " << c.prior_robot_step_s
-    << "\nprior_edge_step_s = " << c.prior_edge_step_s
-    << "\nprior_cloud_step_s = " << c.prior_cloud_step_s
-    << "\nbroker_serial_s = " << c.broker_serial_s
-    << "\nbroker_edge_serial_s = " << c.broker_edge_serial_s
-    << "\nbroker_idle_decay = " << c.broker_idle_decay
-    << "\nbroker_work_scale_max = " << c.broker_work_scale_max
-    << "\nbroker_drift_fraction = " << c.broker_drift_fraction
-    << "\nbroker_drift_min_gain = " << c.broker_drift_min_gain
-    << "\nbroker_drift_min_gain_s = " << c.broker_drift_min_gain_s
-    << "\nbroker_drift_min_samples = " << c.broker_drift_min_samples
-    << "\nbroker_drift_repeat = " << c.broker_drift_repeat
-    << "\nbroker_drift_repeat_gain = " << c.broker_drift_repeat_gain
-    << "\nbroker_drift_horizon_steps = " << c.broker_drift_horizon_steps
-    << "\nbroker_end_horizon = " << (c.broker_end_horizon ? "true" : "false")
-    << "\nbroker_decision_smoothing = " << c.broker_decision_smoothing
-    << "\nbroker_split_min_gain = " << c.broker_split_min_gain
-    << "\nbroker_replay_insert_fraction = " << c.broker_replay_insert_fraction
     << "\nedge_async_step = " << (c.edge_async_step ? "true" : "false")
     << "\nmigrate_by_replay = " << (c.migrate_by_replay ? "true" : "false")
     << "\nreplay_recompute = " << (c.replay_recompute ? "true" : "false") << "\n";
+  for (const auto& f : fogslam_offload::BrokerOptionFields())
+    o << f.key << " = " << fogslam_offload::BrokerOptionText(f, c.broker) << "\n";
   return o.str();
 }
 

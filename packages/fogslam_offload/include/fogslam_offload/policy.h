@@ -27,6 +27,11 @@ class PolicyInterface {
   // (the current split); policies that ignore placement history ignore it. The result's
   // objective is always the full model's objective of the returned split.
   virtual SolveResult Decide(const Model& model, const Migration* migration) const = 0;
+
+  // Whether the split depends on the measured estimates: the broker then re-decides when
+  // they drift and applies its rules around the solver (docs/offload.md). A static split
+  // does not (the default).
+  virtual bool AdaptsToEstimates() const { return false; }
 };
 
 // Makes a policy by name; throws std::invalid_argument naming the unknown name and the

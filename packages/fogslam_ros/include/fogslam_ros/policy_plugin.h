@@ -32,6 +32,8 @@ class PolicyPlugin : public fogslam_offload::PolicyInterface {
   // The core policy's decision. Throws std::logic_error before initialize().
   fogslam_offload::SolveResult Decide(const fogslam_offload::Model& model,
                                       const fogslam_offload::Migration* migration) const override;
+  // The core policy's (false before initialize()).
+  bool AdaptsToEstimates() const override { return policy_ && policy_->AdaptsToEstimates(); }
 
  protected:
   PolicyPlugin() = default;

@@ -1,0 +1,222 @@
+#ifndef FOGSLAM_OFFLOAD_BROKER_H_
+#define FOGSLAM_OFFLOAD_BROKER_H_
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "fogslam_offload/broker_options.h"
+#include "fogslam_offload/model.h"
+#include "fogslam_offload/policy.h"
+#include "fogslam_offload/profiler.h"
+#include "fogslam_offload/solver.h"
+
+namespace fogslam_offload {
+
+// Why the broker is asked.
+enum class Trigger { kStart, kResampling, kTierLost, kTierReturned, kDrift };
+const char* TriggerName(Trigger trigger);  // "start", "resampling", "tier_lost", ...
+
+// What the split is, as far as the deadline goes.
+enum class DecisionStatus {
+  kOptimal,     // the policy's split (optimal for the model, or a rule's through it)
+  kLimit,       // the solver's node limit was reached: the best split it found
+  kInfeasible,  // no split meets the deadline: the best one without it, or all on the hub
+};
+const char* DecisionStatusName(DecisionStatus status);  // "optimal", "limit", "infeasible"
+
+// A rule around the solver that shaped a decision (docs/offload.md). Each one acts
+// through the model (a budget or the migration's horizon) or compares whole splits the
+// model priced; none edits a split by hand.
+enum class Rule {
+  kHeldUntilMeasured,  // a resampling before every holder was measured: no tier above
+                       // max(its count, its children's) (a budget per tier)
+  kEndHorizon,         // the moves are paid over the steps left in the run
+  kOneTier,            // a split's modelled gain over the best one-tier split was below
+                       // split_min_gain: that one tier takes every particle
+  kDeadlineRelaxed,    // no split meets the deadline: solved without it
+  kIdleScaled,         // idle tiers priced at their priors x the busy tiers' work scale
+  kFallback,           // the policy placed no split of every particle: the exact solver's
+};
+
+// What became of a drift re-decision's split.
+enum class DriftOutcome {
+  kNone,             // not a drift re-decision
+  kUnchanged,        // the split it found is the present one
+  kKeptUnmeasured,   // kept: a holder was measured on fewer than drift_min_samples steps
+  kKeptSmallGain,    // kept: the gain was below drift_min_gain (or drift_min_gain_s)
+  kMoved,            // moved for a gain of at least drift_min_gain and drift_min_gain_s
+  kMovedRepeated,    // moved: drift_repeat re-decisions in a row gained drift_repeat_gain
+};
+
+// One tier as the coordinator sees it at a decision.
+struct BrokerTier {
+  std::string id;
+  TierKind kind = TierKind::kEdge;
+  bool hub = false;      // the coordinator's own worker (no link to cross)
+  int64_t held = 0;      // particles it holds now
+  int64_t natural = 0;   // it holds after the placement if nothing moves (migration-aware)
+  // Mean replay work, in particle steps, of a particle rebuilt here by replay (over what
+  // could move here); < 0: not known (the whole trajectory is charged).
+  double replay_units = -1.0;
+};
+
+struct DecisionRequest {
+  Trigger trigger = Trigger::kStart;
+  int64_t step = -1;
+  bool migration_aware = false;  // `natural` is where the particles start from
+  bool resampled = false;        // the decision places a resampling's children
+  std::vector<BrokerTier> tiers;  // the alive tiers, robot first, then edges, then clouds
+  double migration_bytes = 0.0;   // one migration's bytes (measured mean; 0: the prior)
+  int64_t run_steps = 0;          // the run's steps when known (a log replay); 0: not known
+};
+
+struct TierShare {
+  std::string id;
+  int64_t particles = 0;
+  double step_s = 0.0;  // the model's step time of the tier, F + x T (0 when empty)
+};
+
+struct DriftedTier {
+  std::string id;
+  double step_s = 0.0;  // its predicted step at its count
+  int64_t particles = 0;
+};
+
+struct Decision {
+  int64_t step = -1;
+  Trigger trigger = Trigger::kStart;
+  std::vector<DriftedTier> drifted;  // what drifted (kDrift)
+  std::string policy;                // the policy that decided
+  DecisionStatus status = DecisionStatus::kOptimal;
+  std::vector<TierShare> split;  // every alive tier, in the request's order
+  // The objective's terms of the split, and the split it started from (migration-aware).
+  double objective = 0.0, cost = 0.0, makespan_s = 0.0, migration_s = 0.0;
+  double from_makespan_s = 0.0;
+  int64_t nodes = 0;
+  double solve_us = 0.0;
+  std::vector<Rule> rules;
+  // The rules' numbers.
+  std::vector<std::pair<std::string, int64_t>> unmeasured;  // holders, steps measured
+  int64_t steps_left = 0;                                   // kEndHorizon
+  double one_tier_s = 0.0, split_gain_s = 0.0;              // kOneTier
+  double work_scale = 1.0;                                  // kIdleScaled
+  std::vector<std::string> idle_tiers;                      // kIdleScaled
+  DriftOutcome drift = DriftOutcome::kNone;
+  double drift_gain_s = 0.0;  // from_makespan_s - (makespan_s + migration_s)
+  int drift_in_a_row = 0;     // re-decisions in a row at drift_repeat_gain or more
+
+  bool Has(Rule rule) const;
+  // Particles per tier id (tiers with none included).
+  std::map<std::string, int64_t> Split() const;
+};
+
+// One tier's part of a completed step.
+struct TierStep {
+  std::string id;
+  TierKind kind = TierKind::kEdge;
+  bool hub = false;
+  int64_t held = 0;          // particles it held during the step
+  bool reported = false;     // its result for the step came in
+  int64_t particles = 0;     // results in it
+  double compute_s = 0.0;
+  double link_s = 0.0;       // result arrival - scan forwarded - compute
+  double result_bytes = 0.0;
+  // |its result's arrival - the hub's|; < 2 ms says only "no later than the hub's" (the
+  // coordinator's loop was busy stepping its own worker), so the link time is not fed.
+  double gap_to_hub_s = 1e9;
+};
+
+struct StepObservation {
+  int64_t step = 0;
+  bool after_plan = false;  // the first step after a placement (migrations stall it)
+  double scan_bytes = 0.0;
+  std::vector<TierStep> tiers;  // the alive tiers
+};
+
+// What the broker has done so far (summary.json).
+struct BrokerCounters {
+  int decisions = 0, drift_decisions = 0, drift_kept = 0, drift_moves = 0;
+  int drift_repeat_moves = 0, end_capped = 0, resamplings_held = 0, one_tier_kept = 0;
+  int infeasible = 0, resamplings = 0;
+};
+
+// Links and transport the broker prices (from the tier configuration).
+struct BrokerSetup {
+  int64_t particles = 0;
+  double robot_edge_bytes_per_s = 0.0;
+  double edge_cloud_bytes_per_s = 0.0;
+  bool migrate_by_replay = true;
+};
+
+// The offload broker (DESIGN.md 5): observes the steps (per-tier compute and link times),
+// and decides on a trigger, with the policy, the split of the particles over the alive
+// tiers. Rules around the solver act through its model.
+class Broker {
+ public:
+  // Throws std::invalid_argument on invalid options or a null policy.
+  Broker(const BrokerOptions& options, const BrokerSetup& setup,
+         std::unique_ptr<PolicyInterface> policy);
+
+  const BrokerOptions& options() const { return options_; }
+  const PolicyInterface& policy() const { return *policy_; }
+  void SetPolicy(std::unique_ptr<PolicyInterface> policy);
+  // Whether the policy re-decides on drift (its split depends on the estimates).
+  bool AdaptsToEstimates() const { return policy_->AdaptsToEstimates(); }
+  bool per_step() const { return options_.model == "per_step"; }
+
+  // Any result of a tier (paper model: its per-particle time, a moving mean).
+  void NoteCompute(const std::string& id, double compute_s, int64_t particles);
+  // A completed step: feeds the measurements, decays the idle tiers; returns the holders
+  // whose estimates drifted since the last decision.
+  std::vector<DriftedTier> ObserveStep(const StepObservation& step);
+  // The replay charge's insert fraction from a measured insertion and particle step; only
+  // ever raises replay_insert_fraction (at most 5). Returns the fraction now in use.
+  double NoteInsertCost(double insert_s, double step_s);
+  double insert_fraction() const;
+  // The replay seconds a placement is expected to cost each destination, from replay units.
+  void PlanReplay(const std::map<std::string, double>& units);
+  const std::map<std::string, double>& replay_scales() const { return replay_scale_; }
+  double ProcessS(const std::string& id, TierKind kind, bool hub);
+
+  // Decides the split. With kDrift the decision's `drift` says whether it moves.
+  Decision Decide(const DecisionRequest& request, std::vector<DriftedTier> drifted = {});
+  // A resampling's placement: the drift run starts again.
+  const BrokerCounters& counters() const { return counters_; }
+
+ private:
+  struct Priced {
+    OffloadInputs inputs;
+    Migration migration;
+  };
+  MeasuredTier& Measured(const std::string& id, TierKind kind, bool hub);
+  std::vector<std::pair<std::string, int64_t>> Unmeasured(const DecisionRequest& request);
+  OffloadInputs Inputs(const DecisionRequest& request);
+  double Horizon(const DecisionRequest& request, Decision* d);
+  Migration Moves(const DecisionRequest& request, double horizon);
+  void HoldUntilMeasured(const DecisionRequest& request, const Migration& mig, Model* model,
+                         Decision* d);
+  void OneTier(const DecisionRequest& request, const Model& model, const Migration* mig,
+               SolveResult* r, Decision* d);
+  void Finish(const DecisionRequest& request, const Model& model, const Migration* mig,
+              SolveResult r, Decision* d);
+  void GateDrift(const DecisionRequest& request, Decision* d);
+
+  BrokerOptions options_;
+  BrokerSetup setup_;
+  std::unique_ptr<PolicyInterface> policy_, fallback_;
+  std::map<std::string, std::unique_ptr<MeasuredTier>> measured_;
+  std::map<std::string, double> per_particle_s_;  // paper model: moving mean per tier
+  std::map<std::string, double> planned_replay_s_, replay_scale_;
+  double insert_fraction_ = 0.0;  // measured; 0: not yet
+  double work_scale_ = 1.0;
+  int drift_near_ = 0;
+  BrokerCounters counters_;
+};
+
+}  // namespace fogslam_offload
+
+#endif  // FOGSLAM_OFFLOAD_BROKER_H_

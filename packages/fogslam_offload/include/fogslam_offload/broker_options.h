@@ -1,0 +1,96 @@
+#ifndef FOGSLAM_OFFLOAD_BROKER_OPTIONS_H_
+#define FOGSLAM_OFFLOAD_BROKER_OPTIONS_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace fogslam_offload {
+
+// The broker's options (docs/offload.md): the model's configured inputs (priors, energy,
+// costs, the deadline) and the rules around the solver. Units are in the names. Every
+// field has one row in BrokerOptionFields(), which drives the tier config file, the ROS
+// parameters, the text dump, Validate() and the configuration reference.
+struct BrokerOptions {
+  // per_step: each tier used is charged its scan transfer, result return and step
+  // overhead once per step, measured online; paper: DESIGN.md 5 as written.
+  std::string model = "per_step";
+  double prior_robot_particle_s = 0.004;  // Pr until measured
+  double prior_edge_particle_s = 0.002;   // Pe until measured
+  double prior_cloud_particle_s = 0.001;  // Pc until measured
+  double prior_robot_step_s = 0.002;      // a tier's step overhead until measured
+  double prior_edge_step_s = 0.0005;
+  double prior_cloud_step_s = 0.0005;
+  double robot_particle_power_w = 2.0;  // Er = this * Pr
+  double robot_comm_energy_j = 1e-4;    // Eo per particle
+  double robot_energy_factor = 0.0;     // omega per particle
+  double robot_energy_budget_j = 1e9;   // Ethr
+  double edge_cost = 0.001;             // Ce per particle
+  double cloud_cost = 0.0005;           // Cc per particle
+  double edge_cost_weight = 1.0;        // alpha
+  double cloud_cost_weight = 1.0;       // beta
+  double rho = 1000.0;                  // cost units per s of makespan
+  double deadline_s = 1e6;              // Tres on every tier (1e6: no limit)
+  double scan_bytes = 3000.0;           // one observation on the wire (paper model)
+  double update_bytes = 300.0;          // one location update (paper model)
+  double migration_bytes_prior = 20000.0;
+  double serial_s = 0.001;       // H of a tier used in a split
+  double edge_serial_s = 0.001;  // H of the coordinator's own worker
+  double idle_decay = 0.05;      // per idle step, towards the prior
+  double work_scale_max = 2.0;   // clamp of the idle tiers' prior scale
+  double drift_fraction = 0.2;   // an estimate moved this much: re-decide
+  double drift_min_gain = 0.1;   // a drift move's least modelled gain (fraction)
+  double drift_min_gain_s = 0.0015;  // and in seconds
+  int drift_min_samples = 10;        // no move before every holder has this many steps
+  int drift_repeat = 3;              // re-decisions in a row at drift_repeat_gain move
+  double drift_repeat_gain = 0.05;
+  int drift_horizon_steps = 30;  // a drift move is paid over at least this many steps
+  bool end_horizon = true;       // moves are paid over at most the steps left
+  double decision_smoothing = 0.0;
+  double split_min_gain = 0.05;  // a split over tiers must beat one tier by this fraction
+  double replay_insert_fraction = 0.15;  // one insertion, as a fraction of a particle step
+
+  // One message per bad field, "key: rule, got value", in table order; empty when valid.
+  std::vector<std::string> Validate() const;
+};
+
+enum class OptionType { kDouble, kInt, kBool, kChoice };
+
+// One key of BrokerOptions. Numbers must lie in [min, max] (an end is excluded when its
+// *_open flag is set; max = inf: no upper end).
+struct OptionField {
+  const char* key;   // as written in a tier config file and a ROS parameter
+  const char* unit;  // "s", "J", "W", "" (dimensionless), ...
+  const char* help;  // one line for the reference
+  OptionType type;
+  double min = 0.0, max = 0.0;
+  bool min_open = false, max_open = false;
+  std::vector<std::string> choices;  // kChoice
+  double BrokerOptions::*dbl = nullptr;
+  int BrokerOptions::*i32 = nullptr;
+  bool BrokerOptions::*flag = nullptr;
+  std::string BrokerOptions::*str = nullptr;
+};
+
+// Every key, in the order Validate() and the dumps use.
+const std::vector<OptionField>& BrokerOptionFields();
+// The field named `key`, or null.
+const OptionField* FindBrokerOption(const std::string& key);
+
+// Sets `field` of `options` from its text form (a number, an integer, true/false/1/0 or
+// one of the choices); returns "" or what is wrong ("not a number: 'x'"). Range rules
+// are Validate()'s.
+std::string SetBrokerOption(const OptionField& field, const std::string& text,
+                            BrokerOptions* options);
+// The text form SetBrokerOption reads back to the same value.
+std::string BrokerOptionText(const OptionField& field, const BrokerOptions& options);
+// The rule a value must meet, e.g. "must be in [0, 1)" ("" for a bool).
+std::string BrokerOptionRule(const OptionField& field);
+
+// The configuration reference: a Markdown table of every key, its unit, default, rule
+// and meaning (docs/offload.md holds its output).
+std::string BrokerOptionsReference();
+
+}  // namespace fogslam_offload
+
+#endif  // FOGSLAM_OFFLOAD_BROKER_OPTIONS_H_

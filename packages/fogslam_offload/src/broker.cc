@@ -1,0 +1,518 @@
+#include "fogslam_offload/broker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <stdexcept>
+
+namespace fogslam_offload {
+namespace {
+
+// A planned replay below this is not measured against (its stall is lost in the jitter).
+constexpr double kMinPlannedReplayS = 0.002;
+// A result seen within this of the hub's own was taken in only when the hub's was: its
+// link time is the hub's compute, not its link's.
+constexpr double kHubGapS = 0.002;
+// Bounds and weight of the measured/expected replay stall ratio.
+constexpr double kReplayScaleMin = 0.25, kReplayScaleMax = 20.0, kReplayScaleWeight = 0.5;
+// Weight of a new per-particle compute sample (paper model).
+constexpr double kComputeWeight = 0.2;
+// Highest measured insert fraction taken.
+constexpr double kMaxInsertFraction = 5.0;
+// The deadline of a relaxed model (no limit).
+constexpr double kNoDeadlineS = 1e6;
+
+}  // namespace
+
+const char* TriggerName(Trigger t) {
+  switch (t) {
+    case Trigger::kStart:
+      return "start";
+    case Trigger::kResampling:
+      return "resampling";
+    case Trigger::kTierLost:
+      return "tier_lost";
+    case Trigger::kTierReturned:
+      return "tier_returned";
+    case Trigger::kDrift:
+      return "drift";
+  }
+  return "?";
+}
+
+const char* DecisionStatusName(DecisionStatus s) {
+  switch (s) {
+    case DecisionStatus::kOptimal:
+      return "optimal";
+    case DecisionStatus::kLimit:
+      return "limit";
+    case DecisionStatus::kInfeasible:
+      return "infeasible";
+  }
+  return "?";
+}
+
+bool Decision::Has(Rule rule) const {
+  return std::find(rules.begin(), rules.end(), rule) != rules.end();
+}
+
+std::map<std::string, int64_t> Decision::Split() const {
+  std::map<std::string, int64_t> out;
+  for (const TierShare& t : split) out[t.id] = t.particles;
+  return out;
+}
+
+Broker::Broker(const BrokerOptions& options, const BrokerSetup& setup,
+               std::unique_ptr<PolicyInterface> policy)
+    : options_(options), setup_(setup), fallback_(CreatePolicy("ilp")) {
+  const auto errors = options_.Validate();
+  if (!errors.empty()) throw std::invalid_argument("broker options: " + errors.front());
+  if (!(setup_.robot_edge_bytes_per_s > 0.0 && setup_.edge_cloud_bytes_per_s > 0.0))
+    throw std::invalid_argument("broker: link bandwidths must be > 0");
+  SetPolicy(std::move(policy));
+}
+
+void Broker::SetPolicy(std::unique_ptr<PolicyInterface> policy) {
+  if (!policy) throw std::invalid_argument("broker: null policy");
+  policy_ = std::move(policy);
+}
+
+MeasuredTier& Broker::Measured(const std::string& id, TierKind kind, bool hub) {
+  auto& slot = measured_[id];
+  if (!slot) {
+    const double re = setup_.robot_edge_bytes_per_s, ec = setup_.edge_cloud_bytes_per_s;
+    ProfilerOptions o;
+    o.drift_fraction = options_.drift_fraction;
+    o.min_transfer_change_s = 0.001;  // per-step link samples wobble by ~0.1-1 ms
+    o.mean_first_samples = true;      // one odd early step is not the tier's speed
+    o.decision_smoothing = options_.decision_smoothing;
+    TierPrior p;
+    if (kind == TierKind::kRobot) {
+      p.process_s = options_.prior_robot_particle_s;
+      p.bandwidth_bytes_per_s = re;
+      p.step_overhead_s = options_.prior_robot_step_s;
+    } else if (kind == TierKind::kCloud) {
+      p.process_s = options_.prior_cloud_particle_s;
+      p.bandwidth_bytes_per_s = ec;
+      p.step_overhead_s = options_.prior_cloud_step_s;
+    } else {
+      p.process_s = options_.prior_edge_particle_s;
+      // The hub's own worker is on its bus inside the host; another edge over re.
+      p.bandwidth_bytes_per_s = hub ? 1e9 / 8.0 : re;
+      p.step_overhead_s = options_.prior_edge_step_s;
+    }
+    // The hub's own worker computes on the coordinator's CPU quota: while it holds
+    // particles the coordinator forwards and gathers the other tiers' messages later.
+    p.serial_s = hub ? options_.edge_serial_s : options_.serial_s;
+    slot = std::make_unique<MeasuredTier>(o, p);
+  }
+  return *slot;
+}
+
+double Broker::ProcessS(const std::string& id, TierKind kind, bool hub) {
+  return Measured(id, kind, hub).ProcessS();
+}
+
+void Broker::NoteCompute(const std::string& id, double compute_s, int64_t particles) {
+  if (particles <= 0) return;
+  const double s = compute_s / static_cast<double>(particles);
+  double& v = per_particle_s_[id];
+  v = v > 0.0 ? (1.0 - kComputeWeight) * v + kComputeWeight * s : s;
+}
+
+double Broker::NoteInsertCost(double insert_s, double step_s) {
+  insert_fraction_ =
+      std::clamp(insert_s / step_s, options_.replay_insert_fraction, kMaxInsertFraction);
+  return insert_fraction_;
+}
+
+double Broker::insert_fraction() const {
+  return insert_fraction_ > 0.0 ? insert_fraction_ : options_.replay_insert_fraction;
+}
+
+void Broker::PlanReplay(const std::map<std::string, double>& units) {
+  planned_replay_s_.clear();
+  if (!per_step() || !setup_.migrate_by_replay) return;
+  for (const auto& [id, u] : units) {
+    auto it = measured_.find(id);
+    if (it != measured_.end()) planned_replay_s_[id] = u * it->second->ProcessS();
+  }
+}
+
+std::vector<DriftedTier> Broker::ObserveStep(const StepObservation& step) {
+  std::vector<DriftedTier> drifted;
+  if (!per_step()) return drifted;
+  for (const TierStep& t : step.tiers) {
+    if (!t.reported || t.particles <= 0) continue;
+    if (step.after_plan) {
+      // The first step after a plan waits for its migrations: not the link's time, but
+      // what the replays cost against what the broker expected.
+      auto planned = planned_replay_s_.find(t.id);
+      if (planned != planned_replay_s_.end() && planned->second > kMinPlannedReplayS) {
+        const MeasuredTier& m = Measured(t.id, t.kind, t.hub);
+        const double usual =
+            m.PredictStepS(t.particles) - static_cast<double>(t.particles) * m.ProcessS();
+        const double ratio = std::clamp(std::max(0.0, t.link_s - usual) / planned->second,
+                                        kReplayScaleMin, kReplayScaleMax);
+        auto [sc, fresh] = replay_scale_.emplace(t.id, ratio);
+        if (!fresh)
+          sc->second = (1.0 - kReplayScaleWeight) * sc->second + kReplayScaleWeight * ratio;
+      }
+      continue;
+    }
+    // Step 0 only inserts the first scan (and starts every tier's threads).
+    if (step.step == 0) continue;
+    if (!t.hub && t.gap_to_hub_s < kHubGapS) continue;
+    Measured(t.id, t.kind, t.hub)
+        .AddStep(t.particles, t.compute_s, t.link_s, step.scan_bytes, t.result_bytes);
+  }
+  // The tiers holding particles say how heavy this stretch of the log is against their
+  // priors; a tier holding none is priced at its prior times that (work_scale_max).
+  std::vector<std::pair<double, double>> busy;
+  for (const TierStep& t : step.tiers) {
+    auto it = measured_.find(t.id);
+    if (it == measured_.end() || it->second->samples() == 0 || t.held <= 0) continue;
+    busy.emplace_back(it->second->ProcessS(), it->second->PriorProcessS());
+  }
+  work_scale_ = WorkScale(busy, options_.work_scale_max);
+  for (const TierStep& t : step.tiers) {
+    if (t.held <= 0) {
+      Measured(t.id, t.kind, t.hub).Idle(options_.idle_decay, work_scale_);
+      continue;
+    }
+    auto it = measured_.find(t.id);
+    if (it != measured_.end() && it->second->Drifted())
+      drifted.push_back({t.id, it->second->PredictStepS(t.held), t.held});
+  }
+  return drifted;
+}
+
+std::vector<std::pair<std::string, int64_t>> Broker::Unmeasured(const DecisionRequest& request) {
+  std::map<std::string, int64_t> out;
+  for (const BrokerTier& t : request.tiers) {
+    if (t.held <= 0) continue;
+    const int64_t k = Measured(t.id, t.kind, t.hub).samples();
+    if (k < options_.drift_min_samples) out[t.id] = k;
+  }
+  return {out.begin(), out.end()};
+}
+
+// Model tier k -> index into request.tiers (-1: the robot is absent).
+static std::vector<int> ModelOrder(const DecisionRequest& request) {
+  std::vector<int> order{-1};
+  for (size_t i = 0; i < request.tiers.size(); ++i) {
+    if (request.tiers[i].kind != TierKind::kRobot) continue;
+    order[0] = static_cast<int>(i);
+    break;
+  }
+  for (size_t i = 0; i < request.tiers.size(); ++i)
+    if (request.tiers[i].kind != TierKind::kRobot) order.push_back(static_cast<int>(i));
+  return order;
+}
+
+OffloadInputs Broker::Inputs(const DecisionRequest& request) {
+  OffloadInputs in;
+  in.particles = setup_.particles;
+  in.rho = options_.rho;
+  in.deadline_s = options_.deadline_s;
+  // per_step: the scan and the results' fixed part are charged once per tier used, each
+  // particle its process time and its result's bytes, from measurements (docs/offload.md
+  // "Per-step terms"); paper: DESIGN.md 5 as written.
+  const double re = setup_.robot_edge_bytes_per_s, ec = setup_.edge_cloud_bytes_per_s;
+  const std::vector<int> order = ModelOrder(request);
+  auto measured_s = [&](const std::string& id, double prior) {
+    auto it = per_particle_s_.find(id);
+    return it != per_particle_s_.end() && it->second > 0.0 ? it->second : prior;
+  };
+  if (order[0] < 0) {
+    in.robot.available = false;
+  } else {
+    const BrokerTier& t = request.tiers[order[0]];
+    const double pr = per_step() ? Measured(t.id, t.kind, t.hub).ProcessS()
+                                 : measured_s(t.id, options_.prior_robot_particle_s);
+    in.robot.process_s = pr;
+    if (per_step()) FillFromMeasured(Measured(t.id, t.kind, t.hub), &in.robot);
+    in.robot.energy_per_particle_j = options_.robot_particle_power_w * pr;
+    in.robot.comm_energy_j = options_.robot_comm_energy_j;
+    in.robot.energy_factor = options_.robot_energy_factor;
+    in.robot.energy_budget_j = options_.robot_energy_budget_j;
+  }
+  for (size_t k = 1; k < order.size(); ++k) {
+    const BrokerTier& t = request.tiers[order[k]];
+    const bool cloud = t.kind == TierKind::kCloud;
+    WorkerInputs wi;
+    wi.name = t.id;
+    wi.kind = cloud ? TierKind::kCloud : TierKind::kEdge;
+    wi.process_s = measured_s(
+        t.id, cloud ? options_.prior_cloud_particle_s : options_.prior_edge_particle_s);
+    wi.send_s = options_.scan_bytes / re + (cloud ? options_.scan_bytes / ec : 0.0);
+    wi.return_s = options_.update_bytes / re + (cloud ? options_.update_bytes / ec : 0.0);
+    if (per_step()) FillFromMeasured(Measured(t.id, t.kind, t.hub), &wi);
+    wi.cost = cloud ? options_.cloud_cost : options_.edge_cost;
+    wi.cost_weight = cloud ? options_.cloud_cost_weight : options_.edge_cost_weight;
+    in.workers.push_back(wi);
+  }
+  return in;
+}
+
+double Broker::Horizon(const DecisionRequest& request, Decision* d) {
+  // A split holds until particles are placed again, at a resampling or a drift
+  // re-decision that moved some: the mean interval between those so far. A drift move
+  // changes the counts, and what it gains lasts as long as the new counts are the right
+  // ones, past the next resampling (whose children stay where their parents are): it is
+  // paid over at least drift_horizon_steps.
+  double horizon = std::max(1.0, static_cast<double>(request.step + 1) /
+                                     std::max(1, counters_.resamplings + counters_.drift_moves));
+  if (request.trigger == Trigger::kDrift)
+    horizon = std::max(horizon, static_cast<double>(options_.drift_horizon_steps));
+  // A log replay ends where the robot said: the split decided now holds for the steps
+  // after this one and no longer.
+  if (per_step() && options_.end_horizon && request.run_steps > 0) {
+    const double left = std::max(1.0, static_cast<double>(request.run_steps - 1 - request.step));
+    if (left < horizon) {
+      horizon = left;
+      ++counters_.end_capped;
+      d->rules.push_back(Rule::kEndHorizon);
+      d->steps_left = request.run_steps - 1 - request.step;
+    }
+  }
+  return horizon;
+}
+
+Migration Broker::Moves(const DecisionRequest& request, double horizon) {
+  Migration mig;
+  const double per = request.migration_bytes > 0.0 ? request.migration_bytes
+                                                   : options_.migration_bytes_prior;
+  for (int idx : ModelOrder(request)) {
+    // "Current" is where the particles are if none moves.
+    mig.current.push_back(idx < 0 ? 0 : request.tiers[idx].natural);
+    const TierKind kind = idx < 0 ? TierKind::kRobot : request.tiers[idx].kind;
+    double bw = kind == TierKind::kCloud ? setup_.edge_cloud_bytes_per_s
+                                         : setup_.robot_edge_bytes_per_s;
+    if (per_step() && idx >= 0) {
+      const BrokerTier& t = request.tiers[idx];
+      bw = Measured(t.id, t.kind, t.hub).bandwidth_bytes_per_s();
+    }
+    // Over the tier's link both ways (the hub has no link).
+    const bool hub = per_step() ? idx >= 0 && request.tiers[idx].hub : kind == TierKind::kEdge;
+    const double link_s = hub ? 0.0 : per / bw;
+    double move_s = link_s;
+    if (per_step() && setup_.migrate_by_replay && idx >= 0) {
+      // By replay the receiver rebuilds the particle from its scans, at its measured time
+      // per particle step, scaled by what such stalls measured on it.
+      const BrokerTier& t = request.tiers[idx];
+      const double units =
+          t.replay_units >= 0.0 ? t.replay_units : static_cast<double>(request.step + 1);
+      auto sc = replay_scale_.find(t.id);
+      move_s += units * Measured(t.id, t.kind, t.hub).ProcessS() *
+                (sc == replay_scale_.end() ? 1.0 : sc->second);
+    }
+    // The moves are paid once for the steps the split holds, the makespan every step.
+    if (per_step()) {
+      move_s /= horizon;
+      mig.migrate_out_s.push_back(link_s / horizon);
+    } else {
+      mig.migrate_out_s.push_back(move_s);
+    }
+    mig.migrate_s.push_back(move_s);
+  }
+  return mig;
+}
+
+void Broker::HoldUntilMeasured(const DecisionRequest& request, const Migration& mig, Model* model,
+                               Decision* d) {
+  // Before every tier that holds particles has been measured on drift_min_samples steps
+  // (early samples differ from later ones by more than any gain threshold), a resampling
+  // gives no tier more particles than it held before or than its particles' children,
+  // whichever is more: a budget per tier in the model.
+  d->unmeasured = Unmeasured(request);
+  if (d->unmeasured.empty()) return;
+  const std::vector<int> order = ModelOrder(request);
+  for (size_t k = 0; k < order.size() && k < model->tiers.size(); ++k) {
+    const int64_t before = order[k] < 0 ? 0 : request.tiers[order[k]].held;
+    model->tiers[k].budgets.push_back(
+        {"held until measured", 1.0, static_cast<double>(std::max(before, mig.current[k]))});
+  }
+  ++counters_.resamplings_held;
+  d->rules.push_back(Rule::kHeldUntilMeasured);
+}
+
+void Broker::OneTier(const DecisionRequest& request, const Model& model, const Migration* mig,
+                     SolveResult* r, Decision* d) {
+  // A split over several tiers only for a clear modelled gain over the best one-tier
+  // split: it waits each step for the slowest of its tiers, whose step times jitter.
+  if (!AdaptsToEstimates() || options_.split_min_gain <= 0.0 || r->x.empty() ||
+      r->particles != setup_.particles)
+    return;
+  int used = 0;
+  for (const int64_t v : r->x) used += v > 0 ? 1 : 0;
+  if (used < 2) return;
+  Model within = model;
+  if (d->Has(Rule::kDeadlineRelaxed)) within.deadline_s = kNoDeadlineS;
+  const std::vector<int> order = ModelOrder(request);
+  SolveResult best;
+  for (size_t k = 0; k < order.size(); ++k) {
+    if (order[k] < 0 || TierCapacity(within, static_cast<int>(k)) < setup_.particles) continue;
+    std::vector<int64_t> x(order.size(), 0);
+    x[k] = setup_.particles;
+    SolveResult one = *r;
+    one.x = x;
+    one.makespan_s = SplitMakespan(model, x);
+    one.cost = SplitCost(model, x);
+    one.migration_s = 0.0;
+    if (mig != nullptr) {
+      for (size_t j = 0; j < order.size(); ++j) {
+        const int64_t dx = x[j] - mig->current[j];
+        const double per = dx > 0 ? mig->migrate_s[j] : mig->migrate_out_s[j];
+        one.migration_s = std::max(one.migration_s, std::abs(static_cast<double>(dx)) * per);
+      }
+    }
+    one.objective = one.cost + model.rho * (one.makespan_s + one.migration_s);
+    if (best.x.empty() || one.objective < best.objective) best = one;
+  }
+  const double one_s = best.makespan_s + best.migration_s;
+  const double gain = one_s - (r->makespan_s + r->migration_s);
+  if (best.x.empty() || gain >= options_.split_min_gain * one_s) return;
+  ++counters_.one_tier_kept;
+  d->rules.push_back(Rule::kOneTier);
+  d->one_tier_s = one_s;
+  d->split_gain_s = gain;
+  *r = best;
+}
+
+void Broker::Finish(const DecisionRequest& request, const Model& model, const Migration* mig,
+                    SolveResult r, Decision* d) {
+  for (auto& [id, m] : measured_) m->MarkDecided();
+  d->from_makespan_s = mig == nullptr ? 0.0 : SplitMakespan(model, mig->current);
+  d->makespan_s = r.x.empty() ? 0.0 : r.makespan_s;
+  d->migration_s = r.x.empty() ? 0.0 : r.migration_s;
+  d->drift_gain_s = d->from_makespan_s - (d->makespan_s + d->migration_s);
+  if (r.x.empty() || r.particles != setup_.particles) {  // e.g. static_cloud, cloud lost
+    d->rules.push_back(Rule::kFallback);
+    r = fallback_->Decide(model, mig);
+  }
+  const bool placed = !r.x.empty() && r.particles == setup_.particles;
+  const std::vector<int> order = ModelOrder(request);
+  for (size_t k = 0; k < order.size(); ++k) {
+    if (order[k] < 0) continue;
+    TierShare s{request.tiers[order[k]].id, 0, 0.0};
+    if (placed) {
+      s.particles = r.x[k];
+      if (r.x[k] > 0)
+        s.step_s = model.tiers[k].fixed_s + static_cast<double>(r.x[k]) * model.tiers[k].time_s;
+    } else if (request.tiers[order[k]].hub) {
+      s.particles = setup_.particles;  // nothing placed: all on the hub, which always exists
+    } else {
+      continue;
+    }
+    d->split.push_back(s);
+  }
+  d->status = d->Has(Rule::kDeadlineRelaxed)     ? DecisionStatus::kInfeasible
+              : r.status == SolveStatus::kOptimal ? DecisionStatus::kOptimal
+              : r.status == SolveStatus::kLimit   ? DecisionStatus::kLimit
+                                                  : DecisionStatus::kInfeasible;
+  d->objective = r.objective;
+  d->cost = r.cost;
+  d->nodes = r.nodes;
+  d->solve_us = r.solve_us;
+  d->makespan_s = r.makespan_s;
+  d->migration_s = r.migration_s;
+  // Tiers that held no particles were priced at their priors times the busy tiers' work.
+  if (per_step() && std::fabs(work_scale_ - 1.0) >= 0.005) {
+    std::map<std::string, bool> idle;
+    for (const BrokerTier& t : request.tiers)
+      if (t.held <= 0) idle[t.id] = true;
+    if (!idle.empty()) {
+      d->rules.push_back(Rule::kIdleScaled);
+      d->work_scale = work_scale_;
+      for (const auto& [id, b] : idle) d->idle_tiers.push_back(id);
+    }
+  }
+}
+
+void Broker::GateDrift(const DecisionRequest& request, Decision* d) {
+  std::map<std::string, int64_t> now, want;
+  for (const BrokerTier& t : request.tiers)
+    if (t.held > 0) now[t.id] = t.held;
+  for (const TierShare& s : d->split)
+    if (s.particles > 0) want[s.id] = s.particles;
+  const double from = d->from_makespan_s, gain = d->drift_gain_s;
+  auto keep = [&](DriftOutcome why) {
+    ++counters_.drift_kept;
+    d->drift = why;
+    for (TierShare& s : d->split) {
+      auto it = now.find(s.id);
+      s.particles = it == now.end() ? 0 : it->second;
+    }
+    want = now;
+  };
+  bool repeated = false;
+  // Nor on a tier measured on only a few steps: early per-step samples of one tier
+  // differ from its later ones by more than the gain threshold.
+  const auto unmeasured = Unmeasured(request);
+  if (want == now) {
+    drift_near_ = 0;  // nothing to move: no run of near-gains
+    d->drift = DriftOutcome::kUnchanged;
+  } else if (!unmeasured.empty()) {
+    drift_near_ = 0;
+    d->unmeasured = unmeasured;
+    keep(DriftOutcome::kKeptUnmeasured);
+  } else if (from > 0.0 && (gain < options_.drift_min_gain * from ||
+                            gain < options_.drift_min_gain_s)) {
+    // A gain of at least drift_repeat_gain found again and again is not jitter: the split
+    // is off. Neither below drift_min_gain_s: the model is not that exact on a short step.
+    if (gain >= options_.drift_repeat_gain * from && gain >= options_.drift_min_gain_s)
+      ++drift_near_;
+    else
+      drift_near_ = 0;
+    repeated = options_.drift_repeat > 0 && drift_near_ >= options_.drift_repeat;
+    d->drift_in_a_row = drift_near_;
+    if (repeated)
+      ++counters_.drift_repeat_moves;
+    else
+      keep(DriftOutcome::kKeptSmallGain);
+  }
+  if (want != now) {
+    ++counters_.drift_moves;
+    drift_near_ = 0;
+    d->drift = repeated ? DriftOutcome::kMovedRepeated : DriftOutcome::kMoved;
+  }
+}
+
+Decision Broker::Decide(const DecisionRequest& request, std::vector<DriftedTier> drifted) {
+  Decision d;
+  d.step = request.step;
+  d.trigger = request.trigger;
+  d.drifted = std::move(drifted);
+  d.policy = policy_->Name();
+  if (request.resampled) ++counters_.resamplings;
+  if (request.trigger == Trigger::kDrift) ++counters_.drift_decisions;
+  Model model = BuildModel(Inputs(request));
+  std::optional<Migration> mig;
+  if (request.migration_aware) {
+    mig = Moves(request, Horizon(request, &d));
+    if (request.trigger == Trigger::kResampling && AdaptsToEstimates())
+      HoldUntilMeasured(request, *mig, &model, &d);
+  }
+  const Migration* m = mig ? &*mig : nullptr;
+  SolveResult r = policy_->Decide(model, m);
+  if (r.status == SolveStatus::kInfeasible) {
+    // No split meets the deadline: the best one without it, reported as infeasible.
+    Model relaxed = model;
+    relaxed.deadline_s = kNoDeadlineS;
+    SolveResult rr = policy_->Decide(relaxed, m);
+    if (!rr.x.empty() && rr.particles == setup_.particles) {
+      r = rr;
+      d.rules.push_back(Rule::kDeadlineRelaxed);
+      ++counters_.infeasible;
+    }
+  }
+  OneTier(request, model, m, &r, &d);
+  Finish(request, model, m, r, &d);
+  ++counters_.decisions;
+  if (request.trigger == Trigger::kDrift) GateDrift(request, &d);
+  if (request.resampled) drift_near_ = 0;
+  return d;
+}
+
+}  // namespace fogslam_offload

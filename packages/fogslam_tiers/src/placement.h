@@ -1,0 +1,63 @@
+#ifndef FOGSLAM_TIERS_PLACEMENT_H_
+#define FOGSLAM_TIERS_PLACEMENT_H_
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <unordered_set>
+#include <vector>
+
+#include "fogslam_rbpf/particle.h"
+
+namespace fogslam_tiers {
+
+// The coordinator's book of the particles: who holds each and its lineage (built from
+// the step results and the scans, so the edge can rebuild any particle and knows which
+// ancestry nodes each worker holds).
+struct ParticleBook {
+  std::vector<uint64_t> slots;             // particle id per slot
+  std::map<uint64_t, std::string> holder;  // particle id -> worker
+  std::map<uint64_t, std::shared_ptr<const fogslam_rbpf::TrajectoryNode>> heads;
+
+  const fogslam_rbpf::TrajectoryNode* Head(uint64_t id) const;
+  const std::string& HolderOfSlot(int slot) const { return holder.at(slots[slot]); }
+};
+
+// How a migration rebuilt by replay is priced (in particle steps).
+struct ReplayPricing {
+  std::string hub_id;             // the edge: it has every lineage
+  bool replay_recompute = false;  // receivers recompute steps (else they only insert)
+  double insert_fraction = 0.15;  // one insertion, as a fraction of a particle step
+};
+
+// The lineage nodes of the particles each worker holds now (replay anchors), by worker.
+using HeldNodes = std::map<std::string, std::unordered_set<const fogslam_rbpf::TrajectoryNode*>>;
+
+// The work of rebuilding the lineage ending at `head` on `dest` by replay, in particle
+// steps: insert_fraction per scan inserted up to the newest node `dest` holds (the hub:
+// the whole lineage, inserted), one per step recomputed after it.
+double ReplayUnits(const ParticleBook& book, const ReplayPricing& pricing,
+                   const fogslam_rbpf::TrajectoryNode* head, const std::string& dest,
+                   HeldNodes* cache);
+
+// Children (parent slots -> child index) placed on workers to match `split`, keeping each
+// child with its parent's holder where the split allows: over-full tiers give away whole
+// families (the largest that fits first), and tiers short of children take the families
+// cheapest to replay there per child first, in `rank` order (lower first: the slowest
+// receivers choose first). Only the remainder splits a family.
+std::vector<std::string> PlaceChildren(const ParticleBook& book, const ReplayPricing& pricing,
+                                       const std::vector<int>& parents,
+                                       const std::map<std::string, int64_t>& split,
+                                       const std::function<int(const std::string&)>& rank);
+
+// The replay units a placement costs each destination (a family replays once).
+std::map<std::string, double> PlannedReplayUnits(const ParticleBook& book,
+                                                 const ReplayPricing& pricing,
+                                                 const std::vector<int>& parents,
+                                                 const std::vector<std::string>& dests);
+
+}  // namespace fogslam_tiers
+
+#endif  // FOGSLAM_TIERS_PLACEMENT_H_

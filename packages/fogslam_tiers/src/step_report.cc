@@ -1,0 +1,156 @@
+#include "step_report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace fogslam_tiers {
+namespace {
+
+using fogslam_offload::Decision;
+using fogslam_offload::Rule;
+
+std::string Unmeasured(const Decision& d) {
+  std::string out;
+  for (const auto& [id, k] : d.unmeasured)
+    out += (out.empty() ? "" : ", ") + id + " " + std::to_string(k);
+  return out;
+}
+
+}  // namespace
+
+std::string DecisionReason(const Decision& d) {
+  std::string r = fogslam_offload::TriggerName(d.trigger);
+  if (d.trigger != fogslam_offload::Trigger::kDrift) return r;
+  std::string what;
+  for (const auto& t : d.drifted) {
+    char buf[160];
+    std::snprintf(buf, sizeof(buf), "%s%s step %.1f ms at %lld", what.empty() ? "" : ", ",
+                  t.id.c_str(), 1000.0 * t.step_s, static_cast<long long>(t.particles));
+    what += buf;
+  }
+  return r + ": " + what;
+}
+
+std::string SplitText(const std::map<std::string, int64_t>& split) {
+  std::string text;
+  for (const auto& [id, n] : split) text += (text.empty() ? "" : " ") + id + "=" + std::to_string(n);
+  return text;
+}
+
+std::string DecisionEvent(const Decision& d, const fogslam_offload::BrokerOptions& o) {
+  // Each used tier's modelled step (F_k + x_k T_k), to set against steps.jsonl.
+  std::string per_tier;
+  for (const auto& s : d.split) {
+    if (s.particles <= 0 || s.step_s <= 0.0) continue;  // all on the hub: not modelled
+    char buf[64];
+    std::snprintf(buf, sizeof(buf), "%s%s %.1f", per_tier.empty() ? ": " : ", ", s.id.c_str(),
+                  1000.0 * s.step_s);
+    per_tier += buf;
+  }
+  char buf[320];
+  std::snprintf(buf, sizeof(buf), " [model %.1f ms%s%s]", 1000.0 * d.makespan_s, per_tier.c_str(),
+                d.Has(Rule::kDeadlineRelaxed) ? ", infeasible under the deadline" : "");
+  std::string notes = buf;
+  if (d.Has(Rule::kHeldUntilMeasured)) {
+    std::snprintf(buf, sizeof(buf),
+                  "; no tier above its count or its children's (steps measured: %s, below %d)",
+                  Unmeasured(d).c_str(), o.drift_min_samples);
+    notes += buf;
+  }
+  if (d.Has(Rule::kEndHorizon)) {
+    std::snprintf(buf, sizeof(buf), "; moves paid over the %lld steps left",
+                  static_cast<long long>(d.steps_left));
+    notes += buf;
+  }
+  if (d.Has(Rule::kOneTier)) {
+    std::snprintf(buf, sizeof(buf),
+                  "; one tier taken (a split's modelled gain %.2f ms of %.1f ms, below %.0f %%)",
+                  1000.0 * d.split_gain_s, 1000.0 * d.one_tier_s, 100.0 * o.split_min_gain);
+    notes += buf;
+  }
+  if (d.Has(Rule::kIdleScaled)) {
+    std::snprintf(buf, sizeof(buf), "; idle at %.2f× their priors: ", d.work_scale);
+    std::string idle;
+    for (const auto& id : d.idle_tiers) idle += (idle.empty() ? "" : ", ") + id;
+    notes += buf + idle;
+  }
+  const std::string used = d.policy + (d.Has(Rule::kFallback) ? "->ilp" : "");
+  return "step " + std::to_string(d.step) + ": decision (" + DecisionReason(d) + ", " + used +
+         "): " + SplitText(d.Split()) + notes;
+}
+
+std::string DriftEvent(const Decision& d, const fogslam_offload::BrokerOptions& o) {
+  using fogslam_offload::DriftOutcome;
+  char buf[240];
+  const long long step = static_cast<long long>(d.step);
+  switch (d.drift) {
+    case DriftOutcome::kKeptUnmeasured:
+      std::snprintf(buf, sizeof(buf), "step %lld: split kept (steps measured: %s, below %d)", step,
+                    Unmeasured(d).c_str(), o.drift_min_samples);
+      return buf;
+    case DriftOutcome::kKeptSmallGain:
+      std::snprintf(buf, sizeof(buf),
+                    "step %lld: split kept (modelled gain %.2f ms of %.1f ms, below %.0f %% "
+                    "or %.1f ms; %d in a row at %.0f %% or more)",
+                    step, 1000.0 * d.drift_gain_s, 1000.0 * d.from_makespan_s,
+                    100.0 * o.drift_min_gain, 1000.0 * o.drift_min_gain_s, d.drift_in_a_row,
+                    100.0 * o.drift_repeat_gain);
+      return buf;
+    case DriftOutcome::kMoved:
+    case DriftOutcome::kMovedRepeated:
+      std::snprintf(buf, sizeof(buf), "step %lld: particles moved (modelled gain %.2f ms of %.1f ms%s)",
+                    step, 1000.0 * d.drift_gain_s, 1000.0 * d.from_makespan_s,
+                    d.drift == DriftOutcome::kMovedRepeated ? ", on that many re-decisions in a row"
+                                                            : "");
+      return buf;
+    default:
+      return "";
+  }
+}
+
+fogslam::location_update_t LocationUpdate(
+    const fogslam::scan_t& scan, const fogslam::particle_result_t& bp,
+    const std::vector<double>& lw, const std::vector<const fogslam::particle_result_t*>& results,
+    double neff) {
+  fogslam::location_update_t up{};
+  up.step = scan.step;
+  up.ipc_timestamp = scan.ipc_timestamp;
+  up.x = bp.x;
+  up.y = bp.y;
+  up.theta = bp.theta;
+  up.neff = neff;
+  const size_t n = lw.size();
+  const double lw_max = *std::max_element(lw.begin(), lw.end());
+  std::vector<double> w(n, 0.0);
+  double total = 0.0;
+  for (size_t i = 0; i < n; ++i)
+    if (std::isfinite(lw[i])) total += (w[i] = std::exp(lw[i] - lw_max));
+  double mx = 0.0, my = 0.0, ms = 0.0, mc = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    if (w[i] == 0.0) continue;
+    const auto* p = results[i];
+    w[i] /= total;
+    mx += w[i] * p->x;
+    my += w[i] * p->y;
+    ms += w[i] * std::sin(p->theta);
+    mc += w[i] * std::cos(p->theta);
+  }
+  const double mt = std::atan2(ms, mc);
+  for (size_t i = 0; i < n; ++i) {
+    if (w[i] == 0.0) continue;
+    const auto* p = results[i];
+    const double dv[3] = {p->x - mx, p->y - my, std::remainder(p->theta - mt, 2.0 * M_PI)};
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 3; ++k) up.covariance[r * 3 + k] += w[i] * dv[r] * dv[k];
+  }
+  // map -> odom = best pose composed with the inverse odometry pose.
+  const double c = std::cos(bp.theta - scan.odom_theta);
+  const double s = std::sin(bp.theta - scan.odom_theta);
+  up.map_to_odom[0] = bp.x - (c * scan.odom_x - s * scan.odom_y);
+  up.map_to_odom[1] = bp.y - (s * scan.odom_x + c * scan.odom_y);
+  up.map_to_odom[2] = std::remainder(bp.theta - scan.odom_theta, 2.0 * M_PI);
+  return up;
+}
+
+}  // namespace fogslam_tiers

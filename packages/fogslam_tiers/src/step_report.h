@@ -1,0 +1,42 @@
+#ifndef FOGSLAM_TIERS_STEP_REPORT_H_
+#define FOGSLAM_TIERS_STEP_REPORT_H_
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "fogslam/location_update_t.hpp"
+#include "fogslam/particle_result_t.hpp"
+#include "fogslam/scan_t.hpp"
+#include "fogslam_offload/broker.h"
+
+namespace fogslam_tiers {
+
+// The text of a split, "id=n id=n" in id order.
+std::string SplitText(const std::map<std::string, int64_t>& split);
+
+// Why the broker decided: "start", "resampling", ..., "drift: id step 12.3 ms at 40, ...".
+std::string DecisionReason(const fogslam_offload::Decision& d);
+
+// The decision's line in summary.json's events: "step S: decision (why, policy): split
+// [model ...]" and a note per rule that shaped it.
+std::string DecisionEvent(const fogslam_offload::Decision& d,
+                          const fogslam_offload::BrokerOptions& options);
+// A drift re-decision's outcome ("split kept (...)", "particles moved (...)"); "" when
+// there is none to report.
+std::string DriftEvent(const fogslam_offload::Decision& d,
+                       const fogslam_offload::BrokerOptions& options);
+
+// The location update of step `scan`: the best particle's pose, the weighted covariance
+// of the particles about their mean (the heading's spread on the circle) and map -> odom.
+// `log_weights[i]` belongs to `results[i]` (null: lost, weight -inf).
+fogslam::location_update_t LocationUpdate(const fogslam::scan_t& scan,
+                                          const fogslam::particle_result_t& best,
+                                          const std::vector<double>& log_weights,
+                                          const std::vector<const fogslam::particle_result_t*>& results,
+                                          double neff);
+
+}  // namespace fogslam_tiers
+
+#endif  // FOGSLAM_TIERS_STEP_REPORT_H_
