@@ -7,3 +7,4 @@ fogslam_add_gtest(offload_cli_test SOURCES offload_cli_test.cc LIBS fogslam_offl
 add_dependencies(offload_cli_test fogslam)
 fogslam_add_gtest(offload_fixed_terms_test SOURCES fixed_terms_test.cc LIBS fogslam_offload)
 fogslam_add_gtest(offload_measured_tier_test SOURCES measured_tier_test.cc LIBS fogslam_offload)
+fogslam_add_gtest(offload_broker_test SOURCES broker_test.cc LIBS fogslam_offload)

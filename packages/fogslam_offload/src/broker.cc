@@ -36,6 +36,8 @@ const char* TriggerName(Trigger t) {
       return "tier_returned";
     case Trigger::kDrift:
       return "drift";
+    case Trigger::kBudget:
+      return "budget";
   }
   return "?";
 }
@@ -113,6 +115,11 @@ double Broker::ProcessS(const std::string& id, TierKind kind, bool hub) {
   return Measured(id, kind, hub).ProcessS();
 }
 
+int64_t Broker::Samples(const std::string& id) const {
+  auto it = measured_.find(id);
+  return it == measured_.end() ? 0 : it->second->samples();
+}
+
 void Broker::NoteCompute(const std::string& id, double compute_s, int64_t particles) {
   if (particles <= 0) return;
   const double s = compute_s / static_cast<double>(particles);
@@ -139,8 +146,52 @@ void Broker::PlanReplay(const std::map<std::string, double>& units) {
   }
 }
 
+double Broker::StepBudgetJ(int64_t step, int64_t run_steps) const {
+  double budget = options_.robot_energy_budget_j;
+  if (options_.robot_battery_j > 0.0) {
+    // Pace the battery: what is left over the steps left (the next one included).
+    const double left_j = std::max(0.0, options_.robot_battery_j - counters_.robot_energy_j);
+    const double steps = run_steps > 0 ? std::max<double>(1.0, run_steps - 1 - step) : 1.0;
+    if (run_steps > 0) budget = std::min(budget, left_j / steps);
+    else budget = std::min(budget, left_j);
+  }
+  return budget;
+}
+
+void Broker::ObserveEnergy(const StepObservation& step) {
+  RobotEnergy e;
+  const TierStep* robot = nullptr;
+  for (const TierStep& t : step.tiers)
+    if (t.kind == TierKind::kRobot && t.reported) robot = &t;
+  const double result_bytes = robot == nullptr ? 0.0 : robot->result_bytes;
+  if (robot != nullptr) e.cpu_j = options_.robot_active_power_w * robot->cpu_s;
+  e.radio_j = options_.radio_tx_j_per_byte * step.robot_tx_bytes +
+              options_.radio_rx_j_per_byte * step.robot_rx_bytes;
+  e.idle_j = options_.robot_idle_power_w * step.wall_s;
+  last_energy_ = e;
+  counters_.robot_energy_j += e.total_j();
+  over_budget_ = false;
+  if (budget_in_force_j_ > 0.0 && e.total_j() > budget_in_force_j_) {
+    ++counters_.over_budget_steps;
+    over_budget_ = robot != nullptr && robot->held > 0;
+  }
+  // The model's part: per particle the CPU and the result bytes, per step the rest.
+  auto mean = [](double* v, double sample) {
+    *v = *v > 0.0 ? (1.0 - kComputeWeight) * *v + kComputeWeight * sample : sample;
+  };
+  if (robot != nullptr && robot->particles > 0) {
+    const double n = static_cast<double>(robot->particles);
+    mean(&robot_cpu_per_particle_s_, robot->cpu_s / n);
+    mean(&robot_result_bytes_per_particle_, result_bytes / n);
+  }
+  mean(&robot_fixed_j_, e.idle_j + options_.radio_tx_j_per_byte *
+                                       (step.robot_tx_bytes - result_bytes) +
+                                   options_.radio_rx_j_per_byte * step.robot_rx_bytes);
+}
+
 std::vector<DriftedTier> Broker::ObserveStep(const StepObservation& step) {
   std::vector<DriftedTier> drifted;
+  ObserveEnergy(step);
   if (!per_step()) return drifted;
   for (const TierStep& t : step.tiers) {
     if (!t.reported || t.particles <= 0) continue;
@@ -232,10 +283,16 @@ OffloadInputs Broker::Inputs(const DecisionRequest& request) {
                                  : measured_s(t.id, options_.prior_robot_particle_s);
     in.robot.process_s = pr;
     if (per_step()) FillFromMeasured(Measured(t.id, t.kind, t.hub), &in.robot);
-    in.robot.energy_per_particle_j = options_.robot_particle_power_w * pr;
-    in.robot.comm_energy_j = options_.robot_comm_energy_j;
-    in.robot.energy_factor = options_.robot_energy_factor;
-    in.robot.energy_budget_j = options_.robot_energy_budget_j;
+    // Er: the measured CPU seconds of a particle (its wall time until measured) at the
+    // active power, plus its result's bytes sent. The step's fixed part (idle power over
+    // the wall time, the scan and the update) comes off the budget: x1 Er <= Ethr - fixed.
+    const double cpu_s = robot_cpu_per_particle_s_ > 0.0 ? robot_cpu_per_particle_s_ : pr;
+    in.robot.energy_per_particle_j = options_.robot_active_power_w * cpu_s +
+                                     options_.radio_tx_j_per_byte * robot_result_bytes_per_particle_;
+    in.robot.comm_energy_j = 0.0;  // an offloaded particle costs the robot no bytes of its own
+    in.robot.energy_factor = 0.0;
+    budget_in_force_j_ = StepBudgetJ(request.step, request.run_steps);
+    in.robot.energy_budget_j = std::max(0.0, budget_in_force_j_ - robot_fixed_j_);
   }
   for (size_t k = 1; k < order.size(); ++k) {
     const BrokerTier& t = request.tiers[order[k]];
@@ -263,7 +320,7 @@ double Broker::Horizon(const DecisionRequest& request, Decision* d) {
   // paid over at least drift_horizon_steps.
   double horizon = std::max(1.0, static_cast<double>(request.step + 1) /
                                      std::max(1, counters_.resamplings + counters_.drift_moves));
-  if (request.trigger == Trigger::kDrift)
+  if (request.trigger == Trigger::kDrift || request.trigger == Trigger::kBudget)
     horizon = std::max(horizon, static_cast<double>(options_.drift_horizon_steps));
   // A log replay ends where the robot said: the split decided now holds for the steps
   // after this one and no longer.
@@ -511,6 +568,18 @@ Decision Broker::Decide(const DecisionRequest& request, std::vector<DriftedTier>
   Finish(request, model, m, r, &d);
   ++counters_.decisions;
   if (request.trigger == Trigger::kDrift) GateDrift(request, &d);
+  if (request.trigger == Trigger::kBudget) {
+    // The present split breaks a constraint: no gain threshold keeps it.
+    ++counters_.budget_decisions;
+    std::map<std::string, int64_t> now;
+    for (const BrokerTier& t : request.tiers)
+      if (t.held > 0) now[t.id] = t.held;
+    std::map<std::string, int64_t> want;
+    for (const TierShare& sh : d.split)
+      if (sh.particles > 0) want[sh.id] = sh.particles;
+    d.drift = want == now ? DriftOutcome::kUnchanged : DriftOutcome::kMoved;
+    if (want != now) ++counters_.drift_moves;
+  }
   if (request.resampled) drift_near_ = 0;
   return d;
 }

@@ -468,17 +468,20 @@ void Coordinator::CompleteStep() {
   fogslam_io::JsonObject line = StepLine(d, block_s, lw);
   // The broker's measurements of this step: each tier's link time (result arrival - scan
   // forwarded - compute); drift since the last decision re-decides below.
-  std::vector<fogslam_offload::DriftedTier> drifted = ObserveStep();
+  std::vector<fogslam_offload::DriftedTier> drifted = ObserveStep(block_s);
   {
     fogslam_io::JsonObject link;
     for (const auto& [w, t] : link_s_) link.Add(w, t);
     line.Add("link_s", link);
   }
+  line.Add("robot_energy_j", broker_.last_robot_energy().total_j());
+  const bool may_move = broker_.AdaptsToEstimates() && !finishing_ && step_ != end_step_;
   if (d.resample) {
     Resample(d, missing, &line);
-  } else if (!drifted.empty() && broker_.AdaptsToEstimates() && !finishing_ &&
-             step_ != end_step_) {
-    RedecideOnDrift(std::move(drifted), &line);
+  } else if (broker_.over_budget() && may_move) {
+    Redecide(Trigger::kBudget, {}, &line);
+  } else if (!drifted.empty() && may_move) {
+    Redecide(Trigger::kDrift, std::move(drifted), &line);
   }
   best_id_ = book_.slots[d.best_after];
   steps_ << line.str() << "\n";
@@ -498,14 +501,7 @@ fogslam_io::JsonObject Coordinator::StepLine(const fogslam_rbpf::ResampleDecisio
   for (const auto& [id, w] : workers_) {
     if (id == config_.edge_id) continue;
     const std::string link = w.role == "robot" ? "robot-edge" : "edge-" + id;
-    int64_t b = w.bytes_sent;
-    for (const auto& [ch, sent] : lcm_->bytes_sent()) {
-      const std::string suffix = "_" + id;
-      if ((ch.size() > suffix.size() &&
-           ch.compare(ch.size() - suffix.size(), suffix.size(), suffix) == 0) ||
-          (w.role == "robot" && ch == kPoseChannel))
-        b += sent;
-    }
+    const int64_t b = w.bytes_sent + BytesSentTo(id, w.role == "robot");
     link_bytes[link] = b;
     bytes.Add(link, b - last_link_bytes_[link]);
   }
@@ -523,10 +519,23 @@ fogslam_io::JsonObject Coordinator::StepLine(const fogslam_rbpf::ResampleDecisio
   return line;
 }
 
-std::vector<fogslam_offload::DriftedTier> Coordinator::ObserveStep() {
+int64_t Coordinator::BytesSentTo(const std::string& id, bool robot) const {
+  int64_t b = 0;
+  const std::string suffix = "_" + id;
+  for (const auto& [ch, sent] : lcm_->bytes_sent()) {
+    if ((ch.size() > suffix.size() &&
+         ch.compare(ch.size() - suffix.size(), suffix.size(), suffix) == 0) ||
+        (robot && ch == kPoseChannel))
+      b += sent;
+  }
+  return b;
+}
+
+std::vector<fogslam_offload::DriftedTier> Coordinator::ObserveStep(double block_s) {
   link_s_.clear();
-  if (!broker_.per_step()) return {};
   fogslam_offload::StepObservation obs;
+  obs.wall_s = block_s;
+  obs.robot_tx_bytes = static_cast<double>(current_scan_.getEncodedSize());
   obs.step = step_;
   obs.after_plan = plan_step_ >= 0 && step_ == plan_step_ + 1;
   obs.scan_bytes = static_cast<double>(current_scan_.getEncodedSize());
@@ -549,8 +558,16 @@ std::vector<fogslam_offload::DriftedTier> Coordinator::ObserveStep() {
       t.compute_s = r->second.compute_s;
       t.link_s = std::max(0.0, a->second - forward_s_ - r->second.compute_s);
       t.result_bytes = static_cast<double>(r->second.getEncodedSize());
+      t.cpu_s = r->second.cpu_s;
+      if (t.kind == fogslam_offload::TierKind::kRobot) obs.robot_tx_bytes += t.result_bytes;
       if (own != arrival_s_.end()) t.gap_to_hub_s = std::fabs(a->second - own->second);
-      link_s_[id] = t.link_s;
+      if (broker_.per_step()) link_s_[id] = t.link_s;
+    }
+    if (t.kind == fogslam_offload::TierKind::kRobot) {
+      // What the edge sent the robot since the last step: its update, plans, work.
+      const int64_t to_robot = BytesSentTo(id, true);
+      obs.robot_rx_bytes += static_cast<double>(to_robot - robot_rx_total_);
+      robot_rx_total_ = to_robot;
     }
     obs.tiers.push_back(t);
   }
@@ -618,10 +635,11 @@ void Coordinator::Resample(const fogslam_rbpf::ResampleDecision& d, bool missing
   for (int k = 0; k < n; ++k) book_.holder[children[k]] = dests[k];
 }
 
-void Coordinator::RedecideOnDrift(std::vector<fogslam_offload::DriftedTier> drifted,
-                                  fogslam_io::JsonObject* line) {
-  // An estimate drifted (e.g. a slower link): re-decide, migration-aware from where the
-  // particles are; they move as themselves (same ids, weights kept).
+void Coordinator::Redecide(Trigger trigger, std::vector<fogslam_offload::DriftedTier> drifted,
+                           fogslam_io::JsonObject* line) {
+  // An estimate drifted (e.g. a slower link), or the robot's energy broke its budget:
+  // re-decide, migration-aware from where the particles are; they move as themselves
+  // (same ids, weights kept).
   std::map<std::string, int64_t> natural;
   std::vector<Mover> movers;
   for (const auto& [id, h] : book_.holder) {
@@ -630,7 +648,7 @@ void Coordinator::RedecideOnDrift(std::vector<fogslam_offload::DriftedTier> drif
     movers.push_back({book_.Head(id), h, 1});
   }
   const fogslam_offload::Decision d =
-      Decide(Trigger::kDrift, &natural, &movers, false, std::move(drifted));
+      Decide(trigger, &natural, &movers, false, std::move(drifted));
   const std::string event = DriftEvent(d, config_.broker);
   if (!event.empty()) events_.push_back(event);
   if (d.drift != fogslam_offload::DriftOutcome::kMoved &&
@@ -724,6 +742,10 @@ void Coordinator::WriteOutputs() {
       .Add("replay_scales", replay_scales)
       .Add("infeasible_decisions", bc.infeasible)
       .Add("tiers_lost", tiers_lost_)
+      .Add("robot_energy_j", bc.robot_energy_j)
+      .Add("robot_energy_budget_j", config_.broker.robot_energy_budget_j)
+      .Add("robot_over_budget_steps", bc.over_budget_steps)
+      .Add("budget_decisions", bc.budget_decisions)
       .Add("retransmissions", lcm_->retransmissions())
       .Add("in_process_messages", lcm_->local_deliveries())
       .Add("relayed_copies_dropped", lcm_->relayed_copies_dropped())

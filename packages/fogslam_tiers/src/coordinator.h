@@ -96,10 +96,15 @@ class Coordinator {
   fogslam_io::JsonObject StepLine(const fogslam_rbpf::ResampleDecision& d, double block_s,
                                   const std::vector<double>& lw);
   // Feeds the step to the broker; returns the holders whose estimates drifted.
-  std::vector<fogslam_offload::DriftedTier> ObserveStep();
+  // Also the robot's energy for the step (wall time `block_s`).
+  std::vector<fogslam_offload::DriftedTier> ObserveStep(double block_s);
+  // Bytes this tier has sent on the channels addressed to worker `id` (and, to the robot,
+  // the pose channel).
+  int64_t BytesSentTo(const std::string& id, bool robot) const;
   void Resample(const fogslam_rbpf::ResampleDecision& d, bool missing, fogslam_io::JsonObject* line);
-  void RedecideOnDrift(std::vector<fogslam_offload::DriftedTier> drifted,
-                       fogslam_io::JsonObject* line);
+  // A drift or budget re-decision; moves particles when the broker says so.
+  void Redecide(fogslam_offload::Trigger trigger, std::vector<fogslam_offload::DriftedTier> drifted,
+                fogslam_io::JsonObject* line);
   // Asks the broker for the split over the alive workers (ordered robot, edges, clouds).
   // With `natural` (after a resampling, or a drift re-decision) it is migration-aware from
   // there, `movers` being what could move. Publishes and logs the decision.
@@ -166,6 +171,7 @@ class Coordinator {
   std::map<std::string, int64_t> last_link_bytes_;
   std::map<std::string, double> arrival_s_;  // when each result of step_ came in
   std::map<std::string, double> link_s_;     // this step's link times (steps.jsonl)
+  int64_t robot_rx_total_ = 0;               // bytes sent to the robot so far
 };
 
 }  // namespace fogslam_tiers

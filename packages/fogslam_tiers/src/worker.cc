@@ -10,7 +10,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cstring>
+#include <ctime>
 #include <future>
+#include <numeric>
 #include <optional>
 #include <stdexcept>
 
@@ -41,6 +43,13 @@ fogslam_io::LaserScan LaserScanOf(const fogslam::scan_t& m) {
   scan.ranges_m = m.ranges;
   scan.valid.assign(m.valid.begin(), m.valid.end());
   return scan;
+}
+
+// CPU seconds the calling thread has used.
+double ThreadCpuS() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 bool SamePose(const fogslam_io::Pose2D& a, const fogslam_io::Pose2D& b) {
@@ -557,6 +566,7 @@ void Worker::Poll() {
         step_job_->done.wait_for(std::chrono::seconds(0)) != std::future_status::ready)
       return;
     last_step_s_ = step_job_->done.get();
+    last_cpu_s_ = std::accumulate(step_job_->cpu_s.begin(), step_job_->cpu_s.end(), 0.0);
     std::unique_ptr<StepJob> job = std::move(step_job_);
     stepping_ = false;
     FinishStep(job->scan, job->ps, job->results);
@@ -894,10 +904,12 @@ void Worker::StepScan(const fogslam::scan_t& m) {
   const fogslam_io::Pose2D u{m.u_x, m.u_y, m.u_theta};
   for (auto& [id, p] : held_) job->ps.push_back(&p);
   job->results.resize(job->ps.size());
+  job->cpu_s.assign(job->ps.size(), 0.0);
   // Reads only the particles (and the prepared scan, which the maps never drop).
   auto work = [this, t0, scan, prepared, u, step = m.step, ps = job->ps,
-               results = job->results.data()] {
+               results = job->results.data(), cpu = job->cpu_s.data()] {
     pool_.ParallelFor(static_cast<int>(ps.size()), [&](int i) {
+      const double c0 = ThreadCpuS();
       if (step == 0) {
         fogslam_rbpf::InitParticle(*prepared, scan.odom, scan.ipc_timestamp, ps[i]);
         results[i].matched = true;
@@ -906,6 +918,7 @@ void Worker::StepScan(const fogslam::scan_t& m) {
             fogslam_rbpf::StepParticle(options_, *prepared, u, static_cast<uint64_t>(config_.seed),
                                        static_cast<uint64_t>(step), ps[i]);
       }
+      cpu[i] = ThreadCpuS() - c0;
     });
     // Each node records the id it was stepped with, so a receiver can recompute it.
     for (fogslam_rbpf::Particle* p : ps) {
@@ -935,6 +948,7 @@ void Worker::StepScan(const fogslam::scan_t& m) {
     return;
   }
   last_step_s_ = work();
+  last_cpu_s_ = std::accumulate(job->cpu_s.begin(), job->cpu_s.end(), 0.0);
   FinishStep(m, job->ps, job->results);
 }
 
@@ -954,6 +968,7 @@ void Worker::FinishStep(const fogslam::scan_t& m, const std::vector<fogslam_rbpf
   }
   out.num_results = static_cast<int32_t>(out.results.size());
   out.compute_s = last_step_s_;
+  out.cpu_s = last_cpu_s_;
   last_step_ = m.step;
   int64_t sent = 0;
   for (const auto& [ch, b] : lcm_->bytes_sent()) sent += b;

@@ -233,6 +233,7 @@ class Worker {
   int64_t next_step_ = -1;                     // step to process next (-1: no assignment yet)
   int64_t last_step_ = -1;
   double last_step_s_ = 0.0;
+  double last_cpu_s_ = 0.0;  // the last step's CPU seconds, summed over its threads
   // Async steps: the step in flight (its scan, particles and results) and the handlers
   // that came in meanwhile.
   bool async_step_ = false, stepping_ = false;
@@ -241,6 +242,8 @@ class Worker {
     std::vector<fogslam_rbpf::Particle*> ps;
     std::vector<fogslam_rbpf::StepResult> results;
     std::future<double> done;  // the step's compute seconds
+    // CPU seconds each particle's step took on its thread (CLOCK_THREAD_CPUTIME_ID).
+    std::vector<double> cpu_s;
     // Set by the step's thread just before it returns (and wake_fd_ written).
     std::atomic<bool> finished{false};
   };

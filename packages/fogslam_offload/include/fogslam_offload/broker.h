@@ -17,7 +17,7 @@
 namespace fogslam_offload {
 
 // Why the broker is asked.
-enum class Trigger { kStart, kResampling, kTierLost, kTierReturned, kDrift };
+enum class Trigger { kStart, kResampling, kTierLost, kTierReturned, kDrift, kBudget };
 const char* TriggerName(Trigger trigger);  // "start", "resampling", "tier_lost", ...
 
 // What the split is, as far as the deadline goes.
@@ -125,6 +125,7 @@ struct TierStep {
   double compute_s = 0.0;
   double link_s = 0.0;       // result arrival - scan forwarded - compute
   double result_bytes = 0.0;
+  double cpu_s = 0.0;        // CPU seconds its threads spent stepping (per-thread clocks)
   // |its result's arrival - the hub's|; < 2 ms says only "no later than the hub's" (the
   // coordinator's loop was busy stepping its own worker), so the link time is not fed.
   double gap_to_hub_s = 1e9;
@@ -134,7 +135,18 @@ struct StepObservation {
   int64_t step = 0;
   bool after_plan = false;  // the first step after a placement (migrations stall it)
   double scan_bytes = 0.0;
+  double wall_s = 0.0;          // the step's wall time (scan forwarded -> last result in)
+  double robot_tx_bytes = 0.0;  // what the robot sent for the step (its scan, its results)
+  double robot_rx_bytes = 0.0;  // what it received (location update, plans, scans resent)
   std::vector<TierStep> tiers;  // the alive tiers
+};
+
+// The robot's measured energy for one step (J).
+struct RobotEnergy {
+  double cpu_j = 0.0;    // CPU seconds x robot_active_power_w
+  double radio_j = 0.0;  // bytes x radio_tx/rx_j_per_byte
+  double idle_j = 0.0;   // wall seconds x robot_idle_power_w
+  double total_j() const { return cpu_j + radio_j + idle_j; }
 };
 
 // What the broker has done so far (summary.json).
@@ -142,6 +154,9 @@ struct BrokerCounters {
   int decisions = 0, drift_decisions = 0, drift_kept = 0, drift_moves = 0;
   int drift_repeat_moves = 0, end_capped = 0, resamplings_held = 0, one_tier_kept = 0;
   int infeasible = 0, resamplings = 0;
+  int budget_decisions = 0;  // re-decisions because a step broke the robot's energy budget
+  int over_budget_steps = 0;  // steps whose robot energy exceeded the budget in force
+  double robot_energy_j = 0.0;  // the run's total
 };
 
 // Links and transport the broker prices (from the tier configuration).
@@ -171,8 +186,15 @@ class Broker {
   // Any result of a tier (paper model: its per-particle time, a moving mean).
   void NoteCompute(const std::string& id, double compute_s, int64_t particles);
   // A completed step: feeds the measurements, decays the idle tiers; returns the holders
-  // whose estimates drifted since the last decision.
+  // whose estimates drifted since the last decision. Also measures the robot's energy.
   std::vector<DriftedTier> ObserveStep(const StepObservation& step);
+  // The robot's energy in the last observed step, and whether it broke the budget while
+  // the robot held particles (the coordinator then re-decides with kBudget).
+  const RobotEnergy& last_robot_energy() const { return last_energy_; }
+  bool over_budget() const { return over_budget_; }
+  // The robot's energy budget for the next step: robot_energy_budget_j, or the battery
+  // left over the steps left when that is less (J).
+  double StepBudgetJ(int64_t step, int64_t run_steps) const;
   // The replay charge's insert fraction from a measured insertion and particle step; only
   // ever raises replay_insert_fraction (at most 5). Returns the fraction now in use.
   double NoteInsertCost(double insert_s, double step_s);
@@ -181,10 +203,11 @@ class Broker {
   void PlanReplay(const std::map<std::string, double>& units);
   const std::map<std::string, double>& replay_scales() const { return replay_scale_; }
   double ProcessS(const std::string& id, TierKind kind, bool hub);
+  // Steps measured on tier `id` (0 when never seen).
+  int64_t Samples(const std::string& id) const;
 
   // Decides the split. With kDrift the decision's `drift` says whether it moves.
   Decision Decide(const DecisionRequest& request, std::vector<DriftedTier> drifted = {});
-  // A resampling's placement: the drift run starts again.
   const BrokerCounters& counters() const { return counters_; }
 
  private:
@@ -211,7 +234,15 @@ class Broker {
   std::map<std::string, std::unique_ptr<MeasuredTier>> measured_;
   std::map<std::string, double> per_particle_s_;  // paper model: moving mean per tier
   std::map<std::string, double> planned_replay_s_, replay_scale_;
+  void ObserveEnergy(const StepObservation& step);
   double insert_fraction_ = 0.0;  // measured; 0: not yet
+  // The robot's energy model, measured: CPU seconds per particle, result bytes per
+  // particle, and the per-step part (idle power x wall + the scan and update radio).
+  double robot_cpu_per_particle_s_ = 0.0, robot_result_bytes_per_particle_ = 0.0;
+  double robot_fixed_j_ = 0.0;
+  double budget_in_force_j_ = 0.0;  // the last decision's step budget
+  RobotEnergy last_energy_;
+  bool over_budget_ = false;
   double work_scale_ = 1.0;
   int drift_near_ = 0;
   BrokerCounters counters_;

@@ -21,10 +21,18 @@ struct BrokerOptions {
   double prior_robot_step_s = 0.002;      // a tier's step overhead until measured
   double prior_edge_step_s = 0.0005;
   double prior_cloud_step_s = 0.0005;
-  double robot_particle_power_w = 2.0;  // Er = this * Pr
-  double robot_comm_energy_j = 1e-4;    // Eo per particle
-  double robot_energy_factor = 0.0;     // omega per particle
-  double robot_energy_budget_j = 1e9;   // Ethr
+  // The robot's energy (docs/offload.md "Energy"): measured CPU seconds x active power +
+  // bytes sent x tx + bytes received x rx + idle power x the step's wall time. Defaults:
+  // a laptop-class computer (IBM ThinkPad R40, 8 W idle to 30 W under a CPU-bound load;
+  // Mahesri & Vardhan, PACS 2004) and an 802.11 NIC (1.9 uJ/byte sent, 0.42 uJ/byte
+  // received; Feeney & Nilsson, INFOCOM 2001).
+  double robot_active_power_w = 22.0;   // above idle while a CPU is busy
+  double robot_idle_power_w = 8.0;      // the whole computer, idle
+  double radio_tx_j_per_byte = 1.9e-6;
+  double radio_rx_j_per_byte = 0.42e-6;
+  double robot_energy_budget_j = 1e9;   // Ethr, per step (1e9: no limit)
+  double robot_battery_j = 0.0;         // over the run, paced per step when the run's
+                                        // length is known (0: none)
   double edge_cost = 0.001;             // Ce per particle
   double cloud_cost = 0.0005;           // Cc per particle
   double edge_cost_weight = 1.0;        // alpha

@@ -1,0 +1,556 @@
+// Broker: every rule around the solver on inline inputs, each against the same inputs with
+// the rule off, and the options table that feeds every loader. Deterministic samples.
+#include "fogslam_offload/broker.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace fogslam_offload {
+namespace {
+
+constexpr double kScanBytes = 1200;
+
+BrokerSetup LinkSetup(int64_t particles) {
+  BrokerSetup s;
+  s.particles = particles;
+  s.robot_edge_bytes_per_s = 100e6 / 8;
+  s.edge_cloud_bytes_per_s = 15e6 / 8;
+  return s;
+}
+
+Broker Make(const BrokerOptions& o, int64_t particles = 20, const std::string& policy = "ilp") {
+  return Broker(o, LinkSetup(particles), CreatePolicy(policy));
+}
+
+BrokerTier Tier(const std::string& id, TierKind kind, int64_t held, int64_t natural = -1) {
+  BrokerTier t;
+  t.id = id;
+  t.kind = kind;
+  t.hub = id == "edge";
+  t.held = held;
+  t.natural = natural < 0 ? held : natural;
+  return t;
+}
+
+// Robot, edge (the hub) and one cloud holding `r`, `e`, `c` particles.
+DecisionRequest Request(Trigger trigger, int64_t step, int64_t r, int64_t e, int64_t c) {
+  DecisionRequest q;
+  q.trigger = trigger;
+  q.step = step;
+  q.migration_aware = trigger == Trigger::kResampling || trigger == Trigger::kDrift;
+  q.resampled = trigger == Trigger::kResampling;
+  q.tiers = {Tier("robot", TierKind::kRobot, r), Tier("edge", TierKind::kEdge, e),
+             Tier("cloud-1", TierKind::kCloud, c)};
+  for (auto& t : q.tiers) t.replay_units = 1.0;
+  return q;
+}
+
+int64_t Count(const Decision& d, const std::string& id) {
+  auto s = d.Split();
+  auto it = s.find(id);
+  return it == s.end() ? 0 : it->second;
+}
+
+int UsedTiers(const Decision& d) {
+  int n = 0;
+  for (const auto& s : d.split) n += s.particles > 0 ? 1 : 0;
+  return n;
+}
+
+int64_t Total(const Decision& d) {
+  int64_t n = 0;
+  for (const auto& s : d.split) n += s.particles;
+  return n;
+}
+
+// One step where every tier with particles reports `per_particle_s` x its prior.
+TierStep Step(const std::string& id, TierKind kind, int64_t held, double per_particle_s,
+              double link_s = 0.002) {
+  TierStep t;
+  t.id = id;
+  t.kind = kind;
+  t.hub = id == "edge";
+  t.held = held;
+  t.reported = held > 0;
+  t.particles = held;
+  t.compute_s = per_particle_s * static_cast<double>(held);
+  t.link_s = link_s;
+  t.result_bytes = 150.0 + 41.0 * static_cast<double>(held);
+  return t;
+}
+
+std::vector<DriftedTier> Observe(Broker* b, int64_t step, const std::vector<TierStep>& tiers,
+                                 bool after_plan = false) {
+  StepObservation o;
+  o.step = step;
+  o.after_plan = after_plan;
+  o.scan_bytes = kScanBytes;
+  o.tiers = tiers;
+  return b->ObserveStep(o);
+}
+
+TEST(BrokerTest, StartDecisionPlacesEveryParticleOnTheSolversSplit) {
+  BrokerOptions o;
+  o.split_min_gain = 0.0;
+  Broker b = Make(o, 120);
+  const Decision d = b.Decide(Request(Trigger::kStart, -1, 0, 0, 0));
+  EXPECT_EQ(d.trigger, Trigger::kStart);
+  EXPECT_EQ(d.status, DecisionStatus::kOptimal);
+  EXPECT_EQ(Total(d), 120);
+  EXPECT_TRUE(d.rules.empty());
+  // The priors (robot 4, edge 2, cloud 1 ms a particle) make a three-way split at 120.
+  EXPECT_EQ(UsedTiers(d), 3);
+  EXPECT_NEAR(d.objective, d.cost + o.rho * (d.makespan_s + d.migration_s), 1e-9);
+  // The model's step of each used tier is at most the makespan.
+  for (const auto& s : d.split) EXPECT_LE(s.step_s, d.makespan_s + 1e-12) << s.id;
+  EXPECT_EQ(b.counters().decisions, 1);
+}
+
+TEST(BrokerTest, OneTierRuleTakesTheBestSingleTierBelowTheGain) {
+  // At 10 particles a split over tiers is modelled only a little faster than the cloud
+  // alone; split_min_gain decides it through the model's priced one-tier split.
+  BrokerOptions off;
+  off.split_min_gain = 0.0;
+  Broker a = Make(off, 10);
+  const Decision split = a.Decide(Request(Trigger::kStart, -1, 0, 0, 0));
+  ASSERT_GE(UsedTiers(split), 2);
+  BrokerOptions on;
+  on.split_min_gain = 0.5;
+  Broker b = Make(on, 10);
+  const Decision one = b.Decide(Request(Trigger::kStart, -1, 0, 0, 0));
+  EXPECT_TRUE(one.Has(Rule::kOneTier));
+  EXPECT_EQ(UsedTiers(one), 1);
+  EXPECT_EQ(Total(one), 10);
+  EXPECT_GT(one.one_tier_s, 0.0);
+  EXPECT_LT(one.split_gain_s, 0.5 * one.one_tier_s);
+  EXPECT_NEAR(one.split_gain_s, one.one_tier_s - split.makespan_s, 1e-9);
+  EXPECT_EQ(b.counters().one_tier_kept, 1);
+  // A static policy's split is its own: the rule is the adaptive policy's.
+  Broker s = Make(on, 10, "static_edge");
+  EXPECT_FALSE(s.Decide(Request(Trigger::kStart, -1, 0, 0, 0)).Has(Rule::kOneTier));
+}
+
+TEST(BrokerTest, DeadlineNoSplitMeetsIsRelaxedAndReportedInfeasible) {
+  BrokerOptions o;
+  o.deadline_s = 0.001;  // no tier steps 20 particles in 1 ms
+  Broker b = Make(o);
+  const Decision d = b.Decide(Request(Trigger::kStart, -1, 0, 0, 0));
+  EXPECT_EQ(d.status, DecisionStatus::kInfeasible);
+  EXPECT_TRUE(d.Has(Rule::kDeadlineRelaxed));
+  EXPECT_EQ(Total(d), 20);
+  EXPECT_EQ(b.counters().infeasible, 1);
+  BrokerOptions loose;
+  loose.deadline_s = 1.0;
+  EXPECT_EQ(Make(loose).Decide(Request(Trigger::kStart, -1, 0, 0, 0)).status,
+            DecisionStatus::kOptimal);
+}
+
+TEST(BrokerTest, FallbackToTheExactSolverWhenThePolicysTiersAreGone) {
+  Broker b = Make(BrokerOptions{}, 20, "static_cloud");
+  DecisionRequest q = Request(Trigger::kStart, -1, 0, 0, 0);
+  q.tiers.pop_back();  // no cloud
+  const Decision d = b.Decide(q);
+  EXPECT_TRUE(d.Has(Rule::kFallback));
+  EXPECT_EQ(d.policy, "static_cloud");
+  EXPECT_EQ(Total(d), 20);
+  EXPECT_EQ(Count(d, "cloud-1"), 0);
+}
+
+TEST(BrokerTest, ResamplingIsHeldUntilTheHoldersAreMeasured) {
+  // The edge holds every particle; the cloud's prior is twice as fast and moving is cheap
+  // (step 99, one replayed step a particle): unheld, the broker moves children to it.
+  BrokerOptions held;
+  held.split_min_gain = 0.0;
+  BrokerOptions free = held;
+  free.drift_min_samples = 0;
+  Broker a = Make(free);
+  const Decision moved = a.Decide(Request(Trigger::kResampling, 99, 0, 20, 0));
+  EXPECT_FALSE(moved.Has(Rule::kHeldUntilMeasured));
+  EXPECT_GT(Count(moved, "cloud-1"), 0);
+  Broker b = Make(held);
+  const Decision d = b.Decide(Request(Trigger::kResampling, 99, 0, 20, 0));
+  EXPECT_TRUE(d.Has(Rule::kHeldUntilMeasured));
+  ASSERT_EQ(d.unmeasured.size(), 1u);
+  EXPECT_EQ(d.unmeasured[0].first, "edge");
+  EXPECT_EQ(d.unmeasured[0].second, 0);
+  // No tier above max(its count, its children's): all stay on the edge.
+  EXPECT_EQ(Count(d, "edge"), 20);
+  EXPECT_EQ(b.counters().resamplings_held, 1);
+  // Measured on drift_min_samples steps, the hold is gone.
+  for (int64_t s = 1; s <= 10; ++s)
+    Observe(&b, s, {Step("edge", TierKind::kEdge, 20, 0.002), Step("robot", TierKind::kRobot, 0, 0),
+                    Step("cloud-1", TierKind::kCloud, 0, 0)});
+  EXPECT_EQ(b.Samples("edge"), 10);
+  EXPECT_FALSE(b.Decide(Request(Trigger::kResampling, 99, 0, 20, 0)).Has(Rule::kHeldUntilMeasured));
+}
+
+TEST(BrokerTest, EndHorizonPaysMovesOverTheStepsLeft) {
+  BrokerOptions o;
+  o.drift_min_samples = 0;
+  DecisionRequest q = Request(Trigger::kResampling, 50, 0, 20, 0);
+  q.run_steps = 53;  // steps 51 and 52 are left
+  Broker on = Make(o);
+  const Decision d = on.Decide(q);
+  EXPECT_TRUE(d.Has(Rule::kEndHorizon));
+  EXPECT_EQ(d.steps_left, 2);
+  EXPECT_EQ(on.counters().end_capped, 1);
+  // Moves paid over two steps do not pay: nothing leaves the edge.
+  EXPECT_EQ(Count(d, "edge"), 20);
+  o.end_horizon = false;
+  Broker off = Make(o);
+  const Decision far = off.Decide(q);
+  EXPECT_FALSE(far.Has(Rule::kEndHorizon));
+  EXPECT_LT(Count(far, "edge"), 20);
+  // Not known (a live run): no cap.
+  q.run_steps = 0;
+  EXPECT_FALSE(Make(BrokerOptions{}).Decide(q).Has(Rule::kEndHorizon));
+}
+
+TEST(BrokerTest, DriftHorizonFloorSpreadsAMoveOverMoreSteps) {
+  // At step 5 with no placement yet, the mean interval is 6 steps; the floor makes it 30.
+  BrokerOptions o;
+  o.drift_min_samples = 0;
+  o.split_min_gain = 0.0;
+  o.drift_horizon_steps = 30;
+  Broker floor = Make(o);
+  const Decision a = floor.Decide(Request(Trigger::kDrift, 5, 20, 0, 0));
+  o.drift_horizon_steps = 0;
+  Broker none = Make(o);
+  const Decision b = none.Decide(Request(Trigger::kDrift, 5, 20, 0, 0));
+  ASSERT_GT(b.migration_s, 0.0);
+  // Cheaper moves: at least as many particles leave the robot, for a shorter step.
+  EXPECT_LE(Count(a, "robot"), Count(b, "robot"));
+  EXPECT_LE(a.makespan_s, b.makespan_s);
+  EXPECT_LT(a.makespan_s + a.migration_s, b.makespan_s + b.migration_s);
+}
+
+TEST(BrokerTest, DriftMovesForAClearGain) {
+  BrokerOptions o;
+  o.drift_min_samples = 0;
+  o.split_min_gain = 0.0;
+  Broker b = Make(o);
+  // Every particle on the robot (4 ms each): any split is far faster.
+  const Decision d = b.Decide(Request(Trigger::kDrift, 100, 20, 0, 0));
+  EXPECT_EQ(d.drift, DriftOutcome::kMoved);
+  EXPECT_GT(d.from_makespan_s, 0.0);
+  EXPECT_GT(d.drift_gain_s, o.drift_min_gain * d.from_makespan_s);
+  EXPECT_LT(Count(d, "robot"), 20);
+  EXPECT_EQ(b.counters().drift_moves, 1);
+  EXPECT_EQ(b.counters().drift_decisions, 1);
+}
+
+TEST(BrokerTest, DriftKeepsTheSplitWhileAHolderIsUnmeasured) {
+  BrokerOptions o;
+  o.split_min_gain = 0.0;
+  Broker b = Make(o);
+  const Decision d = b.Decide(Request(Trigger::kDrift, 100, 20, 0, 0));
+  EXPECT_EQ(d.drift, DriftOutcome::kKeptUnmeasured);
+  EXPECT_EQ(Count(d, "robot"), 20);
+  ASSERT_EQ(d.unmeasured.size(), 1u);
+  EXPECT_EQ(d.unmeasured[0].first, "robot");
+  EXPECT_EQ(b.counters().drift_kept, 1);
+}
+
+// The start split at 120 particles, with one particle moved from the busiest tier to the
+// robot: a gain of a few per cent.
+DecisionRequest NearOptimal(Broker* b) {
+  const Decision start = b->Decide(Request(Trigger::kStart, -1, 0, 0, 0));
+  std::map<std::string, int64_t> s = start.Split();
+  std::string busiest = "edge";
+  for (const auto& [id, n] : s)
+    if (n > s[busiest]) busiest = id;
+  --s[busiest];
+  ++s["robot"];
+  return Request(Trigger::kDrift, 100, s["robot"], s["edge"], s["cloud-1"]);
+}
+
+TEST(BrokerTest, DriftKeepsTheSplitBelowTheGainThresholds) {
+  BrokerOptions o;
+  o.drift_min_samples = 0;
+  o.split_min_gain = 0.0;
+  o.drift_repeat = 0;
+  Broker b = Make(o, 120);
+  const DecisionRequest q = NearOptimal(&b);
+  const Decision d = b.Decide(q);
+  ASSERT_GT(d.drift_gain_s, 0.0);
+  ASSERT_LT(d.drift_gain_s, o.drift_min_gain * d.from_makespan_s);
+  EXPECT_EQ(d.drift, DriftOutcome::kKeptSmallGain);
+  for (const auto& t : q.tiers) EXPECT_EQ(Count(d, t.id), t.held) << t.id;
+  // With no thresholds the same gain moves.
+  o.drift_min_gain = 0.0;
+  o.drift_min_gain_s = 0.0;
+  Broker c = Make(o, 120);
+  EXPECT_EQ(c.Decide(NearOptimal(&c)).drift, DriftOutcome::kMoved);
+  // drift_min_gain_s alone keeps it: the gain is below a second.
+  o.drift_min_gain_s = 0.99;
+  Broker e = Make(o, 120);
+  EXPECT_EQ(e.Decide(NearOptimal(&e)).drift, DriftOutcome::kKeptSmallGain);
+}
+
+TEST(BrokerTest, DriftRepeatMovesOnTheThirdNearGainInARow) {
+  BrokerOptions o;
+  o.drift_min_samples = 0;
+  o.split_min_gain = 0.0;
+  o.drift_min_gain_s = 0.0;
+  o.drift_repeat_gain = 0.0;  // every positive gain counts
+  o.drift_repeat = 3;
+  Broker b = Make(o, 120);
+  const DecisionRequest q = NearOptimal(&b);
+  EXPECT_EQ(b.Decide(q).drift, DriftOutcome::kKeptSmallGain);
+  const Decision second = b.Decide(q);
+  EXPECT_EQ(second.drift, DriftOutcome::kKeptSmallGain);
+  EXPECT_EQ(second.drift_in_a_row, 2);
+  const Decision third = b.Decide(q);
+  EXPECT_EQ(third.drift, DriftOutcome::kMovedRepeated);
+  EXPECT_EQ(b.counters().drift_repeat_moves, 1);
+  // A resampling starts the count again.
+  b.Decide(q);
+  b.Decide(Request(Trigger::kResampling, 100, 0, 120, 0));
+  EXPECT_EQ(b.Decide(q).drift_in_a_row, 1);
+  // drift_repeat = 0: never.
+  o.drift_repeat = 0;
+  Broker n = Make(o, 120);
+  const DecisionRequest nq = NearOptimal(&n);
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(n.Decide(nq).drift, DriftOutcome::kKeptSmallGain);
+}
+
+TEST(BrokerTest, IdleTierPricedAtItsPriorTimesTheBusyTiersWorkScale) {
+  // The edge's steps take twice its prior; the idle cloud is priced at 2x its prior.
+  for (const double max_scale : {1.0, 2.0}) {
+    BrokerOptions o;
+    o.work_scale_max = max_scale;
+    Broker b = Make(o);
+    for (int64_t s = 1; s <= 20; ++s)
+      Observe(&b, s, {Step("edge", TierKind::kEdge, 20, 2 * o.prior_edge_particle_s),
+                      Step("robot", TierKind::kRobot, 0, 0),
+                      Step("cloud-1", TierKind::kCloud, 0, 0)});
+    EXPECT_NEAR(b.ProcessS("cloud-1", TierKind::kCloud, false),
+                max_scale * o.prior_cloud_particle_s, 1e-6)
+        << max_scale;
+    const Decision d = b.Decide(Request(Trigger::kStart, 20, 0, 20, 0));
+    EXPECT_EQ(d.Has(Rule::kIdleScaled), max_scale > 1.0);
+    if (max_scale > 1.0) {
+      EXPECT_NEAR(d.work_scale, 2.0, 1e-9);
+      EXPECT_EQ(d.idle_tiers, (std::vector<std::string>{"cloud-1", "robot"}));
+    }
+  }
+}
+
+TEST(BrokerTest, IdleTierDecaysTowardsItsPrior) {
+  // The cloud measured at 3x its prior, then idle: idle_decay per step back to the prior.
+  for (const double decay : {0.05, 1.0}) {
+    BrokerOptions o;
+    o.idle_decay = decay;
+    Broker b = Make(o);
+    for (int64_t s = 1; s <= 10; ++s)
+      Observe(&b, s, {Step("cloud-1", TierKind::kCloud, 20, 3 * o.prior_cloud_particle_s),
+                      Step("edge", TierKind::kEdge, 0, 0)});
+    const double busy = b.ProcessS("cloud-1", TierKind::kCloud, false);
+    ASSERT_NEAR(busy, 3 * o.prior_cloud_particle_s, 1e-9);
+    Observe(&b, 11, {Step("cloud-1", TierKind::kCloud, 0, 0), Step("edge", TierKind::kEdge, 20,
+                                                                   o.prior_edge_particle_s)});
+    const double after = b.ProcessS("cloud-1", TierKind::kCloud, false);
+    EXPECT_NEAR(after, busy + decay * (o.prior_cloud_particle_s - busy), 1e-9) << decay;
+  }
+}
+
+TEST(BrokerTest, ResultsTakenInWithTheHubsAreNotLinkSamples) {
+  Broker b = Make(BrokerOptions{});
+  TierStep near = Step("cloud-1", TierKind::kCloud, 20, 0.001);
+  near.gap_to_hub_s = 0.001;
+  Observe(&b, 1, {near});
+  EXPECT_EQ(b.Samples("cloud-1"), 0);
+  near.gap_to_hub_s = 0.01;
+  Observe(&b, 2, {near});
+  EXPECT_EQ(b.Samples("cloud-1"), 1);
+  // Step 0 only inserts the first scan: not a sample either.
+  Broker c = Make(BrokerOptions{});
+  Observe(&c, 0, {Step("cloud-1", TierKind::kCloud, 20, 0.001)});
+  EXPECT_EQ(c.Samples("cloud-1"), 0);
+}
+
+TEST(BrokerTest, ReplayScaleLearntFromTheStallAfterAPlan) {
+  Broker b = Make(BrokerOptions{});
+  for (int64_t s = 1; s <= 5; ++s) Observe(&b, s, {Step("cloud-1", TierKind::kCloud, 20, 0.001)});
+  // 10 replayed particle steps at 1 ms: 10 ms expected.
+  b.PlanReplay({{"cloud-1", 10.0}});
+  const double usual = 0.002;  // the link time of its ordinary steps
+  Observe(&b, 6, {Step("cloud-1", TierKind::kCloud, 20, 0.001, usual + 0.030)}, true);
+  ASSERT_EQ(b.replay_scales().count("cloud-1"), 1u);
+  const double first = b.replay_scales().at("cloud-1");
+  EXPECT_GT(first, 2.0);
+  EXPECT_LT(first, 4.0);  // ~30 ms measured against 10 expected
+  // A huge stall is clamped at 20; the scale is a moving mean (half each time).
+  b.PlanReplay({{"cloud-1", 10.0}});
+  Observe(&b, 7, {Step("cloud-1", TierKind::kCloud, 20, 0.001, 100.0)}, true);
+  EXPECT_NEAR(b.replay_scales().at("cloud-1"), 0.5 * first + 0.5 * 20.0, 1e-9);
+  // A planned replay under 2 ms is not measured.
+  Broker c = Make(BrokerOptions{});
+  c.PlanReplay({{"cloud-1", 1.0}});
+  Observe(&c, 1, {Step("cloud-1", TierKind::kCloud, 20, 0.001, 0.5)}, true);
+  EXPECT_EQ(c.replay_scales().count("cloud-1"), 0u);
+}
+
+TEST(BrokerTest, InsertFractionOnlyRaisesTheConfiguredOne) {
+  Broker b = Make(BrokerOptions{});
+  EXPECT_DOUBLE_EQ(b.insert_fraction(), 0.15);
+  EXPECT_DOUBLE_EQ(b.NoteInsertCost(0.01, 0.1), 0.15);
+  EXPECT_DOUBLE_EQ(b.NoteInsertCost(0.05, 0.1), 0.5);
+  EXPECT_DOUBLE_EQ(b.NoteInsertCost(10.0, 1.0), 5.0);
+  EXPECT_DOUBLE_EQ(b.insert_fraction(), 5.0);
+}
+
+TEST(BrokerTest, StaticPoliciesDoNotAdapt) {
+  EXPECT_TRUE(Make(BrokerOptions{}).AdaptsToEstimates());
+  for (const char* p : {"static_robot", "static_edge", "static_cloud"})
+    EXPECT_FALSE(Make(BrokerOptions{}, 20, p).AdaptsToEstimates()) << p;
+}
+
+TEST(BrokerTest, InvalidOptionsAndPolicyAreRejected) {
+  BrokerOptions o;
+  o.drift_min_gain = 2.0;
+  EXPECT_THROW(Make(o), std::invalid_argument);
+  EXPECT_THROW(Broker(BrokerOptions{}, LinkSetup(20), nullptr), std::invalid_argument);
+}
+
+TEST(BrokerEnergyTest, StepEnergyIsCpuRadioAndIdle) {
+  BrokerOptions o;
+  Broker b = Make(o);
+  StepObservation s;
+  s.scan_bytes = kScanBytes;
+  s.step = 3;
+  s.wall_s = 0.050;
+  s.robot_tx_bytes = 2000;
+  s.robot_rx_bytes = 500;
+  TierStep robot = Step("robot", TierKind::kRobot, 5, 0.004);
+  robot.cpu_s = 0.018;
+  s.tiers = {robot, Step("edge", TierKind::kEdge, 15, 0.002)};
+  b.ObserveStep(s);
+  const RobotEnergy& e = b.last_robot_energy();
+  EXPECT_NEAR(e.cpu_j, 22.0 * 0.018, 1e-12);
+  EXPECT_NEAR(e.radio_j, 1.9e-6 * 2000 + 0.42e-6 * 500, 1e-12);
+  EXPECT_NEAR(e.idle_j, 8.0 * 0.050, 1e-12);
+  EXPECT_NEAR(b.counters().robot_energy_j, e.total_j(), 1e-12);
+  // Without particles on the robot only the radio and idle terms remain.
+  s.tiers = {Step("robot", TierKind::kRobot, 0, 0), Step("edge", TierKind::kEdge, 20, 0.002)};
+  b.ObserveStep(s);
+  EXPECT_EQ(b.last_robot_energy().cpu_j, 0.0);
+}
+
+// A robot twice as fast as the edge, so that unconstrained it takes many particles.
+BrokerOptions FastRobot() {
+  BrokerOptions o;
+  o.prior_robot_particle_s = 0.0005;
+  o.split_min_gain = 0.0;
+  return o;
+}
+
+TEST(BrokerEnergyTest, BudgetCapsTheRobotsParticlesThroughTheModel) {
+  BrokerOptions o = FastRobot();
+  const Decision free = Make(o).Decide(Request(Trigger::kStart, -1, 0, 0, 0));
+  ASSERT_GT(Count(free, "robot"), 4);
+  // Er = 22 W x 0.5 ms = 11 mJ a particle until measured: 50 mJ holds four.
+  o.robot_energy_budget_j = 0.05;
+  const Decision capped = Make(o).Decide(Request(Trigger::kStart, -1, 0, 0, 0));
+  EXPECT_EQ(Count(capped, "robot"), 4);
+  EXPECT_EQ(Total(capped), 20);
+  // Once measured, the step's fixed part (idle power over the wall time) comes off it.
+  Broker b = Make(o);
+  StepObservation s;
+  s.scan_bytes = kScanBytes;
+  s.step = 1;
+  s.wall_s = 0.004;  // 32 mJ idle
+  TierStep robot = Step("robot", TierKind::kRobot, 4, 0.0005);
+  robot.cpu_s = 0.002;
+  s.tiers = {robot, Step("edge", TierKind::kEdge, 16, 0.002)};
+  b.ObserveStep(s);
+  EXPECT_LE(Count(b.Decide(Request(Trigger::kStart, 1, 4, 16, 0)), "robot"), 1);
+}
+
+TEST(BrokerEnergyTest, AStepOverTheBudgetReDecidesAndMovesWhateverTheGain) {
+  BrokerOptions o = FastRobot();
+  o.robot_energy_budget_j = 0.05;
+  o.drift_min_samples = 0;
+  Broker b = Make(o);
+  b.Decide(Request(Trigger::kStart, -1, 0, 0, 0));
+  StepObservation s;
+  s.scan_bytes = kScanBytes;
+  s.step = 1;
+  s.wall_s = 0.010;
+  TierStep robot = Step("robot", TierKind::kRobot, 4, 0.0005);
+  robot.cpu_s = 0.008;  // 176 mJ: four times the estimate
+  s.tiers = {robot, Step("edge", TierKind::kEdge, 16, 0.002)};
+  b.ObserveStep(s);
+  EXPECT_TRUE(b.over_budget());
+  EXPECT_EQ(b.counters().over_budget_steps, 1);
+  const Decision d = b.Decide(Request(Trigger::kBudget, 1, 4, 16, 0));
+  EXPECT_EQ(d.drift, DriftOutcome::kMoved);
+  EXPECT_EQ(Count(d, "robot"), 0);
+  EXPECT_EQ(b.counters().budget_decisions, 1);
+  // Without particles on the robot a step over the budget asks for nothing.
+  s.tiers = {Step("robot", TierKind::kRobot, 0, 0), Step("edge", TierKind::kEdge, 20, 0.002)};
+  b.ObserveStep(s);
+  EXPECT_FALSE(b.over_budget());
+}
+
+TEST(BrokerEnergyTest, BatteryIsPacedOverTheStepsLeft) {
+  BrokerOptions o;
+  o.robot_battery_j = 10.0;
+  Broker b = Make(o);
+  EXPECT_DOUBLE_EQ(b.StepBudgetJ(0, 11), 1.0);  // 10 J over steps 1..10
+  StepObservation s;
+  s.scan_bytes = kScanBytes;
+  s.step = 0;
+  s.wall_s = 0.5;  // 4 J idle
+  s.tiers = {Step("edge", TierKind::kEdge, 20, 0.002)};
+  b.ObserveStep(s);
+  EXPECT_NEAR(b.StepBudgetJ(0, 11), 0.6, 1e-12);  // 6 J left
+  EXPECT_NEAR(b.StepBudgetJ(0, 0), 6.0, 1e-12);   // run length unknown: what is left
+  o.robot_energy_budget_j = 0.1;
+  EXPECT_DOUBLE_EQ(Make(o).StepBudgetJ(0, 11), 0.1);  // the tighter of the two
+}
+
+TEST(BrokerOptionsTest, OneRowPerKeyDrivesValidationTextAndReference) {
+  std::set<std::string> keys;
+  const BrokerOptions defaults;
+  EXPECT_TRUE(defaults.Validate().empty());
+  const std::string reference = BrokerOptionsReference();
+  for (const OptionField& f : BrokerOptionFields()) {
+    EXPECT_TRUE(keys.insert(f.key).second) << f.key;
+    EXPECT_EQ(FindBrokerOption(f.key), &f);
+    EXPECT_NE(reference.find(std::string("`") + f.key + "`"), std::string::npos) << f.key;
+    // The text form reads back to the same value.
+    BrokerOptions copy;
+    EXPECT_EQ(SetBrokerOption(f, BrokerOptionText(f, defaults), &copy), "") << f.key;
+    EXPECT_EQ(BrokerOptionText(f, copy), BrokerOptionText(f, defaults)) << f.key;
+  }
+  EXPECT_EQ(FindBrokerOption("no_such_key"), nullptr);
+}
+
+TEST(BrokerOptionsTest, BadValuesNameTheKeyAndTheRule) {
+  const OptionField* gain = FindBrokerOption("broker_split_min_gain");
+  const OptionField* samples = FindBrokerOption("broker_drift_min_samples");
+  const OptionField* horizon = FindBrokerOption("broker_end_horizon");
+  const OptionField* model = FindBrokerOption("broker_model");
+  ASSERT_TRUE(gain && samples && horizon && model);
+  BrokerOptions o;
+  EXPECT_EQ(SetBrokerOption(*gain, "fast", &o), "not a number: 'fast'");
+  EXPECT_EQ(SetBrokerOption(*samples, "2.5", &o), "not an integer: '2.5'");
+  EXPECT_EQ(SetBrokerOption(*horizon, "maybe", &o), "must be true or false, got 'maybe'");
+  EXPECT_EQ(SetBrokerOption(*gain, "1", &o), "");
+  EXPECT_EQ(SetBrokerOption(*model, "exact", &o), "");
+  const auto e = o.Validate();
+  ASSERT_EQ(e.size(), 2u);
+  EXPECT_EQ(e[0], "broker_model: must be per_step or paper, got 'exact'");
+  EXPECT_EQ(e[1].rfind("broker_split_min_gain: must be in [0, 1), got 1", 0), 0u) << e[1];
+  EXPECT_EQ(BrokerOptionRule(*samples), "must be >= 0");
+  EXPECT_EQ(BrokerOptionRule(*FindBrokerOption("broker_idle_decay")), "must be in (0, 1]");
+}
+
+}  // namespace
+}  // namespace fogslam_offload
