@@ -411,6 +411,15 @@ TEST_F(TiersTest, ResamplingsMoveNoChildEarlyAndPayMovesOverTheStepsLeft) {
       for (std::string part; std::getline(tiers, part, ',');)
         EXPECT_LT(std::stoll(part.substr(part.rfind(' ') + 1)), 10) << it->str();
     }
+    // The robot's measured energy: every step has some (idle power over the step at
+    // least), and summary.json's total is their sum.
+    double energy_j = 0.0;
+    for (const std::string& l : lines) {
+      const double e = JsonNumber(l, "robot_energy_j");
+      EXPECT_GT(e, 0.0) << l;
+      energy_j += e;
+    }
+    EXPECT_NEAR(JsonNumber(summary, "robot_energy_j"), energy_j, 1e-9 * energy_j + 1e-12);
     EXPECT_GE(early, 1) << "no resampling before step 10: the check above tested nothing";
     EXPECT_GE(held, early) << summary;
     EXPECT_EQ(JsonNumber(summary, "resamplings_held"), held) << summary;

@@ -1,5 +1,6 @@
 // fogslam offload solve --instance FILE.json   one JSON result object on stdout
 // fogslam offload bench [--json]               solve-time table (or JSON rows)
+// fogslam offload keys                         the broker's configuration reference
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
@@ -12,6 +13,7 @@
 #include "commands.h"
 #include "fogslam_cli/flags.h"
 #include "fogslam_offload/bench.h"
+#include "fogslam_offload/broker_options.h"
 #include "fogslam_offload/json.h"
 #include "fogslam_offload/model.h"
 #include "fogslam_offload/policy.h"
@@ -25,7 +27,8 @@ constexpr const char* kOffloadSummary =
     "solve or benchmark the offload decision model (DESIGN.md section 5, docs/offload.md)\n\n"
     "subcommands:\n"
     "  solve     solve one instance: fogslam offload solve --instance FILE.json\n"
-    "  bench     time the solver for K in {3, 8}, X in {10, 120, 1000, 10000}\n\n"
+    "  bench     time the solver for K in {3, 8}, X in {10, 120, 1000, 10000}\n"
+    "  keys      print the broker's keys (unit, default, rule, meaning) as Markdown\n\n"
     "fogslam offload <subcommand> --help lists its flags.";
 
 int RunSolve(int argc, char** argv, int first) {
@@ -120,6 +123,16 @@ int RunBench(int argc, char** argv, int first) {
   return 0;
 }
 
+int RunKeys(int argc, char** argv, int first) {
+  FlagParser parser("fogslam offload keys",
+                    "Prints the broker's configuration keys (tier config file, ROS parameters, "
+                    "the links file of fogslam run) as a Markdown table: key, unit, default, "
+                    "rule, meaning.");
+  if (auto code = ParseOrExit(parser, argc, argv, first)) return *code;
+  std::cout << fogslam_offload::BrokerOptionsReference();
+  return 0;
+}
+
 }  // namespace
 
 int RunOffload(int argc, char** argv, int first) {
@@ -127,9 +140,10 @@ int RunOffload(int argc, char** argv, int first) {
     const std::string sub = argv[first];
     if (sub == "solve") return RunSolve(argc, argv, first + 1);
     if (sub == "bench") return RunBench(argc, argv, first + 1);
+    if (sub == "keys") return RunKeys(argc, argv, first + 1);
   }
   // No subcommand: --help, a flag (rejected by name) or an unknown word.
-  FlagParser parser("fogslam offload <solve|bench>", kOffloadSummary);
+  FlagParser parser("fogslam offload <solve|bench|keys>", kOffloadSummary);
   if (first >= argc) {
     std::cerr << "error: missing subcommand\n\n" << parser.Usage();
     return 2;

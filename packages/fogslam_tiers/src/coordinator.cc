@@ -190,33 +190,12 @@ fogslam_offload::Decision Coordinator::Decide(Trigger trigger,
     }
     // Per particle: the mean replay over what could move there (a family replays once).
     if (natural != nullptr && movers != nullptr && broker_.per_step() &&
-        config_.migrate_by_replay) {
-      double units = 0.0;
-      int64_t count = 0;
-      for (const Mover& m : *movers) {
-        if (m.holder == id) continue;
-        units += ReplayUnits(book_, pricing, m.head, id, &held);
-        count += m.count;
-      }
-      if (count > 0) t.replay_units = units / static_cast<double>(count);
-    }
+        config_.migrate_by_replay)
+      t.replay_units = MeanReplayUnits(book_, pricing, *movers, id, &held);
     req.tiers.push_back(t);
   }
   fogslam_offload::Decision d = broker_.Decide(req, std::move(drifted));
-  fogslam::broker_decision_t m{};
-  m.step = step_;
-  m.policy = d.policy + (d.Has(fogslam_offload::Rule::kFallback) ? "->ilp" : "");
-  m.status = fogslam_offload::DecisionStatusName(d.status);
-  m.reason = DecisionReason(d);
-  for (const auto& [id, n] : d.Split()) {
-    m.workers.push_back(id);
-    m.particles.push_back(static_cast<int32_t>(n));
-  }
-  m.num_workers = static_cast<int32_t>(m.workers.size());
-  m.objective = d.objective;
-  m.makespan_s = d.makespan_s;
-  m.nodes = d.nodes;
-  m.solve_us = d.solve_us;
+  fogslam::broker_decision_t m = DecisionMessage(d);
   lcm_->Publish(kDecisionChannel, &m);
   events_.push_back(DecisionEvent(d, config_.broker));
   return d;
@@ -269,66 +248,13 @@ void Coordinator::ForwardNext() {
 void Coordinator::SendPlan(int64_t step, const std::vector<uint64_t>& child_ids,
                            const std::vector<uint64_t>& parent_ids,
                            const std::vector<std::string>& dests) {
-  fogslam::resampling_plan_t plan{};
-  plan.step = step;
-  plan.previous_step = plan_step_;
-  plan.num_children = static_cast<int32_t>(child_ids.size());
-  for (size_t k = 0; k < child_ids.size(); ++k) {
-    plan.child_ids.push_back(static_cast<int32_t>(child_ids[k]));
-    plan.parent_ids.push_back(static_cast<int32_t>(parent_ids[k]));
-    plan.destinations.push_back(dests[k]);
-  }
-  // Replay anchors: for a child migrating to worker D, the newest node of its parent's
-  // lineage that a particle on D also descends from (D holds that node already).
-  using fogslam_rbpf::TrajectoryNode;
-  std::map<std::string, std::unordered_map<const TrajectoryNode*, uint64_t>> has;
-  auto nodes_on = [&](const std::string& d) -> const auto& {
-    auto it = has.find(d);
-    if (it != has.end()) return it->second;
-    auto& set = has[d];
-    for (const auto& [id, h] : book_.holder) {
-      if (h != d) continue;
-      auto head = book_.heads.find(id);
-      for (const TrajectoryNode* n = head == book_.heads.end() ? nullptr : head->second.get();
-           n != nullptr && set.emplace(n, id).second; n = n->parent.get()) {
-      }
-    }
-    return set;
-  };
-  for (size_t k = 0; k < child_ids.size(); ++k) {
-    int32_t anchor_id = -1;
-    int64_t anchor_step = -1;
-    const std::string& from = book_.holder.at(parent_ids[k]);
-    auto head = book_.heads.find(parent_ids[k]);
-    if (from != dests[k] && head != book_.heads.end() && head->second) {
-      if (dests[k] == config_.edge_id) {
-        anchor_id = -2;  // the edge has every lineage
-        anchor_step = static_cast<int64_t>(head->second->step);
-        local_->ProvideLineage(child_ids[k], head->second);
-      } else {
-        nodes_on(dests[k]);
-        auto& set = has[dests[k]];
-        for (const TrajectoryNode* n = head->second.get(); n != nullptr; n = n->parent.get()) {
-          auto f = set.find(n);
-          if (f == set.end()) continue;
-          anchor_id = static_cast<int32_t>(f->second);
-          anchor_step = static_cast<int64_t>(n->step);
-          break;
-        }
-        // Later children for the same worker can anchor on this one's lineage (a
-        // sibling sends no nodes at all; a cousin those after the common ancestor).
-        for (const TrajectoryNode* n = head->second.get();
-             n != nullptr && set.emplace(n, child_ids[k]).second; n = n->parent.get()) {
-        }
-      }
-    }
-    plan.anchor_ids.push_back(anchor_id);
-    plan.anchor_steps.push_back(anchor_step);
-  }
-  plan_children_ = child_ids;
-  plan_dests_ = dests;
-  plan_parent_holders_.clear();
-  for (uint64_t p : parent_ids) plan_parent_holders_.push_back(book_.holder.at(p));
+  fogslam::resampling_plan_t plan = BuildPlan(
+      book_, config_.edge_id, step, plan_step_, child_ids, parent_ids, dests,
+      [this](uint64_t child, const auto& head) { local_->ProvideLineage(child, head); });
+  last_plan_.children = child_ids;
+  last_plan_.dests = dests;
+  last_plan_.parent_holders.clear();
+  for (uint64_t p : parent_ids) last_plan_.parent_holders.push_back(book_.holder.at(p));
   for (const auto& w : OrderedAlive()) {
     fogslam::resampling_plan_t copy = plan;
     lcm_->PublishReliable(For(kPlanPrefix, w), &copy, w,
@@ -356,28 +282,6 @@ void Coordinator::MeasureInsertFraction() {
   events_.push_back(buf);
 }
 
-void Coordinator::ExtendLineages(
-    const std::map<uint64_t, const fogslam::particle_result_t*>& by_id) {
-  std::shared_ptr<const fogslam_rbpf::TrajectoryNode> root;  // step 0: one node for all
-  for (const uint64_t id : book_.slots) {
-    auto it = by_id.find(id);
-    if (it == by_id.end()) continue;
-    auto& head = book_.heads[id];
-    const fogslam_io::Pose2D q{it->second->x, it->second->y, it->second->theta};
-    // Every particle starts at the same pose, so their first nodes are equal: sharing
-    // one lets any worker anchor a lineage there.
-    if (step_ == 0 && root && std::memcmp(&root->pose, &q, sizeof(q)) == 0) {
-      head = root;
-      continue;
-    }
-    auto node = std::make_shared<fogslam_rbpf::TrajectoryNode>(head, static_cast<uint64_t>(step_),
-                                                               current_scan_.ipc_timestamp, q);
-    node->particle_id = id;  // lets a receiver recompute the step (migration by replay)
-    head = std::move(node);
-    if (step_ == 0 && !root) root = head;
-  }
-}
-
 bool Coordinator::RefillOnEdge() {
   // The edge has every lineage and every scan: it rebuilds the best particle of the last
   // completed step and refills every slot with it, on itself, stepping this scan again.
@@ -391,17 +295,9 @@ bool Coordinator::RefillOnEdge() {
                  static_cast<long long>(step_));
     return false;
   }
-  std::vector<uint64_t> ids;
-  std::map<uint64_t, std::shared_ptr<const fogslam_rbpf::TrajectoryNode>> heads;
-  book_.holder.clear();
-  for (int i = 0; i < n; ++i) {
-    ids.push_back(next_id_ + i);
-    heads[ids.back()] = head->second;
-    book_.holder[ids.back()] = config_.edge_id;
-  }
-  next_id_ += n;
-  book_.slots = ids;
-  book_.heads.swap(heads);
+  const std::vector<uint64_t> ids = book_.Replace(std::vector<uint64_t>(n, best_id_),
+                                                  std::vector<std::string>(n, config_.edge_id),
+                                                  &next_id_);
   split_.clear();
   split_[config_.edge_id] = n;
   redecide_ = true;
@@ -426,7 +322,7 @@ void Coordinator::CompleteStep() {
   std::map<uint64_t, const fogslam::particle_result_t*> by_id;
   for (const auto& [w, r] : results_)
     for (const auto& pr : r.results) by_id[static_cast<uint64_t>(pr.particle_id)] = &pr;
-  ExtendLineages(by_id);
+  book_.Extend(step_, current_scan_.ipc_timestamp, by_id);
   std::vector<double> lw(n);
   std::vector<const fogslam::particle_result_t*> slot_results(n, nullptr);
   bool missing = false;
@@ -497,15 +393,10 @@ fogslam_io::JsonObject Coordinator::StepLine(const fogslam_rbpf::ResampleDecisio
     compute.Add(w, r.compute_s);
     particles.Add(w, static_cast<int64_t>(r.num_results));
   }
-  std::map<std::string, int64_t> link_bytes;
-  for (const auto& [id, w] : workers_) {
-    if (id == config_.edge_id) continue;
-    const std::string link = w.role == "robot" ? "robot-edge" : "edge-" + id;
-    const int64_t b = w.bytes_sent + BytesSentTo(id, w.role == "robot");
-    link_bytes[link] = b;
-    bytes.Add(link, b - last_link_bytes_[link]);
-  }
-  last_link_bytes_ = link_bytes;
+  std::vector<LinkMeter::Worker> links;
+  for (const auto& [id, w] : workers_)
+    if (id != config_.edge_id) links.push_back({id, w.role == "robot", w.bytes_sent});
+  bytes = links_.Step(links, lcm_->bytes_sent());
   line.Add("step", step_)
       .Add("ipc_timestamp", current_scan_.ipc_timestamp)
       .Add("neff", d.neff)
@@ -517,18 +408,6 @@ fogslam_io::JsonObject Coordinator::StepLine(const fogslam_rbpf::ResampleDecisio
       .Add("lost_particles", static_cast<int64_t>(std::count(
                                  lw.begin(), lw.end(), -std::numeric_limits<double>::infinity())));
   return line;
-}
-
-int64_t Coordinator::BytesSentTo(const std::string& id, bool robot) const {
-  int64_t b = 0;
-  const std::string suffix = "_" + id;
-  for (const auto& [ch, sent] : lcm_->bytes_sent()) {
-    if ((ch.size() > suffix.size() &&
-         ch.compare(ch.size() - suffix.size(), suffix.size(), suffix) == 0) ||
-        (robot && ch == kPoseChannel))
-      b += sent;
-  }
-  return b;
 }
 
 std::vector<fogslam_offload::DriftedTier> Coordinator::ObserveStep(double block_s) {
@@ -565,7 +444,7 @@ std::vector<fogslam_offload::DriftedTier> Coordinator::ObserveStep(double block_
     }
     if (t.kind == fogslam_offload::TierKind::kRobot) {
       // What the edge sent the robot since the last step: its update, plans, work.
-      const int64_t to_robot = BytesSentTo(id, true);
+      const int64_t to_robot = LinkMeter::SentTo(lcm_->bytes_sent(), id, true);
       obs.robot_rx_bytes += static_cast<double>(to_robot - robot_rx_total_);
       robot_rx_total_ = to_robot;
     }
@@ -620,19 +499,12 @@ void Coordinator::Resample(const fogslam_rbpf::ResampleDecision& d, bool missing
     for (const auto& [w, c] : natural) at_parents.Add(w, c);
     line->Add("children_at_parents", at_parents);
   }
-  std::vector<uint64_t> children(n), parent_ids(n);
-  for (int k = 0; k < n; ++k) {
-    children[k] = next_id_ + k;
-    parent_ids[k] = book_.slots[d.parents[k]];
-  }
-  SendPlan(step_, children, parent_ids, dests);
-  next_id_ += n;
-  std::map<uint64_t, std::shared_ptr<const fogslam_rbpf::TrajectoryNode>> heads;
-  for (int k = 0; k < n; ++k) heads[children[k]] = book_.heads[parent_ids[k]];
-  book_.heads.swap(heads);
-  book_.slots = children;
-  book_.holder.clear();
-  for (int k = 0; k < n; ++k) book_.holder[children[k]] = dests[k];
+  std::vector<uint64_t> parent_ids(n);
+  for (int k = 0; k < n; ++k) parent_ids[k] = book_.slots[d.parents[k]];
+  std::vector<uint64_t> children(n);
+  for (int k = 0; k < n; ++k) children[k] = next_id_ + static_cast<uint64_t>(k);
+  SendPlan(step_, children, parent_ids, dests);  // the plan names the parents' holders
+  book_.Replace(parent_ids, dests, &next_id_);
 }
 
 void Coordinator::Redecide(Trigger trigger, std::vector<fogslam_offload::DriftedTier> drifted,
@@ -704,19 +576,14 @@ void Coordinator::WriteOutputs() {
       .Add("config",
            config_.filter_config.empty() ? std::string("(defaults)") : config_.filter_config);
   fogslam_io::WriteFileAtomically(config_.out_dir + "/stats.json", stats.str() + "\n");
-  fogslam_io::JsonObject summary, split, replay_scales;
+  fogslam_io::JsonObject summary, split;
   for (const auto& [w, n] : split_) split.Add(w, n);
-  // The per-tier factor learnt from measured replay stalls (1 until a stall is measured).
-  for (const auto& [w, v] : broker_.replay_scales()) replay_scales.Add(w, v);
-
   std::string events;
   for (const auto& e : events_) events += (events.empty() ? "" : "; ") + e;
   summary.Add("policy", config_.policy)
       .Add("particles", config_.particles)
       .Add("seed", config_.seed)
       .Add("processed_scans", processed)
-      .Add("resamplings", bc.resamplings)
-      .Add("decisions", bc.decisions)
       .Add("final_split", split)
       .Add("migrations", migrations)
       .Add("migrated_bytes", migrated)
@@ -729,34 +596,13 @@ void Coordinator::WriteOutputs() {
       .Add("history_scans_unavailable", history_.unavailable())
       .Add("deadline_s", config_.deadline_s)
       .Add("deadline_misses", deadline_misses_)
-      .Add("broker_model", config_.broker.model)
-      .Add("broker_deadline_s", config_.broker.deadline_s)
-      .Add("drift_decisions", bc.drift_decisions)
-      .Add("drift_splits_kept", bc.drift_kept)
-      .Add("drift_repeat_moves", bc.drift_repeat_moves)
       .Add("run_steps_announced", run_steps_)
-      .Add("end_capped_decisions", bc.end_capped)
-      .Add("resamplings_held", bc.resamplings_held)
-      .Add("one_tier_kept", bc.one_tier_kept)
-      .Add("replay_insert_fraction", broker_.insert_fraction())
-      .Add("replay_scales", replay_scales)
-      .Add("infeasible_decisions", bc.infeasible)
       .Add("tiers_lost", tiers_lost_)
-      .Add("robot_energy_j", bc.robot_energy_j)
-      .Add("robot_energy_budget_j", config_.broker.robot_energy_budget_j)
-      .Add("robot_over_budget_steps", bc.over_budget_steps)
-      .Add("budget_decisions", bc.budget_decisions)
-      .Add("retransmissions", lcm_->retransmissions())
-      .Add("in_process_messages", lcm_->local_deliveries())
-      .Add("relayed_copies_dropped", lcm_->relayed_copies_dropped())
-      .Add("edge_cloud_publish_failures", lcm_->far_publish_failures())
-      .Add("rejected_messages", lcm_->rejected().Total())
-      .Add("rejected_bad_hmac", lcm_->rejected().bad_hmac)
-      .Add("rejected_undecodable", lcm_->rejected().undecodable)
-      .Add("duplicates_dropped", lcm_->rejected().replayed)
       .Add("final_neff", last_neff_)
       .Add("wall_s", wall_s)
       .Add("events", events);
+  AddBrokerSummary(broker_, &summary);
+  AddTransportSummary(*lcm_, &summary);
   fogslam_io::WriteFileAtomically(config_.out_dir + "/summary.json", summary.str() + "\n");
 }
 
@@ -777,12 +623,9 @@ bool Coordinator::Lost(const std::string& w) {
   redecide_ = true;
   redecide_reason_ = Trigger::kTierLost;
   // Receivers of particles the lost worker was still to send stop waiting for them.
-  std::map<std::string, fogslam::control_t> abandon;
-  for (size_t k = 0; k < plan_children_.size(); ++k) {
-    if (plan_parent_holders_[k] == w && plan_dests_[k] != w)
-      abandon[plan_dests_[k]].particle_ids.push_back(static_cast<int32_t>(plan_children_[k]));
-  }
-  for (auto& [dest, c] : abandon) {
+  for (auto& [dest, ids] : last_plan_.Abandoned(w)) {
+    fogslam::control_t c{};
+    c.particle_ids = ids;
     c.command = "abandon";
     c.step = plan_step_;
     c.num_ids = static_cast<int32_t>(c.particle_ids.size());

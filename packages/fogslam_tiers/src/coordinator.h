@@ -26,6 +26,7 @@
 #include "fogslam_tiers/tier_config.h"
 #include "placement.h"
 #include "scan_history.h"
+#include "step_report.h"
 #include "worker.h"
 
 namespace fogslam_tiers {
@@ -70,13 +71,6 @@ class Coordinator {
     int64_t migrations_sent = 0, migrated_bytes = 0, full_map_bytes = 0;
     int64_t rebuilt = 0, fallbacks = 0;
   };
-  // A group of particles that moves as one: a family of children (after a resampling;
-  // siblings after the first cost no replay) or one particle (a drift re-decision).
-  struct Mover {
-    const fogslam_rbpf::TrajectoryNode* head = nullptr;  // its lineage
-    std::string holder;                                  // where it is now
-    int64_t count = 0;
-  };
 
   void OnScan(const fogslam::scan_t& m);
   void OnResult(const fogslam::step_result_t& m);
@@ -87,8 +81,6 @@ class Coordinator {
   void CompleteStep();
   // The replay charge's insert fraction, measured once for this log and config.
   void MeasureInsertFraction();
-  // Appends this step's poses to the particles' lineages.
-  void ExtendLineages(const std::map<uint64_t, const fogslam::particle_result_t*>& by_id);
   // Every particle was on tiers that are gone: the edge refills every slot from its copy
   // of the best lineage and steps the scan again. False when it cannot (the run fails).
   bool RefillOnEdge();
@@ -98,9 +90,6 @@ class Coordinator {
   // Feeds the step to the broker; returns the holders whose estimates drifted.
   // Also the robot's energy for the step (wall time `block_s`).
   std::vector<fogslam_offload::DriftedTier> ObserveStep(double block_s);
-  // Bytes this tier has sent on the channels addressed to worker `id` (and, to the robot,
-  // the pose channel).
-  int64_t BytesSentTo(const std::string& id, bool robot) const;
   void Resample(const fogslam_rbpf::ResampleDecision& d, bool missing, fogslam_io::JsonObject* line);
   // A drift or budget re-decision; moves particles when the broker says so.
   void Redecide(fogslam_offload::Trigger trigger, std::vector<fogslam_offload::DriftedTier> drifted,
@@ -154,8 +143,7 @@ class Coordinator {
   uint64_t next_id_ = 0;
   int64_t plan_step_ = -1;
   // The last plan, to release receivers waiting for a lost holder's particles.
-  std::vector<uint64_t> plan_children_;
-  std::vector<std::string> plan_parent_holders_, plan_dests_;
+  LastPlan last_plan_;
   bool redecide_ = false;  // a tier was lost or returned: re-decide at the next chance
   fogslam_offload::Trigger redecide_reason_ = fogslam_offload::Trigger::kTierLost;
   uint64_t final_id_ = 0, best_id_ = 0;
@@ -168,7 +156,7 @@ class Coordinator {
   double last_neff_ = 0.0;
   std::vector<std::string> events_;
   std::ofstream steps_;
-  std::map<std::string, int64_t> last_link_bytes_;
+  LinkMeter links_;
   std::map<std::string, double> arrival_s_;  // when each result of step_ came in
   std::map<std::string, double> link_s_;     // this step's link times (steps.jsonl)
   int64_t robot_rx_total_ = 0;               // bytes sent to the robot so far

@@ -1,6 +1,8 @@
 #include "placement.h"
 
 #include <algorithm>
+#include <cstring>
+#include <unordered_map>
 
 namespace fogslam_tiers {
 namespace {
@@ -84,6 +86,27 @@ double ReplayUnits(const ParticleBook& book, const ReplayPricing& pricing,
   return insert * (a + 1.0) + (t - a);
 }
 
+double MeanReplayUnits(const ParticleBook& book, const ReplayPricing& pricing,
+                       const std::vector<Mover>& movers, const std::string& dest,
+                       HeldNodes* cache) {
+  double units = 0.0;
+  int64_t count = 0;
+  for (const Mover& m : movers) {
+    if (m.holder == dest) continue;
+    units += ReplayUnits(book, pricing, m.head, dest, cache);
+    count += m.count;
+  }
+  return count > 0 ? units / static_cast<double>(count) : -1.0;
+}
+
+std::map<std::string, std::vector<int32_t>> LastPlan::Abandoned(const std::string& lost) const {
+  std::map<std::string, std::vector<int32_t>> out;
+  for (size_t k = 0; k < children.size(); ++k)
+    if (parent_holders[k] == lost && dests[k] != lost)
+      out[dests[k]].push_back(static_cast<int32_t>(children[k]));
+  return out;
+}
+
 std::vector<std::string> PlaceChildren(const ParticleBook& book, const ReplayPricing& pricing,
                                        const std::vector<int>& parents,
                                        const std::map<std::string, int64_t>& split,
@@ -146,6 +169,111 @@ std::map<std::string, double> PlannedReplayUnits(const ParticleBook& book,
         ReplayUnits(book, pricing, book.Head(book.slots[parents[k]]), dests[k], &held);
   }
   return units;
+}
+
+fogslam::resampling_plan_t BuildPlan(
+    const ParticleBook& book, const std::string& hub_id, int64_t step, int64_t previous_step,
+    const std::vector<uint64_t>& child_ids, const std::vector<uint64_t>& parent_ids,
+    const std::vector<std::string>& dests,
+    const std::function<void(uint64_t, const std::shared_ptr<const fogslam_rbpf::TrajectoryNode>&)>&
+        to_hub) {
+  fogslam::resampling_plan_t plan{};
+  plan.step = step;
+  plan.previous_step = previous_step;
+  plan.num_children = static_cast<int32_t>(child_ids.size());
+  for (size_t k = 0; k < child_ids.size(); ++k) {
+    plan.child_ids.push_back(static_cast<int32_t>(child_ids[k]));
+    plan.parent_ids.push_back(static_cast<int32_t>(parent_ids[k]));
+    plan.destinations.push_back(dests[k]);
+  }
+  // Replay anchors: for a child migrating to worker D, the newest node of its parent's
+  // lineage that a particle on D also descends from (D holds that node already).
+  using fogslam_rbpf::TrajectoryNode;
+  std::map<std::string, std::unordered_map<const TrajectoryNode*, uint64_t>> has;
+  auto nodes_on = [&](const std::string& d) -> const auto& {
+    auto it = has.find(d);
+    if (it != has.end()) return it->second;
+    auto& set = has[d];
+    for (const auto& [id, h] : book.holder) {
+      if (h != d) continue;
+      auto head = book.heads.find(id);
+      for (const TrajectoryNode* n = head == book.heads.end() ? nullptr : head->second.get();
+           n != nullptr && set.emplace(n, id).second; n = n->parent.get()) {
+      }
+    }
+    return set;
+  };
+  for (size_t k = 0; k < child_ids.size(); ++k) {
+    int32_t anchor_id = -1;
+    int64_t anchor_step = -1;
+    const std::string& from = book.holder.at(parent_ids[k]);
+    auto head = book.heads.find(parent_ids[k]);
+    if (from != dests[k] && head != book.heads.end() && head->second) {
+      if (dests[k] == hub_id) {
+        anchor_id = -2;  // the edge has every lineage
+        anchor_step = static_cast<int64_t>(head->second->step);
+        to_hub(child_ids[k], head->second);
+      } else {
+        nodes_on(dests[k]);
+        auto& set = has[dests[k]];
+        for (const TrajectoryNode* n = head->second.get(); n != nullptr; n = n->parent.get()) {
+          auto f = set.find(n);
+          if (f == set.end()) continue;
+          anchor_id = static_cast<int32_t>(f->second);
+          anchor_step = static_cast<int64_t>(n->step);
+          break;
+        }
+        // Later children for the same worker can anchor on this one's lineage (a
+        // sibling sends no nodes at all; a cousin those after the common ancestor).
+        for (const TrajectoryNode* n = head->second.get();
+             n != nullptr && set.emplace(n, child_ids[k]).second; n = n->parent.get()) {
+        }
+      }
+    }
+    plan.anchor_ids.push_back(anchor_id);
+    plan.anchor_steps.push_back(anchor_step);
+  }
+  return plan;
+}
+
+void ParticleBook::Extend(int64_t step, double timestamp,
+                          const std::map<uint64_t, const fogslam::particle_result_t*>& by_id) {
+  std::shared_ptr<const fogslam_rbpf::TrajectoryNode> root;  // step 0: one node for all
+  for (const uint64_t id : slots) {
+    auto it = by_id.find(id);
+    if (it == by_id.end()) continue;
+    auto& head = heads[id];
+    const fogslam_io::Pose2D q{it->second->x, it->second->y, it->second->theta};
+    // Every particle starts at the same pose, so their first nodes are equal: sharing
+    // one lets any worker anchor a lineage there.
+    if (step == 0 && root && std::memcmp(&root->pose, &q, sizeof(q)) == 0) {
+      head = root;
+      continue;
+    }
+    auto node = std::make_shared<fogslam_rbpf::TrajectoryNode>(head, static_cast<uint64_t>(step),
+                                                               timestamp, q);
+    node->particle_id = id;  // lets a receiver recompute the step (migration by replay)
+    head = std::move(node);
+    if (step == 0 && !root) root = head;
+  }
+}
+
+std::vector<uint64_t> ParticleBook::Replace(const std::vector<uint64_t>& parent_ids,
+                                            const std::vector<std::string>& dests,
+                                            uint64_t* next_id) {
+  const size_t n = parent_ids.size();
+  std::vector<uint64_t> children(n);
+  std::map<uint64_t, std::shared_ptr<const fogslam_rbpf::TrajectoryNode>> next;
+  for (size_t k = 0; k < n; ++k) {
+    children[k] = *next_id + k;
+    next[children[k]] = heads[parent_ids[k]];
+  }
+  *next_id += n;
+  heads.swap(next);
+  slots = children;
+  holder.clear();
+  for (size_t k = 0; k < n; ++k) holder[children[k]] = dests[k];
+  return children;
 }
 
 }  // namespace fogslam_tiers

@@ -9,6 +9,8 @@
 #include <unordered_set>
 #include <vector>
 
+#include "fogslam/particle_result_t.hpp"
+#include "fogslam/resampling_plan_t.hpp"
 #include "fogslam_rbpf/particle.h"
 
 namespace fogslam_tiers {
@@ -22,6 +24,13 @@ struct ParticleBook {
   std::map<uint64_t, std::shared_ptr<const fogslam_rbpf::TrajectoryNode>> heads;
 
   const fogslam_rbpf::TrajectoryNode* Head(uint64_t id) const;
+  // Appends step `step`'s poses (the results, by particle id) to the lineages.
+  void Extend(int64_t step, double timestamp,
+              const std::map<uint64_t, const fogslam::particle_result_t*>& by_id);
+  // Every slot refilled with a new particle: child k of parent_ids[k], on dests[k], ids
+  // from *next_id on (advanced). Returns the children's ids.
+  std::vector<uint64_t> Replace(const std::vector<uint64_t>& parent_ids,
+                                const std::vector<std::string>& dests, uint64_t* next_id);
   const std::string& HolderOfSlot(int slot) const { return holder.at(slots[slot]); }
 };
 
@@ -30,6 +39,22 @@ struct ReplayPricing {
   std::string hub_id;             // the edge: it has every lineage
   bool replay_recompute = false;  // receivers recompute steps (else they only insert)
   double insert_fraction = 0.15;  // one insertion, as a fraction of a particle step
+};
+
+// A group of particles that moves as one: a family of children (after a resampling;
+// siblings after the first cost no replay) or one particle (a drift re-decision).
+struct Mover {
+  const fogslam_rbpf::TrajectoryNode* head = nullptr;  // its lineage
+  std::string holder;                                  // where it is now
+  int64_t count = 0;
+};
+
+// The last plan, to release receivers waiting for a lost holder's particles.
+struct LastPlan {
+  std::vector<uint64_t> children;
+  std::vector<std::string> parent_holders, dests;
+  // Per receiver, the children it waits for from `lost` ("abandon" messages to send).
+  std::map<std::string, std::vector<int32_t>> Abandoned(const std::string& lost) const;
 };
 
 // The lineage nodes of the particles each worker holds now (replay anchors), by worker.
@@ -41,6 +66,11 @@ using HeldNodes = std::map<std::string, std::unordered_set<const fogslam_rbpf::T
 double ReplayUnits(const ParticleBook& book, const ReplayPricing& pricing,
                    const fogslam_rbpf::TrajectoryNode* head, const std::string& dest,
                    HeldNodes* cache);
+
+// The mean replay units, per particle, of the movers not on `dest`; < 0 when none.
+double MeanReplayUnits(const ParticleBook& book, const ReplayPricing& pricing,
+                       const std::vector<Mover>& movers, const std::string& dest,
+                       HeldNodes* cache);
 
 // Children (parent slots -> child index) placed on workers to match `split`, keeping each
 // child with its parent's holder where the split allows: over-full tiers give away whole
@@ -57,6 +87,17 @@ std::map<std::string, double> PlannedReplayUnits(const ParticleBook& book,
                                                  const ReplayPricing& pricing,
                                                  const std::vector<int>& parents,
                                                  const std::vector<std::string>& dests);
+
+// The plan of a placement (children, parents, destinations) with each migrating child's
+// replay anchor: the newest node of its parent's lineage that a particle on the receiver
+// also descends from (-1: none; -2 and to_hub(child, lineage) for the hub, which has every
+// lineage).
+fogslam::resampling_plan_t BuildPlan(
+    const ParticleBook& book, const std::string& hub_id, int64_t step, int64_t previous_step,
+    const std::vector<uint64_t>& child_ids, const std::vector<uint64_t>& parent_ids,
+    const std::vector<std::string>& dests,
+    const std::function<void(uint64_t, const std::shared_ptr<const fogslam_rbpf::TrajectoryNode>&)>&
+        to_hub);
 
 }  // namespace fogslam_tiers
 

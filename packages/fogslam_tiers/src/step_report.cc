@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "worker.h"
+
 namespace fogslam_tiers {
 namespace {
 
@@ -107,6 +109,87 @@ std::string DriftEvent(const Decision& d, const fogslam_offload::BrokerOptions& 
     default:
       return "";
   }
+}
+
+int64_t LinkMeter::SentTo(const std::map<std::string, int64_t>& sent, const std::string& id,
+                          bool robot) {
+  int64_t b = 0;
+  const std::string suffix = "_" + id;
+  for (const auto& [ch, n] : sent) {
+    if ((ch.size() > suffix.size() &&
+         ch.compare(ch.size() - suffix.size(), suffix.size(), suffix) == 0) ||
+        (robot && ch == kPoseChannel))
+      b += n;
+  }
+  return b;
+}
+
+fogslam_io::JsonObject LinkMeter::Step(const std::vector<Worker>& workers,
+                                       const std::map<std::string, int64_t>& sent) {
+  fogslam_io::JsonObject bytes;
+  std::map<std::string, int64_t> now;
+  for (const Worker& w : workers) {
+    const std::string link = w.robot ? "robot-edge" : "edge-" + w.id;
+    const int64_t b = w.reported_sent + SentTo(sent, w.id, w.robot);
+    now[link] = b;
+    bytes.Add(link, b - last_[link]);
+  }
+  last_ = now;
+  return bytes;
+}
+
+fogslam::broker_decision_t DecisionMessage(const Decision& d) {
+  fogslam::broker_decision_t m{};
+  m.step = d.step;
+  m.policy = d.policy + (d.Has(Rule::kFallback) ? "->ilp" : "");
+  m.status = fogslam_offload::DecisionStatusName(d.status);
+  m.reason = DecisionReason(d);
+  for (const auto& [id, n] : d.Split()) {
+    m.workers.push_back(id);
+    m.particles.push_back(static_cast<int32_t>(n));
+  }
+  m.num_workers = static_cast<int32_t>(m.workers.size());
+  m.objective = d.objective;
+  m.makespan_s = d.makespan_s;
+  m.nodes = d.nodes;
+  m.solve_us = d.solve_us;
+  return m;
+}
+
+void AddBrokerSummary(const fogslam_offload::Broker& broker, fogslam_io::JsonObject* summary) {
+  const fogslam_offload::BrokerCounters& c = broker.counters();
+  const fogslam_offload::BrokerOptions& o = broker.options();
+  // The per-tier factor learnt from measured replay stalls (1 until a stall is measured).
+  fogslam_io::JsonObject replay_scales;
+  for (const auto& [w, v] : broker.replay_scales()) replay_scales.Add(w, v);
+  summary->Add("resamplings", c.resamplings)
+      .Add("decisions", c.decisions)
+      .Add("broker_model", o.model)
+      .Add("broker_deadline_s", o.deadline_s)
+      .Add("drift_decisions", c.drift_decisions)
+      .Add("drift_splits_kept", c.drift_kept)
+      .Add("drift_repeat_moves", c.drift_repeat_moves)
+      .Add("end_capped_decisions", c.end_capped)
+      .Add("resamplings_held", c.resamplings_held)
+      .Add("one_tier_kept", c.one_tier_kept)
+      .Add("replay_insert_fraction", broker.insert_fraction())
+      .Add("replay_scales", replay_scales)
+      .Add("infeasible_decisions", c.infeasible)
+      .Add("robot_energy_j", c.robot_energy_j)
+      .Add("robot_energy_budget_j", o.robot_energy_budget_j)
+      .Add("robot_over_budget_steps", c.over_budget_steps)
+      .Add("budget_decisions", c.budget_decisions);
+}
+
+void AddTransportSummary(const SecureLcm& lcm, fogslam_io::JsonObject* summary) {
+  summary->Add("retransmissions", lcm.retransmissions())
+      .Add("in_process_messages", lcm.local_deliveries())
+      .Add("relayed_copies_dropped", lcm.relayed_copies_dropped())
+      .Add("edge_cloud_publish_failures", lcm.far_publish_failures())
+      .Add("rejected_messages", lcm.rejected().Total())
+      .Add("rejected_bad_hmac", lcm.rejected().bad_hmac)
+      .Add("rejected_undecodable", lcm.rejected().undecodable)
+      .Add("duplicates_dropped", lcm.rejected().replayed);
 }
 
 fogslam::location_update_t LocationUpdate(
