@@ -183,8 +183,9 @@ TEST(BrokerTest, ResamplingIsHeldUntilTheHoldersAreMeasured) {
   EXPECT_EQ(b.counters().resamplings_held, 1);
   // Measured on drift_min_samples steps, the hold is gone.
   for (int64_t s = 1; s <= 10; ++s)
-    Observe(&b, s, {Step("edge", TierKind::kEdge, 20, 0.002), Step("robot", TierKind::kRobot, 0, 0),
-                    Step("cloud-1", TierKind::kCloud, 0, 0)});
+    Observe(&b, s,
+            {Step("edge", TierKind::kEdge, 20, 0.002), Step("robot", TierKind::kRobot, 0, 0),
+             Step("cloud-1", TierKind::kCloud, 0, 0)});
   EXPECT_EQ(b.Samples("edge"), 10);
   EXPECT_FALSE(b.Decide(Request(Trigger::kResampling, 99, 0, 20, 0)).Has(Rule::kHeldUntilMeasured));
 }
@@ -326,9 +327,9 @@ TEST(BrokerTest, IdleTierPricedAtItsPriorTimesTheBusyTiersWorkScale) {
     o.work_scale_max = max_scale;
     Broker b = Make(o);
     for (int64_t s = 1; s <= 20; ++s)
-      Observe(&b, s, {Step("edge", TierKind::kEdge, 20, 2 * o.prior_edge_particle_s),
-                      Step("robot", TierKind::kRobot, 0, 0),
-                      Step("cloud-1", TierKind::kCloud, 0, 0)});
+      Observe(&b, s,
+              {Step("edge", TierKind::kEdge, 20, 2 * o.prior_edge_particle_s),
+               Step("robot", TierKind::kRobot, 0, 0), Step("cloud-1", TierKind::kCloud, 0, 0)});
     EXPECT_NEAR(b.ProcessS("cloud-1", TierKind::kCloud, false),
                 max_scale * o.prior_cloud_particle_s, 1e-6)
         << max_scale;
@@ -348,12 +349,14 @@ TEST(BrokerTest, IdleTierDecaysTowardsItsPrior) {
     o.idle_decay = decay;
     Broker b = Make(o);
     for (int64_t s = 1; s <= 10; ++s)
-      Observe(&b, s, {Step("cloud-1", TierKind::kCloud, 20, 3 * o.prior_cloud_particle_s),
-                      Step("edge", TierKind::kEdge, 0, 0)});
+      Observe(&b, s,
+              {Step("cloud-1", TierKind::kCloud, 20, 3 * o.prior_cloud_particle_s),
+               Step("edge", TierKind::kEdge, 0, 0)});
     const double busy = b.ProcessS("cloud-1", TierKind::kCloud, false);
     ASSERT_NEAR(busy, 3 * o.prior_cloud_particle_s, 1e-9);
-    Observe(&b, 11, {Step("cloud-1", TierKind::kCloud, 0, 0), Step("edge", TierKind::kEdge, 20,
-                                                                   o.prior_edge_particle_s)});
+    Observe(&b, 11,
+            {Step("cloud-1", TierKind::kCloud, 0, 0),
+             Step("edge", TierKind::kEdge, 20, o.prior_edge_particle_s)});
     const double after = b.ProcessS("cloud-1", TierKind::kCloud, false);
     EXPECT_NEAR(after, busy + decay * (o.prior_cloud_particle_s - busy), 1e-9) << decay;
   }

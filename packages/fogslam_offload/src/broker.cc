@@ -152,8 +152,10 @@ double Broker::StepBudgetJ(int64_t step, int64_t run_steps) const {
     // Pace the battery: what is left over the steps left (the next one included).
     const double left_j = std::max(0.0, options_.robot_battery_j - counters_.robot_energy_j);
     const double steps = run_steps > 0 ? std::max<double>(1.0, run_steps - 1 - step) : 1.0;
-    if (run_steps > 0) budget = std::min(budget, left_j / steps);
-    else budget = std::min(budget, left_j);
+    if (run_steps > 0)
+      budget = std::min(budget, left_j / steps);
+    else
+      budget = std::min(budget, left_j);
   }
   return budget;
 }
@@ -184,9 +186,9 @@ void Broker::ObserveEnergy(const StepObservation& step) {
     mean(&robot_cpu_per_particle_s_, robot->cpu_s / n);
     mean(&robot_result_bytes_per_particle_, result_bytes / n);
   }
-  mean(&robot_fixed_j_, e.idle_j + options_.radio_tx_j_per_byte *
-                                       (step.robot_tx_bytes - result_bytes) +
-                                   options_.radio_rx_j_per_byte * step.robot_rx_bytes);
+  mean(&robot_fixed_j_, e.idle_j +
+                            options_.radio_tx_j_per_byte * (step.robot_tx_bytes - result_bytes) +
+                            options_.radio_rx_j_per_byte * step.robot_rx_bytes);
 }
 
 std::vector<DriftedTier> Broker::ObserveStep(const StepObservation& step) {
@@ -287,8 +289,9 @@ OffloadInputs Broker::Inputs(const DecisionRequest& request) {
     // active power, plus its result's bytes sent. The step's fixed part (idle power over
     // the wall time, the scan and the update) comes off the budget: x1 Er <= Ethr - fixed.
     const double cpu_s = robot_cpu_per_particle_s_ > 0.0 ? robot_cpu_per_particle_s_ : pr;
-    in.robot.energy_per_particle_j = options_.robot_active_power_w * cpu_s +
-                                     options_.radio_tx_j_per_byte * robot_result_bytes_per_particle_;
+    in.robot.energy_per_particle_j =
+        options_.robot_active_power_w * cpu_s +
+        options_.radio_tx_j_per_byte * robot_result_bytes_per_particle_;
     in.robot.comm_energy_j = 0.0;  // an offloaded particle costs the robot no bytes of its own
     in.robot.energy_factor = 0.0;
     budget_in_force_j_ = StepBudgetJ(request.step, request.run_steps);
@@ -300,8 +303,8 @@ OffloadInputs Broker::Inputs(const DecisionRequest& request) {
     WorkerInputs wi;
     wi.name = t.id;
     wi.kind = cloud ? TierKind::kCloud : TierKind::kEdge;
-    wi.process_s = measured_s(
-        t.id, cloud ? options_.prior_cloud_particle_s : options_.prior_edge_particle_s);
+    wi.process_s =
+        measured_s(t.id, cloud ? options_.prior_cloud_particle_s : options_.prior_edge_particle_s);
     wi.send_s = options_.scan_bytes / re + (cloud ? options_.scan_bytes / ec : 0.0);
     wi.return_s = options_.update_bytes / re + (cloud ? options_.update_bytes / ec : 0.0);
     if (per_step()) FillFromMeasured(Measured(t.id, t.kind, t.hub), &wi);
@@ -338,14 +341,14 @@ double Broker::Horizon(const DecisionRequest& request, Decision* d) {
 
 Migration Broker::Moves(const DecisionRequest& request, double horizon) {
   Migration mig;
-  const double per = request.migration_bytes > 0.0 ? request.migration_bytes
-                                                   : options_.migration_bytes_prior;
+  const double per =
+      request.migration_bytes > 0.0 ? request.migration_bytes : options_.migration_bytes_prior;
   for (int idx : ModelOrder(request)) {
     // "Current" is where the particles are if none moves.
     mig.current.push_back(idx < 0 ? 0 : request.tiers[idx].natural);
     const TierKind kind = idx < 0 ? TierKind::kRobot : request.tiers[idx].kind;
-    double bw = kind == TierKind::kCloud ? setup_.edge_cloud_bytes_per_s
-                                         : setup_.robot_edge_bytes_per_s;
+    double bw =
+        kind == TierKind::kCloud ? setup_.edge_cloud_bytes_per_s : setup_.robot_edge_bytes_per_s;
     if (per_step() && idx >= 0) {
       const BrokerTier& t = request.tiers[idx];
       bw = Measured(t.id, t.kind, t.hub).bandwidth_bytes_per_s();
@@ -464,7 +467,7 @@ void Broker::Finish(const DecisionRequest& request, const Model& model, const Mi
     }
     d->split.push_back(s);
   }
-  d->status = d->Has(Rule::kDeadlineRelaxed)     ? DecisionStatus::kInfeasible
+  d->status = d->Has(Rule::kDeadlineRelaxed)      ? DecisionStatus::kInfeasible
               : r.status == SolveStatus::kOptimal ? DecisionStatus::kOptimal
               : r.status == SolveStatus::kLimit   ? DecisionStatus::kLimit
                                                   : DecisionStatus::kInfeasible;
@@ -514,8 +517,8 @@ void Broker::GateDrift(const DecisionRequest& request, Decision* d) {
     drift_near_ = 0;
     d->unmeasured = unmeasured;
     keep(DriftOutcome::kKeptUnmeasured);
-  } else if (from > 0.0 && (gain < options_.drift_min_gain * from ||
-                            gain < options_.drift_min_gain_s)) {
+  } else if (from > 0.0 &&
+             (gain < options_.drift_min_gain * from || gain < options_.drift_min_gain_s)) {
     // A gain of at least drift_repeat_gain found again and again is not jitter: the split
     // is off. Neither below drift_min_gain_s: the model is not that exact on a short step.
     if (gain >= options_.drift_repeat_gain * from && gain >= options_.drift_min_gain_s)

@@ -168,7 +168,8 @@ std::string BrokerOptionRule(const OptionField& f) {
     default:
       break;
   }
-  if (std::isinf(f.max)) return std::string("must be ") + (f.min_open ? "> " : ">= ") + Bound(f.min);
+  if (std::isinf(f.max))
+    return std::string("must be ") + (f.min_open ? "> " : ">= ") + Bound(f.min);
   return std::string("must be in ") + (f.min_open ? "(" : "[") + Bound(f.min) + ", " +
          Bound(f.max) + (f.max_open ? ")" : "]");
 }

@@ -1,15 +1,11 @@
 #include "coordinator.h"
 
-#include <sys/stat.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <limits>
 #include <stdexcept>
-#include <unordered_map>
 
 #include "fogslam/broker_decision_t.hpp"
 #include "fogslam/location_update_t.hpp"
@@ -189,8 +185,7 @@ fogslam_offload::Decision Coordinator::Decide(Trigger trigger,
       t.natural = it == natural->end() ? 0 : it->second;
     }
     // Per particle: the mean replay over what could move there (a family replays once).
-    if (natural != nullptr && movers != nullptr && broker_.per_step() &&
-        config_.migrate_by_replay)
+    if (natural != nullptr && movers != nullptr && broker_.per_step() && config_.migrate_by_replay)
       t.replay_units = MeanReplayUnits(book_, pricing, *movers, id, &held);
     req.tiers.push_back(t);
   }
@@ -248,9 +243,9 @@ void Coordinator::ForwardNext() {
 void Coordinator::SendPlan(int64_t step, const std::vector<uint64_t>& child_ids,
                            const std::vector<uint64_t>& parent_ids,
                            const std::vector<std::string>& dests) {
-  fogslam::resampling_plan_t plan = BuildPlan(
-      book_, config_.edge_id, step, plan_step_, child_ids, parent_ids, dests,
-      [this](uint64_t child, const auto& head) { local_->ProvideLineage(child, head); });
+  fogslam::resampling_plan_t plan =
+      BuildPlan(book_, config_.edge_id, step, plan_step_, child_ids, parent_ids, dests,
+                [this](uint64_t child, const auto& head) { local_->ProvideLineage(child, head); });
   last_plan_.children = child_ids;
   last_plan_.dests = dests;
   last_plan_.parent_holders.clear();
@@ -295,9 +290,8 @@ bool Coordinator::RefillOnEdge() {
                  static_cast<long long>(step_));
     return false;
   }
-  const std::vector<uint64_t> ids = book_.Replace(std::vector<uint64_t>(n, best_id_),
-                                                  std::vector<std::string>(n, config_.edge_id),
-                                                  &next_id_);
+  const std::vector<uint64_t> ids = book_.Replace(
+      std::vector<uint64_t>(n, best_id_), std::vector<std::string>(n, config_.edge_id), &next_id_);
   split_.clear();
   split_[config_.edge_id] = n;
   redecide_ = true;
@@ -487,8 +481,8 @@ void Coordinator::Resample(const fogslam_rbpf::ResampleDecision& d, bool missing
   }
   std::vector<Mover> movers;
   for (const auto& [slot, m] : families) movers.push_back(m);
-  split_ = Decide(trigger, trigger == Trigger::kResampling ? &natural : nullptr, &movers, true)
-               .Split();
+  split_ =
+      Decide(trigger, trigger == Trigger::kResampling ? &natural : nullptr, &movers, true).Split();
   line->Add("decision", SplitText(split_));
   const std::vector<std::string> dests = PlaceAndNote(d.parents, split_);
   int64_t moved = 0;  // children placed away from their parent's tier
@@ -519,8 +513,7 @@ void Coordinator::Redecide(Trigger trigger, std::vector<fogslam_offload::Drifted
     ++natural[h];
     movers.push_back({book_.Head(id), h, 1});
   }
-  const fogslam_offload::Decision d =
-      Decide(trigger, &natural, &movers, false, std::move(drifted));
+  const fogslam_offload::Decision d = Decide(trigger, &natural, &movers, false, std::move(drifted));
   const std::string event = DriftEvent(d, config_.broker);
   if (!event.empty()) events_.push_back(event);
   if (d.drift != fogslam_offload::DriftOutcome::kMoved &&

@@ -90,7 +90,8 @@ class Coordinator {
   // Feeds the step to the broker; returns the holders whose estimates drifted.
   // Also the robot's energy for the step (wall time `block_s`).
   std::vector<fogslam_offload::DriftedTier> ObserveStep(double block_s);
-  void Resample(const fogslam_rbpf::ResampleDecision& d, bool missing, fogslam_io::JsonObject* line);
+  void Resample(const fogslam_rbpf::ResampleDecision& d, bool missing,
+                fogslam_io::JsonObject* line);
   // A drift or budget re-decision; moves particles when the broker says so.
   void Redecide(fogslam_offload::Trigger trigger, std::vector<fogslam_offload::DriftedTier> drifted,
                 fogslam_io::JsonObject* line);
@@ -133,8 +134,8 @@ class Coordinator {
   int exit_code_ = 0;
   std::map<int64_t, fogslam::scan_t> scans_;  // from the robot, by step
   int64_t end_step_ = -2;                     // last step of the log, once known
-  int64_t run_steps_ = 0;                     // steps of the run, as the robot counted them (0: not known)
-  int64_t step_ = -1;                         // step being gathered (-1: none yet)
+  int64_t run_steps_ = 0;  // steps of the run, as the robot counted them (0: not known)
+  int64_t step_ = -1;      // step being gathered (-1: none yet)
   bool gathering_ = false;
   double forward_s_ = 0.0;
   std::map<std::string, fogslam::step_result_t> results_;  // for step_

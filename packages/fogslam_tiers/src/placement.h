@@ -69,8 +69,7 @@ double ReplayUnits(const ParticleBook& book, const ReplayPricing& pricing,
 
 // The mean replay units, per particle, of the movers not on `dest`; < 0 when none.
 double MeanReplayUnits(const ParticleBook& book, const ReplayPricing& pricing,
-                       const std::vector<Mover>& movers, const std::string& dest,
-                       HeldNodes* cache);
+                       const std::vector<Mover>& movers, const std::string& dest, HeldNodes* cache);
 
 // Children (parent slots -> child index) placed on workers to match `split`, keeping each
 // child with its parent's holder where the split allows: over-full tiers give away whole

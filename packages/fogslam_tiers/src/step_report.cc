@@ -36,7 +36,8 @@ std::string DecisionReason(const Decision& d) {
 
 std::string SplitText(const std::map<std::string, int64_t>& split) {
   std::string text;
-  for (const auto& [id, n] : split) text += (text.empty() ? "" : " ") + id + "=" + std::to_string(n);
+  for (const auto& [id, n] : split)
+    text += (text.empty() ? "" : " ") + id + "=" + std::to_string(n);
   return text;
 }
 
@@ -101,10 +102,10 @@ std::string DriftEvent(const Decision& d, const fogslam_offload::BrokerOptions& 
       return buf;
     case DriftOutcome::kMoved:
     case DriftOutcome::kMovedRepeated:
-      std::snprintf(buf, sizeof(buf), "step %lld: particles moved (modelled gain %.2f ms of %.1f ms%s)",
-                    step, 1000.0 * d.drift_gain_s, 1000.0 * d.from_makespan_s,
-                    d.drift == DriftOutcome::kMovedRepeated ? ", on that many re-decisions in a row"
-                                                            : "");
+      std::snprintf(
+          buf, sizeof(buf), "step %lld: particles moved (modelled gain %.2f ms of %.1f ms%s)", step,
+          1000.0 * d.drift_gain_s, 1000.0 * d.from_makespan_s,
+          d.drift == DriftOutcome::kMovedRepeated ? ", on that many re-decisions in a row" : "");
       return buf;
     default:
       return "";

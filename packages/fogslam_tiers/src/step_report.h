@@ -63,11 +63,10 @@ void AddTransportSummary(const SecureLcm& lcm, fogslam_io::JsonObject* summary);
 // The location update of step `scan`: the best particle's pose, the weighted covariance
 // of the particles about their mean (the heading's spread on the circle) and map -> odom.
 // `log_weights[i]` belongs to `results[i]` (null: lost, weight -inf).
-fogslam::location_update_t LocationUpdate(const fogslam::scan_t& scan,
-                                          const fogslam::particle_result_t& best,
-                                          const std::vector<double>& log_weights,
-                                          const std::vector<const fogslam::particle_result_t*>& results,
-                                          double neff);
+fogslam::location_update_t LocationUpdate(
+    const fogslam::scan_t& scan, const fogslam::particle_result_t& best,
+    const std::vector<double>& log_weights,
+    const std::vector<const fogslam::particle_result_t*>& results, double neff);
 
 }  // namespace fogslam_tiers
 

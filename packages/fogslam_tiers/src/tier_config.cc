@@ -222,8 +222,7 @@ TierConfig LoadTierConfig(const std::string& path) {
     else if (const auto* f = fogslam_offload::FindBrokerOption(k)) {
       const std::string bad = fogslam_offload::SetBrokerOption(*f, v, &c.broker);
       if (!bad.empty()) errors.push_back(where + k + ": " + bad);
-    }
-    else
+    } else
       errors.push_back(where + "unknown key '" + k + "'");
   }
   for (const auto& e : c.Validate()) errors.push_back(path + ": " + e);

@@ -44,21 +44,21 @@ enum class Rule {
 
 // What became of a drift re-decision's split.
 enum class DriftOutcome {
-  kNone,             // not a drift re-decision
-  kUnchanged,        // the split it found is the present one
-  kKeptUnmeasured,   // kept: a holder was measured on fewer than drift_min_samples steps
-  kKeptSmallGain,    // kept: the gain was below drift_min_gain (or drift_min_gain_s)
-  kMoved,            // moved for a gain of at least drift_min_gain and drift_min_gain_s
-  kMovedRepeated,    // moved: drift_repeat re-decisions in a row gained drift_repeat_gain
+  kNone,            // not a drift re-decision
+  kUnchanged,       // the split it found is the present one
+  kKeptUnmeasured,  // kept: a holder was measured on fewer than drift_min_samples steps
+  kKeptSmallGain,   // kept: the gain was below drift_min_gain (or drift_min_gain_s)
+  kMoved,           // moved for a gain of at least drift_min_gain and drift_min_gain_s
+  kMovedRepeated,   // moved: drift_repeat re-decisions in a row gained drift_repeat_gain
 };
 
 // One tier as the coordinator sees it at a decision.
 struct BrokerTier {
   std::string id;
   TierKind kind = TierKind::kEdge;
-  bool hub = false;      // the coordinator's own worker (no link to cross)
-  int64_t held = 0;      // particles it holds now
-  int64_t natural = 0;   // it holds after the placement if nothing moves (migration-aware)
+  bool hub = false;     // the coordinator's own worker (no link to cross)
+  int64_t held = 0;     // particles it holds now
+  int64_t natural = 0;  // it holds after the placement if nothing moves (migration-aware)
   // Mean replay work, in particle steps, of a particle rebuilt here by replay (over what
   // could move here); < 0: not known (the whole trajectory is charged).
   double replay_units = -1.0;
@@ -67,8 +67,8 @@ struct BrokerTier {
 struct DecisionRequest {
   Trigger trigger = Trigger::kStart;
   int64_t step = -1;
-  bool migration_aware = false;  // `natural` is where the particles start from
-  bool resampled = false;        // the decision places a resampling's children
+  bool migration_aware = false;   // `natural` is where the particles start from
+  bool resampled = false;         // the decision places a resampling's children
   std::vector<BrokerTier> tiers;  // the alive tiers, robot first, then edges, then clouds
   double migration_bytes = 0.0;   // one migration's bytes (measured mean; 0: the prior)
   int64_t run_steps = 0;          // the run's steps when known (a log replay); 0: not known
@@ -119,13 +119,13 @@ struct TierStep {
   std::string id;
   TierKind kind = TierKind::kEdge;
   bool hub = false;
-  int64_t held = 0;          // particles it held during the step
-  bool reported = false;     // its result for the step came in
-  int64_t particles = 0;     // results in it
+  int64_t held = 0;       // particles it held during the step
+  bool reported = false;  // its result for the step came in
+  int64_t particles = 0;  // results in it
   double compute_s = 0.0;
-  double link_s = 0.0;       // result arrival - scan forwarded - compute
+  double link_s = 0.0;  // result arrival - scan forwarded - compute
   double result_bytes = 0.0;
-  double cpu_s = 0.0;        // CPU seconds its threads spent stepping (per-thread clocks)
+  double cpu_s = 0.0;  // CPU seconds its threads spent stepping (per-thread clocks)
   // |its result's arrival - the hub's|; < 2 ms says only "no later than the hub's" (the
   // coordinator's loop was busy stepping its own worker), so the link time is not fed.
   double gap_to_hub_s = 1e9;
@@ -154,8 +154,8 @@ struct BrokerCounters {
   int decisions = 0, drift_decisions = 0, drift_kept = 0, drift_moves = 0;
   int drift_repeat_moves = 0, end_capped = 0, resamplings_held = 0, one_tier_kept = 0;
   int infeasible = 0, resamplings = 0;
-  int budget_decisions = 0;  // re-decisions because a step broke the robot's energy budget
-  int over_budget_steps = 0;  // steps whose robot energy exceeded the budget in force
+  int budget_decisions = 0;     // re-decisions because a step broke the robot's energy budget
+  int over_budget_steps = 0;    // steps whose robot energy exceeded the budget in force
   double robot_energy_j = 0.0;  // the run's total
 };
 

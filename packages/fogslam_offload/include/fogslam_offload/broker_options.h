@@ -26,28 +26,28 @@ struct BrokerOptions {
   // a laptop-class computer (IBM ThinkPad R40, 8 W idle to 30 W under a CPU-bound load;
   // Mahesri & Vardhan, PACS 2004) and an 802.11 NIC (1.9 uJ/byte sent, 0.42 uJ/byte
   // received; Feeney & Nilsson, INFOCOM 2001).
-  double robot_active_power_w = 22.0;   // above idle while a CPU is busy
-  double robot_idle_power_w = 8.0;      // the whole computer, idle
+  double robot_active_power_w = 22.0;  // above idle while a CPU is busy
+  double robot_idle_power_w = 8.0;     // the whole computer, idle
   double radio_tx_j_per_byte = 1.9e-6;
   double radio_rx_j_per_byte = 0.42e-6;
-  double robot_energy_budget_j = 1e9;   // Ethr, per step (1e9: no limit)
-  double robot_battery_j = 0.0;         // over the run, paced per step when the run's
-                                        // length is known (0: none)
-  double edge_cost = 0.001;             // Ce per particle
-  double cloud_cost = 0.0005;           // Cc per particle
-  double edge_cost_weight = 1.0;        // alpha
-  double cloud_cost_weight = 1.0;       // beta
-  double rho = 1000.0;                  // cost units per s of makespan
-  double deadline_s = 1e6;              // Tres on every tier (1e6: no limit)
-  double scan_bytes = 3000.0;           // one observation on the wire (paper model)
-  double update_bytes = 300.0;          // one location update (paper model)
+  double robot_energy_budget_j = 1e9;  // Ethr, per step (1e9: no limit)
+  double robot_battery_j = 0.0;        // over the run, paced per step when the run's
+                                       // length is known (0: none)
+  double edge_cost = 0.001;            // Ce per particle
+  double cloud_cost = 0.0005;          // Cc per particle
+  double edge_cost_weight = 1.0;       // alpha
+  double cloud_cost_weight = 1.0;      // beta
+  double rho = 1000.0;                 // cost units per s of makespan
+  double deadline_s = 1e6;             // Tres on every tier (1e6: no limit)
+  double scan_bytes = 3000.0;          // one observation on the wire (paper model)
+  double update_bytes = 300.0;         // one location update (paper model)
   double migration_bytes_prior = 20000.0;
-  double serial_s = 0.001;       // H of a tier used in a split
-  double edge_serial_s = 0.001;  // H of the coordinator's own worker
-  double idle_decay = 0.05;      // per idle step, towards the prior
-  double work_scale_max = 2.0;   // clamp of the idle tiers' prior scale
-  double drift_fraction = 0.2;   // an estimate moved this much: re-decide
-  double drift_min_gain = 0.1;   // a drift move's least modelled gain (fraction)
+  double serial_s = 0.001;           // H of a tier used in a split
+  double edge_serial_s = 0.001;      // H of the coordinator's own worker
+  double idle_decay = 0.05;          // per idle step, towards the prior
+  double work_scale_max = 2.0;       // clamp of the idle tiers' prior scale
+  double drift_fraction = 0.2;       // an estimate moved this much: re-decide
+  double drift_min_gain = 0.1;       // a drift move's least modelled gain (fraction)
   double drift_min_gain_s = 0.0015;  // and in seconds
   int drift_min_samples = 10;        // no move before every holder has this many steps
   int drift_repeat = 3;              // re-decisions in a row at drift_repeat_gain move
@@ -55,7 +55,7 @@ struct BrokerOptions {
   int drift_horizon_steps = 30;  // a drift move is paid over at least this many steps
   bool end_horizon = true;       // moves are paid over at most the steps left
   double decision_smoothing = 0.0;
-  double split_min_gain = 0.05;  // a split over tiers must beat one tier by this fraction
+  double split_min_gain = 0.05;          // a split over tiers must beat one tier by this fraction
   double replay_insert_fraction = 0.15;  // one insertion, as a fraction of a particle step
 
   // One message per bad field, "key: rule, got value", in table order; empty when valid.
