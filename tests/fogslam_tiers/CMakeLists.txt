@@ -7,3 +7,6 @@ fogslam_add_gtest(coordination_test SOURCES coordination_test.cc LIBS fogslam_ti
 fogslam_add_gtest(tier_api_test SOURCES tier_api_test.cc LIBS fogslam_tiers fogslam_io NETNS TIMEOUT 180)
 add_dependencies(tier_api_test fogslam)
 fogslam_add_gtest(compute_cgroup_test SOURCES compute_cgroup_test.cc LIBS fogslam_tiers)
+# A private unit of the tiers package (the coordinator's placement), tested on inline books.
+fogslam_add_gtest(placement_test SOURCES placement_test.cc LIBS fogslam_tiers)
+target_include_directories(placement_test PRIVATE ${CMAKE_SOURCE_DIR}/packages/fogslam_tiers/src)
