@@ -12,11 +12,13 @@
 #include <cstdlib>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <memory>
 #include <regex>
 #include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "fogslam/control_t.hpp"
 #include "fogslam/scan_t.hpp"
@@ -62,6 +64,31 @@ double JsonNumber(const std::string& json, const std::string& key) {
     return -1.0;
   }
   return std::stod(m[1]);
+}
+
+std::vector<std::string> ReadLines(const std::string& path) {
+  std::vector<std::string> lines;
+  std::ifstream in(path);
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  return lines;
+}
+
+// The numbers of a flat JSON object field of a one-line object ("field":{"a":1,"b":2.5});
+// empty when the field is absent.
+std::map<std::string, double> ObjectField(const std::string& line, const std::string& field) {
+  std::map<std::string, double> out;
+  const size_t at = line.find("\"" + field + "\":{");
+  if (at == std::string::npos) return out;
+  const std::string body = line.substr(at, line.find('}', at) - at);
+  const std::regex kv("\"([^\"]+)\":(-?[0-9.eE+-]+)");
+  for (auto it = std::sregex_iterator(body.begin(), body.end(), kv); it != std::sregex_iterator();
+       ++it)
+    out[(*it)[1]] = std::stod((*it)[2]);
+  return out;
+}
+
+bool HasField(const std::string& line, const std::string& field) {
+  return line.find("\"" + field + "\":") != std::string::npos;
 }
 
 void ExpectSameOutputs(const std::string& a, const std::string& b) {
@@ -196,19 +223,18 @@ TEST_F(TiersTest, EveryPolicyGivesTheSingleProcessResult) {
       << cloud;
   EXPECT_EQ(JsonNumber(cloud, "edge_cloud_publish_failures"), 0) << cloud;
   // The broker moves particles on drift only once the tiers holding them have been
-  // measured on broker_drift_min_samples (10) steps: never before step 10.
-  const std::string ilp = ReadFile(Out("run-ilp") + "/summary.json");
-  for (size_t at = ilp.find("particles moved"); at != std::string::npos;
-       at = ilp.find("particles moved", at + 1)) {
-    const size_t step = ilp.rfind("step ", at);
-    ASSERT_NE(step, std::string::npos) << ilp;
-    EXPECT_GE(std::stoll(ilp.substr(step + 5)), 10) << ilp.substr(step, at - step + 40);
+  // measured on broker_drift_min_samples (10) steps: never before step 10; nor for a
+  // modelled gain below broker_drift_min_gain_s (1.5 ms) (decisions.jsonl).
+  int drift_decisions = 0;
+  for (const std::string& l : ReadLines(Out("run-ilp") + "/decisions.jsonl")) {
+    if (l.find("\"trigger\":\"drift\"") == std::string::npos) continue;
+    ++drift_decisions;
+    if (l.find("\"drift\":\"moved") == std::string::npos) continue;
+    EXPECT_GE(JsonNumber(l, "step"), 10) << l;
+    EXPECT_GE(JsonNumber(l, "drift_gain_s"), 0.0015) << l;
   }
-  // Nor for a modelled gain below broker_drift_min_gain_s (1.5 ms).
-  const std::regex gain("particles moved \\(modelled gain ([0-9.]+) ms");
-  for (auto it = std::sregex_iterator(ilp.begin(), ilp.end(), gain); it != std::sregex_iterator();
-       ++it)
-    EXPECT_GE(std::stod((*it)[1]), 1.5) << it->str();
+  EXPECT_EQ(drift_decisions,
+            JsonNumber(ReadFile(Out("run-ilp") + "/summary.json"), "drift_decisions"));
 }
 
 TEST_F(TiersTest, TwoCloudWorkers) {
@@ -264,8 +290,8 @@ TEST_F(TiersTest, TwoCloudWorkersMigrateByReplayRecomputed) {
     std::ofstream links(Out("recompute.links"));
     links << "migrate_by_replay = 1\nreplay_recompute = 1\n";
   }
-  const auto r = Run("two-clouds-recompute", "static_cloud",
-                     "--clouds 2 --links " + Out("recompute.links"));
+  const auto r =
+      Run("two-clouds-recompute", "static_cloud", "--clouds 2 --links " + Out("recompute.links"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   ExpectSameOutputs(Slam(), Out("two-clouds-recompute"));
   const std::string summary = ReadFile(Out("two-clouds-recompute") + "/summary.json");
@@ -283,18 +309,6 @@ TEST_F(TiersTest, TwoCloudWorkersMigrateByReplayRecomputed) {
 // a split a little faster than the cloud alone (by less than 50 %). broker_split_min_gain
 // decides whether that is worth a split.
 TEST_F(TiersTest, ASplitNeedsAClearModelledGain) {
-  auto start_tiers = [](const std::string& summary) {
-    std::smatch m;
-    const std::regex re("step -1: decision \\(start, ilp\\): ([^\\[]*)\\[");
-    if (!std::regex_search(summary, m, re)) {
-      ADD_FAILURE() << "no start decision in " << summary;
-      return -1;
-    }
-    int used = 0;
-    std::istringstream in(m[1].str());
-    for (std::string kv; in >> kv;) used += kv.substr(kv.find('=') + 1) != "0" ? 1 : 0;
-    return used;
-  };
   for (const double gain : {0.0, 0.5}) {
     const std::string name = "split-gain-" + std::to_string(gain);
     std::ofstream(Out(name + ".links")) << "broker_split_min_gain = " << gain << "\n";
@@ -319,17 +333,24 @@ TEST_F(TiersTest, ASplitNeedsAClearModelledGain) {
         EXPECT_LE(v, 20.0) << body;
       }
     }
-    const bool taken = summary.find(
-                           "step -1: decision (start, ilp): cloud=10 edge=0 robot=0 "
-                           "[model") != std::string::npos;
+    // The start decision (decisions.jsonl's first line): the tiers it used, and whether
+    // the one-tier rule shaped it.
+    const std::vector<std::string> decisions = ReadLines(Out(name) + "/decisions.jsonl");
+    ASSERT_FALSE(decisions.empty());
+    const std::string& start = decisions.front();
+    EXPECT_NE(start.find("\"trigger\":\"start\""), std::string::npos) << start;
+    int used = 0;
+    for (const auto& [tier, n] : ObjectField(start, "split")) used += n > 0 ? 1 : 0;
     if (gain == 0.0) {
-      EXPECT_GE(start_tiers(summary), 2) << summary;
+      EXPECT_GE(used, 2) << start;
+      EXPECT_FALSE(HasField(start, "one_tier")) << start;
       EXPECT_EQ(JsonNumber(summary, "one_tier_kept"), 0) << summary;
     } else {
-      EXPECT_TRUE(taken) << summary;
-      EXPECT_EQ(start_tiers(summary), 1) << summary;
-      EXPECT_NE(summary.find("one tier taken (a split's modelled gain"), std::string::npos)
-          << summary;
+      EXPECT_EQ(used, 1) << start;
+      EXPECT_EQ(ObjectField(start, "split").at("cloud"), 10) << start;
+      const auto one = ObjectField(start, "one_tier");
+      ASSERT_EQ(one.size(), 2u) << start;
+      EXPECT_LT(one.at("split_gain_s"), gain * one.at("one_tier_s")) << start;
       EXPECT_GE(JsonNumber(summary, "one_tier_kept"), 1) << summary;
     }
   }
@@ -343,24 +364,22 @@ TEST_F(TiersTest, ASplitNeedsAClearModelledGain) {
 TEST_F(TiersTest, ResamplingsMoveNoChildEarlyAndPayMovesOverTheStepsLeft) {
   for (const bool on : {true, false}) {
     const std::string name = std::string("end-horizon-") + (on ? "on" : "off");
-    std::ofstream(Out(name + ".links")) << "broker_end_horizon = " << (on ? 1 : 0)
-                                        << "\n";
+    std::ofstream(Out(name + ".links")) << "broker_end_horizon = " << (on ? 1 : 0) << "\n";
     const auto r = Run(name, "ilp", "--links " + Out(name + ".links"));
     ASSERT_EQ(r.exit_code, 0) << r.output;
     ExpectSameOutputs(Slam(), Out(name));
     const std::string summary = ReadFile(Out(name) + "/summary.json");
     const int64_t steps = static_cast<int64_t>(JsonNumber(summary, "processed_scans"));
     EXPECT_EQ(JsonNumber(summary, "run_steps_announced"), steps) << summary;
-    // Every capped decision names the steps left after its own step.
-    const std::regex re(
-        "step ([0-9]+): decision [^;]*(?:; no tier above[^;]*)?; moves paid over the ([0-9]+) "
-        "steps left");
+    // Every capped decision names the steps left after its own step (decisions.jsonl).
+    const std::vector<std::string> decisions = ReadLines(Out(name) + "/decisions.jsonl");
     int capped = 0;
     bool last = false;
-    for (auto it = std::sregex_iterator(summary.begin(), summary.end(), re);
-         it != std::sregex_iterator(); ++it) {
-      const int64_t at = std::stoll((*it)[1]), left = std::stoll((*it)[2]);
-      EXPECT_EQ(left, steps - 1 - at) << it->str();
+    for (const std::string& l : decisions) {
+      const auto cap = ObjectField(l, "end_horizon");
+      if (cap.empty()) continue;
+      const int64_t at = static_cast<int64_t>(JsonNumber(l, "step"));
+      EXPECT_EQ(cap.at("steps_left"), steps - 1 - at) << l;
       last = last || at == steps - 1;
       ++capped;
     }
@@ -368,11 +387,7 @@ TEST_F(TiersTest, ResamplingsMoveNoChildEarlyAndPayMovesOverTheStepsLeft) {
     // Resamplings before the tiers holding particles were measured on
     // broker_drift_min_samples (10) steps.
     int held = 0, early = 0;
-    std::vector<std::string> lines;
-    {
-      std::ifstream in(Out(name) + "/steps.jsonl");
-      for (std::string l; std::getline(in, l);) lines.push_back(l);
-    }
+    const std::vector<std::string> lines = ReadLines(Out(name) + "/steps.jsonl");
     // A tier's count in a JSON object field of a steps line ("field":{"cloud":4,...}).
     auto count = [](const std::string& l, const std::string& field, const std::string& tier) {
       const size_t at = l.find("\"" + field + "\":{");
@@ -400,16 +415,14 @@ TEST_F(TiersTest, ResamplingsMoveNoChildEarlyAndPayMovesOverTheStepsLeft) {
       }
       EXPECT_EQ(JsonNumber(l, "children_moved"), moved) << l;
     }
-    const std::regex hold(
-        "step ([0-9]+): decision \\(resampling, ilp\\)[^;]*; no tier above its count or its "
-        "children's \\(steps measured: ([^)]*), below 10\\)");
-    for (auto it = std::sregex_iterator(summary.begin(), summary.end(), hold);
-         it != std::sregex_iterator(); ++it) {
+    // Every tier a held resampling names was measured on fewer than 10 steps.
+    for (const std::string& l : decisions) {
+      if (!HasField(l, "held_until_measured")) continue;
       ++held;
-      // Every tier named was measured on fewer than 10 steps.
-      std::istringstream tiers((*it)[2].str());
-      for (std::string part; std::getline(tiers, part, ',');)
-        EXPECT_LT(std::stoll(part.substr(part.rfind(' ') + 1)), 10) << it->str();
+      EXPECT_NE(l.find("\"trigger\":\"resampling\""), std::string::npos) << l;
+      const auto tiers = ObjectField(l, "held_until_measured");
+      EXPECT_FALSE(tiers.empty()) << l;
+      for (const auto& [tier, samples] : tiers) EXPECT_LT(samples, 10) << tier << ": " << l;
     }
     // The robot's measured energy: every step has some (idle power over the step at
     // least), and summary.json's total is their sum.

@@ -54,6 +54,42 @@ const char* DecisionStatusName(DecisionStatus s) {
   return "?";
 }
 
+const char* RuleName(Rule r) {
+  switch (r) {
+    case Rule::kHeldUntilMeasured:
+      return "held_until_measured";
+    case Rule::kEndHorizon:
+      return "end_horizon";
+    case Rule::kOneTier:
+      return "one_tier";
+    case Rule::kDeadlineRelaxed:
+      return "deadline_relaxed";
+    case Rule::kIdleScaled:
+      return "idle_scaled";
+    case Rule::kFallback:
+      return "fallback";
+  }
+  return "?";
+}
+
+const char* DriftOutcomeName(DriftOutcome o) {
+  switch (o) {
+    case DriftOutcome::kNone:
+      return "none";
+    case DriftOutcome::kUnchanged:
+      return "unchanged";
+    case DriftOutcome::kKeptUnmeasured:
+      return "kept_unmeasured";
+    case DriftOutcome::kKeptSmallGain:
+      return "kept_small_gain";
+    case DriftOutcome::kMoved:
+      return "moved";
+    case DriftOutcome::kMovedRepeated:
+      return "moved_repeated";
+  }
+  return "?";
+}
+
 bool Decision::Has(Rule rule) const {
   return std::find(rules.begin(), rules.end(), rule) != rules.end();
 }
@@ -497,13 +533,10 @@ void Broker::GateDrift(const DecisionRequest& request, Decision* d) {
   for (const TierShare& s : d->split)
     if (s.particles > 0) want[s.id] = s.particles;
   const double from = d->from_makespan_s, gain = d->drift_gain_s;
+  // Kept: the tiers keep what they hold; `split` stays the one the solver proposed.
   auto keep = [&](DriftOutcome why) {
     ++counters_.drift_kept;
     d->drift = why;
-    for (TierShare& s : d->split) {
-      auto it = now.find(s.id);
-      s.particles = it == now.end() ? 0 : it->second;
-    }
     want = now;
   };
   bool repeated = false;

@@ -58,6 +58,8 @@ Coordinator::Coordinator(const TierConfig& config, const fogslam_rbpf::FilterOpt
       true);
   steps_.open(config_.out_dir + "/steps.jsonl");
   if (!steps_) throw std::runtime_error(config_.out_dir + "/steps.jsonl: cannot write");
+  decisions_.open(config_.out_dir + "/decisions.jsonl");
+  if (!decisions_) throw std::runtime_error(config_.out_dir + "/decisions.jsonl: cannot write");
 }
 
 double Coordinator::Now() const {
@@ -193,6 +195,8 @@ fogslam_offload::Decision Coordinator::Decide(Trigger trigger,
   fogslam::broker_decision_t m = DecisionMessage(d);
   lcm_->Publish(kDecisionChannel, &m);
   events_.push_back(DecisionEvent(d, config_.broker));
+  decisions_ << DecisionJson(d) << "\n";
+  decisions_.flush();
   return d;
 }
 

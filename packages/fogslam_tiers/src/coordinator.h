@@ -157,6 +157,7 @@ class Coordinator {
   double last_neff_ = 0.0;
   std::vector<std::string> events_;
   std::ofstream steps_;
+  std::ofstream decisions_;  // decisions.jsonl: one typed decision a line
   LinkMeter links_;
   std::map<std::string, double> arrival_s_;  // when each result of step_ came in
   std::map<std::string, double> link_s_;     // this step's link times (steps.jsonl)

@@ -139,6 +139,55 @@ fogslam_io::JsonObject LinkMeter::Step(const std::vector<Worker>& workers,
   return bytes;
 }
 
+std::string DecisionJson(const Decision& d) {
+  using fogslam_io::JsonObject;
+  JsonObject split, step_s, rules;
+  for (const auto& t : d.split) {
+    split.Add(t.id, t.particles);
+    if (t.particles > 0) step_s.Add(t.id, t.step_s);
+  }
+  JsonObject unmeasured;
+  for (const auto& [id, k] : d.unmeasured) unmeasured.Add(id, k);
+  for (const Rule r : d.rules) {
+    JsonObject numbers;
+    switch (r) {
+      case Rule::kHeldUntilMeasured:
+        numbers = unmeasured;
+        break;
+      case Rule::kEndHorizon:
+        numbers.Add("steps_left", d.steps_left);
+        break;
+      case Rule::kOneTier:
+        numbers.Add("one_tier_s", d.one_tier_s).Add("split_gain_s", d.split_gain_s);
+        break;
+      case Rule::kIdleScaled:
+        numbers.Add("work_scale", d.work_scale);
+        break;
+      default:
+        break;
+    }
+    rules.Add(fogslam_offload::RuleName(r), numbers);
+  }
+  JsonObject line;
+  line.Add("step", d.step)
+      .Add("trigger", fogslam_offload::TriggerName(d.trigger))
+      .Add("status", fogslam_offload::DecisionStatusName(d.status))
+      .Add("policy", d.policy)
+      .Add("split", split)
+      .Add("tier_step_s", step_s)
+      .Add("objective", d.objective)
+      .Add("cost", d.cost)
+      .Add("makespan_s", d.makespan_s)
+      .Add("migration_s", d.migration_s)
+      .Add("from_makespan_s", d.from_makespan_s)
+      .Add("rules", rules)
+      .Add("drift", fogslam_offload::DriftOutcomeName(d.drift));
+  if (d.drift == fogslam_offload::DriftOutcome::kKeptUnmeasured) line.Add("unmeasured", unmeasured);
+  if (d.drift != fogslam_offload::DriftOutcome::kNone)
+    line.Add("drift_gain_s", d.drift_gain_s).Add("drift_in_a_row", d.drift_in_a_row);
+  return line.str();
+}
+
 fogslam::broker_decision_t DecisionMessage(const Decision& d) {
   fogslam::broker_decision_t m{};
   m.step = d.step;

@@ -42,6 +42,8 @@ enum class Rule {
   kFallback,           // the policy placed no split of every particle: the exact solver's
 };
 
+const char* RuleName(Rule rule);  // "held_until_measured", "end_horizon", "one_tier", ...
+
 // What became of a drift re-decision's split.
 enum class DriftOutcome {
   kNone,            // not a drift re-decision
@@ -51,6 +53,8 @@ enum class DriftOutcome {
   kMoved,           // moved for a gain of at least drift_min_gain and drift_min_gain_s
   kMovedRepeated,   // moved: drift_repeat re-decisions in a row gained drift_repeat_gain
 };
+
+const char* DriftOutcomeName(DriftOutcome outcome);  // "none", "unchanged", "moved", ...
 
 // One tier as the coordinator sees it at a decision.
 struct BrokerTier {
@@ -92,7 +96,10 @@ struct Decision {
   std::vector<DriftedTier> drifted;  // what drifted (kDrift)
   std::string policy;                // the policy that decided
   DecisionStatus status = DecisionStatus::kOptimal;
-  std::vector<TierShare> split;  // every alive tier, in the request's order
+  // Every alive tier, in the request's order. A drift re-decision that keeps the present
+  // split (DriftOutcome kUnchanged, kKept*) leaves the particles where they are; `split`
+  // is then the one the solver proposed.
+  std::vector<TierShare> split;
   // The objective's terms of the split, and the split it started from (migration-aware).
   double objective = 0.0, cost = 0.0, makespan_s = 0.0, migration_s = 0.0;
   double from_makespan_s = 0.0;
