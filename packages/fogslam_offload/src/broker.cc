@@ -286,6 +286,20 @@ std::vector<std::pair<std::string, int64_t>> Broker::Unmeasured(const DecisionRe
   return {out.begin(), out.end()};
 }
 
+// The tiers holding particles now, and those the decision gives some.
+static std::map<std::string, int64_t> Occupied(const DecisionRequest& request) {
+  std::map<std::string, int64_t> out;
+  for (const BrokerTier& t : request.tiers)
+    if (t.held > 0) out[t.id] = t.held;
+  return out;
+}
+static std::map<std::string, int64_t> Occupied(const Decision& d) {
+  std::map<std::string, int64_t> out;
+  for (const TierShare& s : d.split)
+    if (s.particles > 0) out[s.id] = s.particles;
+  return out;
+}
+
 // Model tier k -> index into request.tiers (-1: the robot is absent).
 static std::vector<int> ModelOrder(const DecisionRequest& request) {
   std::vector<int> order{-1};
@@ -527,11 +541,8 @@ void Broker::Finish(const DecisionRequest& request, const Model& model, const Mi
 }
 
 void Broker::GateDrift(const DecisionRequest& request, Decision* d) {
-  std::map<std::string, int64_t> now, want;
-  for (const BrokerTier& t : request.tiers)
-    if (t.held > 0) now[t.id] = t.held;
-  for (const TierShare& s : d->split)
-    if (s.particles > 0) want[s.id] = s.particles;
+  const std::map<std::string, int64_t> now = Occupied(request);
+  std::map<std::string, int64_t> want = Occupied(*d);
   const double from = d->from_makespan_s, gain = d->drift_gain_s;
   // Kept: the tiers keep what they hold; `split` stays the one the solver proposed.
   auto keep = [&](DriftOutcome why) {
@@ -607,14 +618,9 @@ Decision Broker::Decide(const DecisionRequest& request, std::vector<DriftedTier>
   if (request.trigger == Trigger::kBudget) {
     // The present split breaks a constraint: no gain threshold keeps it.
     ++counters_.budget_decisions;
-    std::map<std::string, int64_t> now;
-    for (const BrokerTier& t : request.tiers)
-      if (t.held > 0) now[t.id] = t.held;
-    std::map<std::string, int64_t> want;
-    for (const TierShare& sh : d.split)
-      if (sh.particles > 0) want[sh.id] = sh.particles;
-    d.drift = want == now ? DriftOutcome::kUnchanged : DriftOutcome::kMoved;
-    if (want != now) ++counters_.drift_moves;
+    const bool same = Occupied(request) == Occupied(d);
+    d.drift = same ? DriftOutcome::kUnchanged : DriftOutcome::kMoved;
+    if (!same) ++counters_.drift_moves;
   }
   if (request.resampled) drift_near_ = 0;
   return d;
