@@ -455,25 +455,57 @@ BrokerOptions FastRobot() {
 }
 
 TEST(BrokerEnergyTest, BudgetCapsTheRobotsParticlesThroughTheModel) {
+  // Without idle power the budget is x1 Er <= Ethr: Er = 22 W x 0.5 ms = 11 mJ a particle
+  // until measured, so 50 mJ holds four.
   BrokerOptions o = FastRobot();
+  o.robot_idle_power_w = 0.0;
   const Decision free = Make(o).Decide(Request(Trigger::kStart, -1, 0, 0, 0));
   ASSERT_GT(Count(free, "robot"), 4);
-  // Er = 22 W x 0.5 ms = 11 mJ a particle until measured: 50 mJ holds four.
   o.robot_energy_budget_j = 0.05;
   const Decision capped = Make(o).Decide(Request(Trigger::kStart, -1, 0, 0, 0));
   EXPECT_EQ(Count(capped, "robot"), 4);
   EXPECT_EQ(Total(capped), 20);
-  // Once measured, the step's fixed part (idle power over the wall time) comes off it.
+  // A static split is the policy's alone: static_robot keeps every particle.
+  EXPECT_EQ(
+      Count(Make(o, 20, "static_robot").Decide(Request(Trigger::kStart, -1, 0, 0, 0)), "robot"),
+      20);
+}
+
+TEST(BrokerEnergyTest, IdlePowerTiesTheBudgetToTheMakespan) {
+  // E = x1 Er + idle power x the makespan: the unconstrained split's, and the budget at
+  // 80 % of it. The broker finds the best split within it.
+  BrokerOptions o = FastRobot();
+  const double er = o.robot_active_power_w * o.prior_robot_particle_s;
+  const Decision free = Make(o).Decide(Request(Trigger::kStart, -1, 0, 0, 0));
+  const double free_j = Count(free, "robot") * er + o.robot_idle_power_w * free.makespan_s;
+  o.robot_energy_budget_j = 0.8 * free_j;
+  const Decision d = Make(o).Decide(Request(Trigger::kStart, -1, 0, 0, 0));
+  ASSERT_TRUE(d.Has(Rule::kEnergyBudget));
+  EXPECT_EQ(Total(d), 20);
+  EXPECT_NEAR(d.energy_j, Count(d, "robot") * er + o.robot_idle_power_w * d.makespan_s, 1e-12);
+  EXPECT_LE(d.energy_j, o.robot_energy_budget_j + 1e-12);
+  EXPECT_EQ(d.energy_budget_j, o.robot_energy_budget_j);
+  EXPECT_LT(Count(d, "robot"), Count(free, "robot"));
+  // The steps measured twice as long as modelled: the idle term doubles.
   Broker b = Make(o);
+  b.Decide(Request(Trigger::kStart, -1, 0, 0, 0));
   StepObservation s;
   s.scan_bytes = kScanBytes;
   s.step = 1;
-  s.wall_s = 0.004;  // 32 mJ idle
-  TierStep robot = Step("robot", TierKind::kRobot, 4, 0.0005);
-  robot.cpu_s = 0.002;
-  s.tiers = {robot, Step("edge", TierKind::kEdge, 16, 0.002)};
+  s.wall_s = 2.0 * d.makespan_s;
+  s.tiers = {Step("robot", TierKind::kRobot, 0, 0), Step("edge", TierKind::kEdge, 20, 0.002)};
   b.ObserveStep(s);
-  EXPECT_LE(Count(b.Decide(Request(Trigger::kStart, 1, 4, 16, 0)), "robot"), 1);
+  const Decision longer = b.Decide(Request(Trigger::kStart, 1, 0, 20, 0));
+  // The same budget that modelled-length steps keep is out of reach when they run twice as
+  // long: no split keeps it (the best without it, reported infeasible).
+  EXPECT_FALSE(longer.Has(Rule::kEnergyBudget));
+  EXPECT_EQ(longer.status, DecisionStatus::kInfeasible);
+  EXPECT_EQ(Total(longer), 20);
+  // A budget no split meets: the best split without it, reported infeasible.
+  o.robot_energy_budget_j = 0.1 * free_j;
+  const Decision none = Make(o).Decide(Request(Trigger::kStart, -1, 0, 0, 0));
+  EXPECT_EQ(none.status, DecisionStatus::kInfeasible);
+  EXPECT_EQ(Total(none), 20);
 }
 
 TEST(BrokerEnergyTest, AStepOverTheBudgetReDecidesAndMovesWhateverTheGain) {

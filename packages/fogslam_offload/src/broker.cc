@@ -21,6 +21,10 @@ constexpr double kComputeWeight = 0.2;
 constexpr double kMaxInsertFraction = 5.0;
 // The deadline of a relaxed model (no limit).
 constexpr double kNoDeadlineS = 1e6;
+// Solves per robot count to find a split within the energy budget.
+constexpr int kEnergyTries = 4;
+// A budget that never binds (a static policy's).
+constexpr double kNoBudgetJ = 1e18;
 
 }  // namespace
 
@@ -68,6 +72,8 @@ const char* RuleName(Rule r) {
       return "idle_scaled";
     case Rule::kFallback:
       return "fallback";
+    case Rule::kEnergyBudget:
+      return "energy_budget";
   }
   return "?";
 }
@@ -222,9 +228,12 @@ void Broker::ObserveEnergy(const StepObservation& step) {
     mean(&robot_cpu_per_particle_s_, robot->cpu_s / n);
     mean(&robot_result_bytes_per_particle_, result_bytes / n);
   }
-  mean(&robot_fixed_j_, e.idle_j +
-                            options_.radio_tx_j_per_byte * (step.robot_tx_bytes - result_bytes) +
+  mean(&robot_radio_j_, options_.radio_tx_j_per_byte * (step.robot_tx_bytes - result_bytes) +
                             options_.radio_rx_j_per_byte * step.robot_rx_bytes);
+  // How much longer the steps run than the model says of the split in force: the idle
+  // term of the energy constraint charges the modelled makespan times this.
+  if (in_force_makespan_s_ > 0.0 && step.wall_s > 0.0)
+    mean(&wall_ratio_, step.wall_s / in_force_makespan_s_);
 }
 
 std::vector<DriftedTier> Broker::ObserveStep(const StepObservation& step) {
@@ -344,8 +353,11 @@ OffloadInputs Broker::Inputs(const DecisionRequest& request) {
         options_.radio_tx_j_per_byte * robot_result_bytes_per_particle_;
     in.robot.comm_energy_j = 0.0;  // an offloaded particle costs the robot no bytes of its own
     in.robot.energy_factor = 0.0;
+    // A static split is the policy's alone: only an adaptive one is held to the budget.
     budget_in_force_j_ = StepBudgetJ(request.step, request.run_steps);
-    in.robot.energy_budget_j = std::max(0.0, budget_in_force_j_ - robot_fixed_j_);
+    in.robot.energy_budget_j = AdaptsToEstimates()
+                                   ? std::max(0.0, budget_in_force_j_ - robot_radio_j_)
+                                   : std::max(budget_in_force_j_, kNoBudgetJ);
   }
   for (size_t k = 1; k < order.size(); ++k) {
     const BrokerTier& t = request.tiers[order[k]];
@@ -478,6 +490,7 @@ void Broker::OneTier(const DecisionRequest& request, const Model& model, const M
       }
     }
     one.objective = one.cost + model.rho * (one.makespan_s + one.migration_s);
+    if (!WithinEnergy(model, one)) continue;  // one tier must keep the robot's budget too
     if (best.x.empty() || one.objective < best.objective) best = one;
   }
   const double one_s = best.makespan_s + best.migration_s;
@@ -583,6 +596,70 @@ void Broker::GateDrift(const DecisionRequest& request, Decision* d) {
   }
 }
 
+bool Broker::EnergyApplies(const Model& model) const {
+  return AdaptsToEstimates() && model.tiers[0].available && options_.robot_idle_power_w > 0.0 &&
+         budget_in_force_j_ < 1e8;
+}
+
+bool Broker::WithinEnergy(const Model& model, const SolveResult& r) const {
+  return !EnergyApplies(model) || SplitEnergyJ(model, r) <= budget_in_force_j_;
+}
+
+double Broker::SplitEnergyJ(const Model& model, const SolveResult& r) const {
+  if (r.x.empty()) return 0.0;
+  return static_cast<double>(r.x[0]) * model.tiers[0].cost +
+         options_.robot_idle_power_w * WallRatio() * r.makespan_s + robot_radio_j_;
+}
+
+SolveResult Broker::SolveWithinEnergy(const Model& model, const Migration* mig, Decision* d) {
+  SolveResult r = policy_->Decide(model, mig);
+  // The robot's step energy, x1 Er + idle power x the step (the modelled makespan times the
+  // measured wall/model ratio) + the radio's fixed part, must stay within the budget. The
+  // idle term couples the robot's count to the makespan: for each count n the robot may
+  // hold, the budget left after n Er is a deadline on the makespan; the best of those
+  // solves is the optimum under the constraint.
+  if (!EnergyApplies(model) || (r.status != SolveStatus::kInfeasible && WithinEnergy(model, r)))
+    return r;
+  const double er = model.tiers[0].cost;
+  const double per_s = options_.robot_idle_power_w * WallRatio();
+  const int64_t cap = TierCapacity(model, 0);
+  SolveResult best;
+  int64_t best_n = -1;
+  for (int64_t n = 0; n <= cap; ++n) {
+    const double left_j = budget_in_force_j_ - robot_radio_j_ - static_cast<double>(n) * er;
+    if (left_j <= 0.0) break;
+    Model within = model;
+    within.tiers[0].budgets.push_back({"robot energy", 1.0, static_cast<double>(n)});
+    // The per-tier deadline leaves out a split's serial terms: lowered by what a split
+    // found still exceeds, until one keeps the budget (each try strictly lower).
+    double deadline_s = std::min(model.deadline_s, left_j / per_s);
+    for (int tries = 0; tries < kEnergyTries && deadline_s > 0.0; ++tries) {
+      within.deadline_s = deadline_s;
+      const SolveResult rn = policy_->Decide(within, mig);
+      if (rn.x.empty() || rn.particles != setup_.particles) break;
+      const double excess_j = SplitEnergyJ(model, rn) - budget_in_force_j_;
+      if (excess_j > 0.0) {
+        deadline_s -= excess_j / per_s;
+        continue;
+      }
+      if (best_n < 0 || rn.objective < best.objective) {
+        best = rn;
+        best_n = n;
+      }
+      break;
+    }
+  }
+  if (best_n < 0) {
+    SolveResult none = r;  // no split within the budget: relaxed as for the deadline
+    none.status = SolveStatus::kInfeasible;
+    return none;
+  }
+  d->rules.push_back(Rule::kEnergyBudget);
+  d->energy_budget_j = budget_in_force_j_;
+  d->energy_j = SplitEnergyJ(model, best);
+  return best;
+}
+
 Decision Broker::Decide(const DecisionRequest& request, std::vector<DriftedTier> drifted) {
   Decision d;
   d.step = request.step;
@@ -599,7 +676,7 @@ Decision Broker::Decide(const DecisionRequest& request, std::vector<DriftedTier>
       HoldUntilMeasured(request, *mig, &model, &d);
   }
   const Migration* m = mig ? &*mig : nullptr;
-  SolveResult r = policy_->Decide(model, m);
+  SolveResult r = SolveWithinEnergy(model, m, &d);
   if (r.status == SolveStatus::kInfeasible) {
     // No split meets the deadline: the best one without it, reported as infeasible.
     Model relaxed = model;
@@ -623,6 +700,10 @@ Decision Broker::Decide(const DecisionRequest& request, std::vector<DriftedTier>
     if (!same) ++counters_.drift_moves;
   }
   if (request.resampled) drift_near_ = 0;
+  const bool kept = d.drift == DriftOutcome::kUnchanged ||
+                    d.drift == DriftOutcome::kKeptUnmeasured ||
+                    d.drift == DriftOutcome::kKeptSmallGain;
+  in_force_makespan_s_ = kept ? d.from_makespan_s : d.makespan_s;
   return d;
 }
 

@@ -72,6 +72,11 @@ std::string DecisionEvent(const Decision& d, const fogslam_offload::BrokerOption
                   1000.0 * d.split_gain_s, 1000.0 * d.one_tier_s, 100.0 * o.split_min_gain);
     notes += buf;
   }
+  if (d.Has(Rule::kEnergyBudget)) {
+    std::snprintf(buf, sizeof(buf), "; within the robot's energy budget (%.3f of %.3f J)",
+                  d.energy_j, d.energy_budget_j);
+    notes += buf;
+  }
   if (d.Has(Rule::kIdleScaled)) {
     std::snprintf(buf, sizeof(buf), "; idle at %.2f× their priors: ", d.work_scale);
     std::string idle;
@@ -162,6 +167,9 @@ std::string DecisionJson(const Decision& d) {
         break;
       case Rule::kIdleScaled:
         numbers.Add("work_scale", d.work_scale);
+        break;
+      case Rule::kEnergyBudget:
+        numbers.Add("energy_j", d.energy_j).Add("budget_j", d.energy_budget_j);
         break;
       default:
         break;

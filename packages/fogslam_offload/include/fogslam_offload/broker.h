@@ -40,6 +40,8 @@ enum class Rule {
   kDeadlineRelaxed,    // no split meets the deadline: solved without it
   kIdleScaled,         // idle tiers priced at their priors x the busy tiers' work scale
   kFallback,           // the policy placed no split of every particle: the exact solver's
+  kEnergyBudget,       // the robot's step energy (x1 Er + idle power x the step + radio)
+                       // was over its budget: solved within it (docs/offload.md "Energy")
 };
 
 const char* RuleName(Rule rule);  // "held_until_measured", "end_horizon", "one_tier", ...
@@ -111,7 +113,8 @@ struct Decision {
   int64_t steps_left = 0;                                   // kEndHorizon
   double one_tier_s = 0.0, split_gain_s = 0.0;              // kOneTier
   double work_scale = 1.0;                                  // kIdleScaled
-  std::vector<std::string> idle_tiers;                      // kIdleScaled
+  double energy_budget_j = 0.0, energy_j = 0.0;  // kEnergyBudget: the budget, the split's
+  std::vector<std::string> idle_tiers;           // kIdleScaled
   DriftOutcome drift = DriftOutcome::kNone;
   double drift_gain_s = 0.0;  // from_makespan_s - (makespan_s + migration_s)
   int drift_in_a_row = 0;     // re-decisions in a row at drift_repeat_gain or more
@@ -234,6 +237,13 @@ class Broker {
   void Finish(const DecisionRequest& request, const Model& model, const Migration* mig,
               SolveResult r, Decision* d);
   void GateDrift(const DecisionRequest& request, Decision* d);
+  // The policy's split, held to the robot's energy budget (kEnergyBudget).
+  SolveResult SolveWithinEnergy(const Model& model, const Migration* mig, Decision* d);
+  // The robot's modelled energy for a split (J), whether the budget applies to the model
+  // (an adaptive policy, a robot, idle power, a budget), and whether a split keeps it.
+  double SplitEnergyJ(const Model& model, const SolveResult& r) const;
+  bool EnergyApplies(const Model& model) const;
+  bool WithinEnergy(const Model& model, const SolveResult& r) const;
 
   BrokerOptions options_;
   BrokerSetup setup_;
@@ -246,8 +256,11 @@ class Broker {
   // The robot's energy model, measured: CPU seconds per particle, result bytes per
   // particle, and the per-step part (idle power x wall + the scan and update radio).
   double robot_cpu_per_particle_s_ = 0.0, robot_result_bytes_per_particle_ = 0.0;
-  double robot_fixed_j_ = 0.0;
-  double budget_in_force_j_ = 0.0;  // the last decision's step budget
+  double robot_radio_j_ = 0.0;  // the radio's per-step part (scan, update)
+  double wall_ratio_ = 0.0;     // measured step wall time / modelled makespan (0: none)
+  double WallRatio() const { return wall_ratio_ > 0.0 ? wall_ratio_ : 1.0; }
+  double in_force_makespan_s_ = 0.0;  // the modelled makespan of the split in force
+  double budget_in_force_j_ = 0.0;    // the last decision's step budget
   RobotEnergy last_energy_;
   bool over_budget_ = false;
   double work_scale_ = 1.0;
