@@ -42,7 +42,8 @@ DecisionRequest Request(Trigger trigger, int64_t step, int64_t r, int64_t e, int
   DecisionRequest q;
   q.trigger = trigger;
   q.step = step;
-  q.migration_aware = trigger == Trigger::kResampling || trigger == Trigger::kDrift;
+  q.migration_aware =
+      trigger == Trigger::kResampling || trigger == Trigger::kDrift || trigger == Trigger::kBudget;
   q.resampled = trigger == Trigger::kResampling;
   q.tiers = {Tier("robot", TierKind::kRobot, r), Tier("edge", TierKind::kEdge, e),
              Tier("cloud-1", TierKind::kCloud, c)};
@@ -497,15 +498,21 @@ TEST(BrokerEnergyTest, IdlePowerTiesTheBudgetToTheMakespan) {
   b.ObserveStep(s);
   const Decision longer = b.Decide(Request(Trigger::kStart, 1, 0, 20, 0));
   // The same budget that modelled-length steps keep is out of reach when they run twice as
-  // long: no split keeps it (the best without it, reported infeasible).
+  // long: no split keeps it (the least energy, reported infeasible).
   EXPECT_FALSE(longer.Has(Rule::kEnergyBudget));
+  EXPECT_TRUE(longer.Has(Rule::kEnergyOver));
   EXPECT_EQ(longer.status, DecisionStatus::kInfeasible);
   EXPECT_EQ(Total(longer), 20);
-  // A budget no split meets: the best split without it, reported infeasible.
+  // A budget no split meets: the split of least modelled energy, reported infeasible.
   o.robot_energy_budget_j = 0.1 * free_j;
   const Decision none = Make(o).Decide(Request(Trigger::kStart, -1, 0, 0, 0));
   EXPECT_EQ(none.status, DecisionStatus::kInfeasible);
+  EXPECT_TRUE(none.Has(Rule::kEnergyOver));
   EXPECT_EQ(Total(none), 20);
+  EXPECT_GT(none.energy_j, o.robot_energy_budget_j);
+  EXPECT_LE(none.energy_j, free_j + 1e-12);
+  EXPECT_NEAR(none.energy_j, Count(none, "robot") * er + o.robot_idle_power_w * none.makespan_s,
+              1e-12);
 }
 
 TEST(BrokerEnergyTest, AStepOverTheBudgetReDecidesAndMovesWhateverTheGain) {
@@ -532,6 +539,27 @@ TEST(BrokerEnergyTest, AStepOverTheBudgetReDecidesAndMovesWhateverTheGain) {
   s.tiers = {Step("robot", TierKind::kRobot, 0, 0), Step("edge", TierKind::kEdge, 20, 0.002)};
   b.ObserveStep(s);
   EXPECT_FALSE(b.over_budget());
+}
+
+TEST(BrokerEnergyTest, ABudgetReDecisionMovesOnlyForLessEnergy) {
+  // A robot that is fast but costly (500 W busy): the proposal puts particles on it, which
+  // costs the robot more energy than the edge holding all of them (idle power over its
+  // longer step): the split is kept.
+  BrokerOptions o = FastRobot();
+  o.robot_active_power_w = 500.0;
+  o.robot_energy_budget_j = 10.0;
+  Broker b = Make(o);
+  const Decision d = b.Decide(Request(Trigger::kBudget, 100, 0, 20, 0));
+  ASSERT_GT(Count(d, "robot"), 0);
+  EXPECT_EQ(d.drift, DriftOutcome::kKeptSmallGain);
+  EXPECT_EQ(b.counters().drift_moves, 0);
+  EXPECT_EQ(b.counters().budget_decisions, 1);
+  // At 22 W the same proposal spends less than the edge alone: it moves.
+  o.robot_active_power_w = 22.0;
+  Broker c = Make(o);
+  const Decision m = c.Decide(Request(Trigger::kBudget, 100, 0, 20, 0));
+  ASSERT_GT(Count(m, "robot"), 0);
+  EXPECT_EQ(m.drift, DriftOutcome::kMoved);
 }
 
 TEST(BrokerEnergyTest, BatteryIsPacedOverTheStepsLeft) {

@@ -74,6 +74,8 @@ const char* RuleName(Rule r) {
       return "fallback";
     case Rule::kEnergyBudget:
       return "energy_budget";
+    case Rule::kEnergyOver:
+      return "energy_over";
   }
   return "?";
 }
@@ -530,7 +532,8 @@ void Broker::Finish(const DecisionRequest& request, const Model& model, const Mi
     }
     d->split.push_back(s);
   }
-  d->status = d->Has(Rule::kDeadlineRelaxed)      ? DecisionStatus::kInfeasible
+  d->status = d->Has(Rule::kDeadlineRelaxed) || d->Has(Rule::kEnergyOver)
+                  ? DecisionStatus::kInfeasible
               : r.status == SolveStatus::kOptimal ? DecisionStatus::kOptimal
               : r.status == SolveStatus::kLimit   ? DecisionStatus::kLimit
                                                   : DecisionStatus::kInfeasible;
@@ -605,10 +608,57 @@ bool Broker::WithinEnergy(const Model& model, const SolveResult& r) const {
   return !EnergyApplies(model) || SplitEnergyJ(model, r) <= budget_in_force_j_;
 }
 
+double Broker::HeldEnergyJ(const DecisionRequest& request, const Model& model,
+                           const Decision& d) const {
+  const int robot = ModelOrder(request)[0];
+  const double x1 = robot < 0 ? 0.0 : static_cast<double>(request.tiers[robot].held);
+  return x1 * model.tiers[0].cost + options_.robot_idle_power_w * WallRatio() * d.from_makespan_s +
+         robot_radio_j_;
+}
+
+double Broker::MovedEnergyJ(const DecisionRequest& request, const Model& model,
+                            const Decision& d) const {
+  const int robot = ModelOrder(request)[0];
+  double x1 = 0.0;
+  for (const TierShare& t : d.split)
+    if (robot >= 0 && t.id == request.tiers[robot].id) x1 = static_cast<double>(t.particles);
+  return x1 * model.tiers[0].cost +
+         options_.robot_idle_power_w * WallRatio() * (d.makespan_s + d.migration_s) +
+         robot_radio_j_;
+}
+
 double Broker::SplitEnergyJ(const Model& model, const SolveResult& r) const {
   if (r.x.empty()) return 0.0;
   return static_cast<double>(r.x[0]) * model.tiers[0].cost +
          options_.robot_idle_power_w * WallRatio() * r.makespan_s + robot_radio_j_;
+}
+
+SolveResult Broker::LeastEnergy(const Model& model, const Migration* mig, const SolveResult& r,
+                                Decision* d) {
+  // No split keeps the budget: of the policy's splits with the robot held to each count n,
+  // the one of least modelled energy, reported infeasible (kEnergyOver).
+  SolveResult least;
+  double least_j = 0.0;
+  for (int64_t n = 0; n <= TierCapacity(model, 0); ++n) {
+    Model within = model;
+    within.tiers[0].budgets.push_back({"robot energy", 1.0, static_cast<double>(n)});
+    const SolveResult rn = policy_->Decide(within, mig);
+    if (rn.x.empty() || rn.particles != setup_.particles) continue;
+    const double e = SplitEnergyJ(model, rn);
+    if (least.x.empty() || e < least_j) {
+      least = rn;
+      least_j = e;
+    }
+  }
+  if (least.x.empty()) {  // not even the deadline: relaxed as for the deadline
+    SolveResult none = r;
+    none.status = SolveStatus::kInfeasible;
+    return none;
+  }
+  d->rules.push_back(Rule::kEnergyOver);
+  d->energy_budget_j = budget_in_force_j_;
+  d->energy_j = least_j;
+  return least;
 }
 
 SolveResult Broker::SolveWithinEnergy(const Model& model, const Migration* mig, Decision* d) {
@@ -649,11 +699,7 @@ SolveResult Broker::SolveWithinEnergy(const Model& model, const Migration* mig, 
       break;
     }
   }
-  if (best_n < 0) {
-    SolveResult none = r;  // no split within the budget: relaxed as for the deadline
-    none.status = SolveStatus::kInfeasible;
-    return none;
-  }
+  if (best_n < 0) return LeastEnergy(model, mig, r, d);
   d->rules.push_back(Rule::kEnergyBudget);
   d->energy_budget_j = budget_in_force_j_;
   d->energy_j = SplitEnergyJ(model, best);
@@ -695,9 +741,16 @@ Decision Broker::Decide(const DecisionRequest& request, std::vector<DriftedTier>
   if (request.trigger == Trigger::kBudget) {
     // The present split breaks a constraint: no gain threshold keeps it.
     ++counters_.budget_decisions;
+    // It moves only for less modelled energy than the split in force, the move's
+    // (amortised) time included.
     const bool same = Occupied(request) == Occupied(d);
-    d.drift = same ? DriftOutcome::kUnchanged : DriftOutcome::kMoved;
-    if (!same) ++counters_.drift_moves;
+    const bool less = !same && (!request.migration_aware ||
+                                MovedEnergyJ(request, model, d) < HeldEnergyJ(request, model, d));
+    d.drift = same   ? DriftOutcome::kUnchanged
+              : less ? DriftOutcome::kMoved
+                     : DriftOutcome::kKeptSmallGain;
+    if (less) ++counters_.drift_moves;
+    if (!same && !less) ++counters_.drift_kept;
   }
   if (request.resampled) drift_near_ = 0;
   const bool kept = d.drift == DriftOutcome::kUnchanged ||

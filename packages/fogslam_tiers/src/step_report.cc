@@ -72,9 +72,10 @@ std::string DecisionEvent(const Decision& d, const fogslam_offload::BrokerOption
                   1000.0 * d.split_gain_s, 1000.0 * d.one_tier_s, 100.0 * o.split_min_gain);
     notes += buf;
   }
-  if (d.Has(Rule::kEnergyBudget)) {
-    std::snprintf(buf, sizeof(buf), "; within the robot's energy budget (%.3f of %.3f J)",
-                  d.energy_j, d.energy_budget_j);
+  if (d.Has(Rule::kEnergyBudget) || d.Has(Rule::kEnergyOver)) {
+    std::snprintf(buf, sizeof(buf), "; %s the robot's energy budget (%.3f of %.3f J)",
+                  d.Has(Rule::kEnergyBudget) ? "within" : "least energy over", d.energy_j,
+                  d.energy_budget_j);
     notes += buf;
   }
   if (d.Has(Rule::kIdleScaled)) {
@@ -169,6 +170,7 @@ std::string DecisionJson(const Decision& d) {
         numbers.Add("work_scale", d.work_scale);
         break;
       case Rule::kEnergyBudget:
+      case Rule::kEnergyOver:
         numbers.Add("energy_j", d.energy_j).Add("budget_j", d.energy_budget_j);
         break;
       default:

@@ -42,6 +42,7 @@ enum class Rule {
   kFallback,           // the policy placed no split of every particle: the exact solver's
   kEnergyBudget,       // the robot's step energy (x1 Er + idle power x the step + radio)
                        // was over its budget: solved within it (docs/offload.md "Energy")
+  kEnergyOver,         // no split keeps the budget: the one of least modelled energy
 };
 
 const char* RuleName(Rule rule);  // "held_until_measured", "end_horizon", "one_tier", ...
@@ -113,7 +114,7 @@ struct Decision {
   int64_t steps_left = 0;                                   // kEndHorizon
   double one_tier_s = 0.0, split_gain_s = 0.0;              // kOneTier
   double work_scale = 1.0;                                  // kIdleScaled
-  double energy_budget_j = 0.0, energy_j = 0.0;  // kEnergyBudget: the budget, the split's
+  double energy_budget_j = 0.0, energy_j = 0.0;  // kEnergyBudget/Over: the budget, the split's
   std::vector<std::string> idle_tiers;           // kIdleScaled
   DriftOutcome drift = DriftOutcome::kNone;
   double drift_gain_s = 0.0;  // from_makespan_s - (makespan_s + migration_s)
@@ -244,6 +245,12 @@ class Broker {
   double SplitEnergyJ(const Model& model, const SolveResult& r) const;
   bool EnergyApplies(const Model& model) const;
   bool WithinEnergy(const Model& model, const SolveResult& r) const;
+  SolveResult LeastEnergy(const Model& model, const Migration* mig, const SolveResult& r,
+                          Decision* d);
+  // A budget re-decision's modelled robot energy: of the split in force, of the new one
+  // (its move's amortised time included).
+  double HeldEnergyJ(const DecisionRequest& request, const Model& model, const Decision& d) const;
+  double MovedEnergyJ(const DecisionRequest& request, const Model& model, const Decision& d) const;
 
   BrokerOptions options_;
   BrokerSetup setup_;
