@@ -25,6 +25,41 @@ set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python for ament")
 set(CATKIN_ENABLE_TESTING OFF CACHE BOOL "catkin's own gtest setup (unused)")
 enable_testing()
 
+# FOGSLAM_SANITIZE: build everything (libraries, tools, tests) under a sanitizer.
+# "address": AddressSanitizer + UndefinedBehaviorSanitizer, aborting on the first report;
+# "thread": ThreadSanitizer. `make check-asan` / `make check-tsan` configure their own
+# build folders with it; tests that cannot run sanitized are listed in tests/sanitizers.cmake.
+set(FOGSLAM_SANITIZE "" CACHE STRING "Sanitizer to build with: address, thread or empty")
+set_property(CACHE FOGSLAM_SANITIZE PROPERTY STRINGS "" address thread)
+if(FOGSLAM_SANITIZE STREQUAL "address")
+  set(_san_flags -fsanitize=address,undefined -fno-sanitize-recover=all)
+elseif(FOGSLAM_SANITIZE STREQUAL "thread")
+  set(_san_flags -fsanitize=thread)
+elseif(NOT FOGSLAM_SANITIZE STREQUAL "")
+  message(FATAL_ERROR "FOGSLAM_SANITIZE=${FOGSLAM_SANITIZE}: expected address, thread or empty")
+endif()
+if(_san_flags)
+  # -g1: line tables are enough for symbolised reports and keep the build fast.
+  add_compile_options(${_san_flags} -fno-omit-frame-pointer -g1)
+  add_link_options(${_san_flags})
+endif()
+
+# FOGSLAM_FUZZ: build the libFuzzer harnesses of tests/fuzz (target fuzz_harnesses; needs
+# clang: `tools/fuzz` configures build-fuzz with clang-14). Everything is then compiled
+# with libFuzzer's coverage instrumentation and AddressSanitizer + UBSan.
+option(FOGSLAM_FUZZ "Build the libFuzzer harnesses (clang)" OFF)
+if(FOGSLAM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "FOGSLAM_FUZZ needs clang (e.g. -DCMAKE_CXX_COMPILER=clang++-14)")
+  endif()
+  if(_san_flags)
+    message(FATAL_ERROR "FOGSLAM_FUZZ brings its own sanitizers; leave FOGSLAM_SANITIZE empty")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+    -fno-omit-frame-pointer -gline-tables-only)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # Command-line tools land in build/bin.
 set(FOGSLAM_BIN_DIR ${CMAKE_BINARY_DIR}/bin)
 file(MAKE_DIRECTORY ${FOGSLAM_BIN_DIR})

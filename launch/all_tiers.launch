@@ -23,8 +23,9 @@
   <arg name="seed" default="1"/>
   <arg name="policy" default="fogslam_offload/Ilp"/>
   <arg name="url" default="udpm://239.255.76.67:7690?ttl=0"/>
-  <!-- The run's shared HMAC secret (>= 16 characters): change it on a shared network. -->
-  <arg name="key" default="fogslam-all-tiers-key"/>
+  <!-- A file holding the run's shared HMAC secret (first line, >= 16 characters), mode
+       0600 and yours; required. The key itself is never a parameter or an argument. -->
+  <arg name="key_file"/>
   <arg name="out_dir" default="fogslam_out"/>     <!-- relative: to $ROS_HOME -->
   <arg name="threads" default="1"/>
 
@@ -43,21 +44,21 @@
     <param name="tier/filter_config" value="$(arg filter_config)"/>
     <param name="tier/seed" value="$(arg seed)"/>
     <param name="tier/url" value="$(arg url)"/>
-    <param name="tier/key" value="$(arg key)"/>
+    <param name="tier/key_file" value="$(arg key_file)"/>
     <param name="tier/threads" value="$(arg threads)"/>
   </group>
   <group ns="edge_tier">
     <param name="tier/filter_config" value="$(arg filter_config)"/>
     <param name="tier/seed" value="$(arg seed)"/>
     <param name="tier/url" value="$(arg url)"/>
-    <param name="tier/key" value="$(arg key)"/>
+    <param name="tier/key_file" value="$(arg key_file)"/>
     <param name="tier/threads" value="$(arg threads)"/>
   </group>
   <group ns="cloud_tier">
     <param name="tier/filter_config" value="$(arg filter_config)"/>
     <param name="tier/seed" value="$(arg seed)"/>
     <param name="tier/url" value="$(arg url)"/>
-    <param name="tier/key" value="$(arg key)"/>
+    <param name="tier/key_file" value="$(arg key_file)"/>
     <param name="tier/threads" value="$(arg threads)"/>
   </group>
 

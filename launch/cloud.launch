@@ -7,7 +7,7 @@
   <arg name="filter_config" default="$(find fogslam_rbpf)/config/intel.ini"/>
   <arg name="seed" default="1"/>
   <arg name="url" default="udpm://239.255.76.67:7690?ttl=1"/>
-  <arg name="key" default="fogslam-all-tiers-key"/>
+  <arg name="key_file"/>  <!-- the run's HMAC key: a file of mode 0600, yours -->
   <arg name="worker_id" default="cloud-1"/>
   <arg name="threads" default="1"/>
 
@@ -17,7 +17,7 @@
     <param name="tier/filter_config" value="$(arg filter_config)"/>
     <param name="tier/seed" value="$(arg seed)"/>
     <param name="tier/url" value="$(arg url)"/>
-    <param name="tier/key" value="$(arg key)"/>
+    <param name="tier/key_file" value="$(arg key_file)"/>
     <param name="tier/threads" value="$(arg threads)"/>
   </node>
 </launch>

@@ -1,7 +1,7 @@
 <!-- The edge tier on the edge server (its own ROS master): the coordinator and the
      broker (policy plugin by name), its own share of the particles; publishes the whole
      filter's map, map_metadata, pose and tf map -> odom, writes the run's outputs to
-     out_dir when the robot ends the run. url and key must match the robot's; with
+     out_dir when the robot ends the run. url and key (key_file) must match the robot's; with
      cloud_url set the edge bridges a separate edge-cloud bus (list the cloud worker ids
      in the YAML's tier/cloud_workers).
      roslaunch fogslam_ros edge.launch particles:=60 policy:=fogslam_offload/StaticEdge -->
@@ -13,7 +13,7 @@
   <arg name="policy" default="fogslam_offload/Ilp"/>
   <arg name="url" default="udpm://239.255.76.67:7690?ttl=1"/>
   <arg name="cloud_url" default=""/>
-  <arg name="key" default="fogslam-all-tiers-key"/>
+  <arg name="key_file"/>  <!-- the run's HMAC key: a file of mode 0600, yours -->
   <arg name="out_dir" default="fogslam_out"/>
   <arg name="threads" default="1"/>
 
@@ -26,7 +26,7 @@
     <param name="tier/seed" value="$(arg seed)"/>
     <param name="tier/url" value="$(arg url)"/>
     <param name="tier/cloud_url" value="$(arg cloud_url)"/>
-    <param name="tier/key" value="$(arg key)"/>
+    <param name="tier/key_file" value="$(arg key_file)"/>
     <param name="tier/threads" value="$(arg threads)"/>
   </node>
 </launch>

@@ -2,8 +2,8 @@
      odom -> base_link, or odom with odom_source: topic), sends the scans that pass the
      motion gate to the edge over LCM, steps the particles the broker gives it and
      publishes the whole filter's pose (pose), tf map -> odom, and map when it holds the
-     best particle. url and key must match the edge's.
-     roslaunch fogslam_ros robot.launch url:='udpm://239.255.76.67:7667?ttl=1' key:=SECRET
+     best particle. url and key (key_file) must match the edge's.
+     roslaunch fogslam_ros robot.launch url:='udpm://239.255.76.67:7667?ttl=1' key_file:=KEYFILE
      roslaunch fogslam_ros robot.launch bag:=FILE.bag   (replays a bag into scan, /tf)
      roslaunch fogslam_ros robot.launch log:=FILE.clf   (the tier reads a CARMEN log) -->
 <launch>
@@ -15,7 +15,7 @@
   <arg name="filter_config" default="$(find fogslam_rbpf)/config/intel.ini"/>
   <arg name="seed" default="1"/>
   <arg name="url" default="udpm://239.255.76.67:7690?ttl=1"/>
-  <arg name="key" default="fogslam-all-tiers-key"/>
+  <arg name="key_file"/>  <!-- the run's HMAC key: a file of mode 0600, yours -->
   <arg name="threads" default="1"/>
 
   <param name="use_sim_time" value="true" if="$(eval bag != '')"/>
@@ -25,7 +25,7 @@
     <param name="tier/filter_config" value="$(arg filter_config)"/>
     <param name="tier/seed" value="$(arg seed)"/>
     <param name="tier/url" value="$(arg url)"/>
-    <param name="tier/key" value="$(arg key)"/>
+    <param name="tier/key_file" value="$(arg key_file)"/>
     <param name="tier/threads" value="$(arg threads)"/>
   </node>
   <node pkg="rosbag" type="play" name="player" output="screen" if="$(eval bag != '')"

@@ -16,6 +16,10 @@ message(STATUS "fogslam tests read datasets from ${FOGSLAM_DATASETS}")
 # registered with ctest, with FOGSLAM_DATASETS and the build's bin folder in its
 # environment. NETNS runs it in a private network namespace (integration/in-netns) so
 # its LCM traffic stays inside.
+# Under FOGSLAM_SANITIZE: scaled timeouts, the tests that cannot run sanitized and what
+# runs instead.
+include(${CMAKE_CURRENT_SOURCE_DIR}/sanitizers.cmake)
+
 function(fogslam_add_gtest name)
   cmake_parse_arguments(ARG "NETNS" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
@@ -31,11 +35,16 @@ function(fogslam_add_gtest name)
   endif()
   set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT}
     ENVIRONMENT "FOGSLAM_DATASETS=${FOGSLAM_DATASETS};FOGSLAM_BIN_DIR=${FOGSLAM_BIN_DIR};FOGSLAM_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+  get_property(deferred DIRECTORY PROPERTY FOGSLAM_SANITIZED_TESTS_DEFERRED)
+  if(FOGSLAM_SANITIZE AND NOT deferred)
+    set_property(DIRECTORY PROPERTY FOGSLAM_SANITIZED_TESTS_DEFERRED TRUE)
+    cmake_language(DEFER CALL fogslam_sanitized_tests)
+  endif()
 endfunction()
 
 add_subdirectory(common)
 
-foreach(dir fogslam_io fogslam_rbpf fogslam_offload fogslam_tiers fogslam_ros fogslam_cli integration)
+foreach(dir fogslam_io fogslam_rbpf fogslam_offload fogslam_tiers fogslam_ros fogslam_cli integration fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

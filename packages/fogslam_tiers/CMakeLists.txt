@@ -9,6 +9,7 @@ add_library(fogslam_tiers
   src/compute_cgroup.cc
   src/liveness.cc
   src/monitor.cc
+  src/key_file.cc
   src/secure_lcm.cc
   src/tier_config.cc
   src/tile_codec.cc

@@ -265,27 +265,44 @@ TEST(CarmenReaderCompression, ConcatenatedStreamsAndCrlf) {
   ExpectSameStream(plain, crlf);
 }
 
-TEST(CarmenReaderCompression, TruncatedCompressedFilesAreErrors) {
+// A compressed log that ends early (a recording that crashed) is read up to the cut,
+// with one warning naming the line; the scans before it are the full log's.
+TEST(CarmenReaderCompression, TruncatedCompressedFilesAreReadUpToTheCut) {
   FOGSLAM_REQUIRE_DATASET(gz, "aces.clf.gz");
   FOGSLAM_REQUIRE_DATASET(bz2, "aces.clf.bz2");
   TempDir dir;
   const std::string cut_gz = dir / "cut.clf.gz";
   const std::string cut_bz2 = dir / "cut.clf.bz2";
-  ASSERT_EQ(RunShell("head -c 300000 '" + gz + "' > '" + cut_gz + "' && head -c 300000 '" + bz2 +
+  ASSERT_EQ(RunShell("head -c 300000 '" + gz + "' > '" + cut_gz + "' && head -c 1000000 '" + bz2 +
                      "' > '" + cut_bz2 + "'")
                 .exit_code,
             0);
+  const std::vector<LaserScan> full = ReadAll(gz);
   for (const std::string& path : {cut_gz, cut_bz2}) {
-    try {
-      ReadAll(path);
-      ADD_FAILURE() << "no LogError for " << path;
-    } catch (const LogError& e) {
-      const std::string what = e.what();
-      EXPECT_EQ(e.file(), path);
-      EXPECT_GT(e.line(), 0) << what;
-      EXPECT_NE(what.find("truncated"), std::string::npos) << what;
+    std::vector<std::string> warnings;
+    ReaderOptions options;
+    options.on_warning = [&](const std::string& w) { warnings.push_back(w); };
+    LogInfo info;
+    const std::vector<LaserScan> scans = ReadAll(path, options, &info);
+    ASSERT_GT(scans.size(), 10u) << path;
+    ASSERT_LT(scans.size(), full.size()) << path;
+    for (size_t i = 0; i < scans.size(); ++i) {
+      ASSERT_EQ(scans[i].ipc_timestamp, full[i].ipc_timestamp) << path << " scan " << i;
+      ASSERT_EQ(scans[i].ranges_m, full[i].ranges_m) << path << " scan " << i;
     }
+    ASSERT_EQ(warnings.size(), 1u) << path;
+    EXPECT_GT(info.cut_off_line, 0) << path;
+    EXPECT_EQ(warnings[0].rfind(path + ":" + std::to_string(info.cut_off_line) + ": ", 0), 0u)
+        << warnings[0];
+    EXPECT_NE(warnings[0].find("ends early"), std::string::npos) << warnings[0];
   }
+  // Corrupt data (not a clean cut) stays an error.
+  const std::string bad_gz = dir / "bad.clf.gz";
+  ASSERT_EQ(RunShell("cp '" + gz + "' '" + bad_gz + "' && head -c 4096 /dev/zero | dd of='" +
+                     bad_gz + "' bs=1 seek=200000 conv=notrunc status=none")
+                .exit_code,
+            0);
+  EXPECT_THROW(ReadAll(bad_gz), LogError);
 }
 
 // --- Synthetic logs: message handling ------------------------------------------------
@@ -559,18 +576,64 @@ TEST(CarmenReaderErrors, BadBeamCountAndParam) {
   ExpectLogError(robot, 1, "ROBOTLASER1: expected");
 }
 
-TEST(CarmenReaderErrors, TruncatedLastLine) {
+// A log whose last line was cut off mid-line is read up to the line before, with a
+// warning naming the cut line; plain and compressed alike.
+TEST(CarmenReaderErrors, TruncatedLastLineIsSkippedWithAWarning) {
   FOGSLAM_REQUIRE_DATASET(gz, "intel.clf.gz");
   TempDir dir;
+  const std::string whole = dir / "whole.clf";
   const std::string path = dir / "cut.clf";
   // 20 whole lines, then the 21st (a FLASER) cut off in the middle, without newline.
-  ASSERT_EQ(RunShell("zcat '" + gz + "' | head -n 21 | head -c -400 > '" + path + "'").exit_code,
+  ASSERT_EQ(RunShell("zcat '" + gz + "' | head -n 20 > '" + whole + "' && zcat '" + gz +
+                     "' | head -n 21 | head -c -400 > '" + path + "'")
+                .exit_code,
             0);
-  ExpectLogError(path, 21, "cut off");
-  // The same cut, compressed: still reported at the line.
   const std::string cut_gz = dir / "cut2.clf.gz";
   ASSERT_EQ(RunShell("gzip -c '" + path + "' > '" + cut_gz + "'").exit_code, 0);
-  ExpectLogError(cut_gz, 21, "expected 191 fields");
+  const std::vector<LaserScan> expected = ReadAll(whole);
+  ASSERT_GT(expected.size(), 2u);
+  for (const std::string& log : {path, cut_gz}) {
+    std::vector<std::string> warnings;
+    ReaderOptions options;
+    options.on_warning = [&](const std::string& w) { warnings.push_back(w); };
+    LogInfo info;
+    const std::vector<LaserScan> scans = ReadAll(log, options, &info);
+    ASSERT_EQ(scans.size(), expected.size()) << log;
+    EXPECT_EQ(scans.back().ranges_m, expected.back().ranges_m) << log;
+    EXPECT_EQ(info.cut_off_line, 21) << log;
+    ASSERT_EQ(warnings.size(), 1u) << log;
+    EXPECT_EQ(warnings[0].rfind(log + ":21: the last line is cut off (no newline)", 0), 0u)
+        << warnings[0];
+    EXPECT_NE(warnings[0].find("expected 191 fields"), std::string::npos) << warnings[0];
+    EXPECT_NE(warnings[0].find("read up to line 20"), std::string::npos) << warnings[0];
+  }
+}
+
+// The same cut after a malformed line in the middle: the middle line is an error naming
+// its line and field.
+TEST(CarmenReaderErrors, MalformedMiddleLineStaysAnError) {
+  FOGSLAM_REQUIRE_DATASET(gz, "intel.clf.gz");
+  TempDir dir;
+  const std::string path = dir / "bad.clf";
+  ASSERT_EQ(RunShell("zcat '" + gz + "' | head -n 21 | sed '12s/ [^ ]* nohost / abc nohost /' | " +
+                     "head -c -400 > '" + path + "' && sed -n 12p '" + path + "' | grep -q ' abc '")
+                .exit_code,
+            0);
+  ExpectLogError(path, 12, "(ipc_timestamp) is not a number: 'abc'");
+}
+
+// A last line without newline that parses is an ordinary last line: no warning.
+TEST(CarmenReaderErrors, LastLineWithoutNewlineThatParsesIsKept) {
+  TempDir dir;
+  const std::string path = dir / "log.clf";
+  WriteFile(path, "FLASER 3 1 2 3 0 0 0 0 0 0 1.0 host 0\nFLASER 3 1 2 3 0 0 0 0 0 0 2.0 host 0");
+  std::vector<std::string> warnings;
+  ReaderOptions options;
+  options.on_warning = [&](const std::string& w) { warnings.push_back(w); };
+  LogInfo info;
+  EXPECT_EQ(ReadAll(path, options, &info).size(), 2u);
+  EXPECT_TRUE(warnings.empty());
+  EXPECT_EQ(info.cut_off_line, 0);
 }
 
 TEST(CarmenReaderErrors, MissingFileAndBadOptions) {

@@ -3,12 +3,14 @@
 #include "fogslam_ros/params.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "fogslam_tiers/key_file.h"
 #include "test_util.h"
 
 namespace fogslam_ros {
@@ -261,7 +263,10 @@ TEST(TierParams, FromDefaultsAndParams) {
   defaults.worker_id = "edge";
   XmlRpc::XmlRpcValue t;
   t["url"] = std::string("udpm://239.255.76.67:7667?ttl=0");
-  t["key"] = std::string("0123456789abcdef0123");
+  TempDir dir;
+  const std::string key_file = dir / "key";
+  fogslam_tiers::WriteKeyFile(key_file, "0123456789abcdef0123");
+  t["key_file"] = key_file;
   t["out_dir"] = std::string("/tmp/x");
   t["particles"] = 60;
   t["workers"][0] = std::string("robot");
@@ -273,17 +278,20 @@ TEST(TierParams, FromDefaultsAndParams) {
   t["workers"] = std::string("robot,cloud-1,cloud-2");
   c = TierConfigFromParams(t, "/edge/tier", defaults);
   EXPECT_EQ(c.workers, (std::vector<std::string>{"robot", "cloud-1", "cloud-2"}));
-  TempDir dir;
+  EXPECT_EQ(c.key, "0123456789abcdef0123");
+  EXPECT_EQ(DumpTierConfig(c).find(c.key), std::string::npos);  // the dump names the file only
   EXPECT_EQ(DumpTierConfig(TierConfigFromParams(FromYaml(DumpTierConfig(c), dir), "/e/tier")),
             DumpTierConfig(c));
 
-  t["key"] = std::string("short");
   t["particles"] = 0;
   const std::string e = ErrorOf([&] { TierConfigFromParams(t, "/edge/tier", defaults); });
-  EXPECT_NE(e.find("/edge/tier/key: the HMAC key must have at least 16 characters"),
-            std::string::npos)
-      << e;
   EXPECT_NE(e.find("/edge/tier/particles: must be in [1, 100000]"), std::string::npos) << e;
+  ASSERT_EQ(chmod(key_file.c_str(), 0640), 0);
+  t["particles"] = 60;
+  const std::string k = ErrorOf([&] { TierConfigFromParams(t, "/edge/tier", defaults); });
+  EXPECT_NE(k.find("/edge/tier/key_file: " + key_file + ": key file has mode 0640"),
+            std::string::npos)
+      << k;
 }
 
 // The ROS table knows every key the config-file format has (TierConfigToText writes them

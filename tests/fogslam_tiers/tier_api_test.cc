@@ -21,6 +21,7 @@
 #include "fogslam_io/log_reader.h"
 #include "fogslam_io/map_writers.h"
 #include "fogslam_tiers/tier.h"
+#include "test_key_file.h"
 #include "test_util.h"
 
 namespace fogslam_tiers {
@@ -62,6 +63,7 @@ TierConfig Base(const std::string& role, const std::string& id) {
   c.worker_id = id;
   c.url = "udpm://239.255.76.67:7695?ttl=0";
   c.key = "tier-api-test-key-0123";
+  c.key_file = TestKeyFile(c.key);
   return c;
 }
 

@@ -2,9 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <fstream>
 
+#include "test_key_file.h"
 #include "test_util.h"
 
 namespace fogslam_tiers {
@@ -16,6 +20,7 @@ TierConfig Valid() {
   c.worker_id = "cloud-1";
   c.url = "udpm://239.255.76.67:7667?ttl=0";
   c.key = "0123456789abcdef";
+  c.key_file = TestKeyFile(c.key);
   return c;
 }
 
@@ -85,6 +90,89 @@ TEST(TierConfig, LoadNamesFileLineAndKey) {
     EXPECT_NE(what.find(at(3) + "expected 'key = value'"), std::string::npos) << what;
   }
   EXPECT_THROW(LoadTierConfig(dir / "missing.conf"), std::runtime_error);
+}
+
+// The key comes from a file the user alone can read; a config names the file.
+TEST(KeyFile, WrittenMode0600AndReadBack) {
+  fogslam_test::TempDir dir;
+  const std::string path = dir / "key";
+  const mode_t old_umask = umask(0);  // WriteKeyFile sets 0600 whatever the umask
+  WriteKeyFile(path, "0123456789abcdef0123");
+  umask(old_umask);
+  struct stat st {};
+  ASSERT_EQ(stat(path.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 07777, 0600u);
+  EXPECT_EQ(st.st_uid, geteuid());
+  EXPECT_EQ(ReadKeyFile(path), "0123456789abcdef0123");
+  WriteKeyFile(path, "another-key-of-20-chars");  // replaces it
+  EXPECT_EQ(ReadKeyFile(path), "another-key-of-20-chars");
+  ASSERT_EQ(chmod(path.c_str(), 0400), 0);
+  EXPECT_EQ(ReadKeyFile(path), "another-key-of-20-chars");
+}
+
+std::string KeyFileError(const std::string& path) {
+  try {
+    ReadKeyFile(path);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no error for " << path;
+  return "";
+}
+
+TEST(KeyFile, RefusedUnlessPrivateRegularAndOwned) {
+  fogslam_test::TempDir dir;
+  const std::string path = dir / "key";
+  WriteKeyFile(path, "0123456789abcdef");
+  for (const mode_t mode : {0644, 0640, 0604, 0660}) {
+    ASSERT_EQ(chmod(path.c_str(), mode), 0);
+    const std::string e = KeyFileError(path);
+    EXPECT_EQ(e.rfind(path + ": key file has mode ", 0), 0u) << e;
+    EXPECT_NE(e.find("chmod 600"), std::string::npos) << e;
+  }
+  ASSERT_EQ(chmod(path.c_str(), 0600), 0);
+  ASSERT_EQ(symlink(path.c_str(), (dir / "link").c_str()), 0);
+  EXPECT_NE(KeyFileError(dir / "link").find("symbolic link"), std::string::npos);
+  EXPECT_NE(KeyFileError(dir.path()).find("not a regular file"), std::string::npos);
+  EXPECT_NE(KeyFileError(dir / "missing").find("cannot open key file"), std::string::npos);
+  std::ofstream(dir / "short") << "short\n";
+  ASSERT_EQ(chmod((dir / "short").c_str(), 0600), 0);
+  EXPECT_NE(KeyFileError(dir / "short").find("at least 16 characters, got 5"), std::string::npos);
+  if (geteuid() == 0) {  // as root, give the file away to check the owner test
+    ASSERT_EQ(chown(path.c_str(), 65534, 65534), 0);
+    EXPECT_NE(KeyFileError(path).find("owned by uid 65534, not by this user (uid 0)"),
+              std::string::npos);
+  }
+}
+
+TEST(KeyFile, ConfigNamesTheKeyFileAndNeverTheKey) {
+  fogslam_test::TempDir dir;
+  TierConfig c = Valid();
+  c.key = "a-secret-that-stays-out-of-configs";
+  c.key_file = dir / "key";
+  WriteKeyFile(c.key_file, c.key);
+  const std::string text = TierConfigToText(c);
+  EXPECT_EQ(text.find(c.key), std::string::npos) << text;
+  EXPECT_NE(text.find("key_file = " + c.key_file + "\n"), std::string::npos) << text;
+  std::ofstream(dir / "c.conf") << text;
+  EXPECT_EQ(LoadTierConfig(dir / "c.conf").key, c.key);
+  ASSERT_EQ(chmod(c.key_file.c_str(), 0644), 0);
+  try {
+    LoadTierConfig(dir / "c.conf");
+    ADD_FAILURE() << "a world-readable key file was accepted";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("c.conf: key_file: " + c.key_file + ": key file has mode 0644"),
+              std::string::npos)
+        << what;
+    EXPECT_EQ(what.find("key: the HMAC key"), std::string::npos) << what;
+  }
+  TierConfig none = Valid();
+  none.key.clear();
+  none.key_file.clear();
+  const auto e = none.Validate();
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].rfind("key_file: required", 0), 0u) << e[0];
 }
 
 TEST(TierConfig, BrokerInputsAreKeysWithTheOldDefaults) {

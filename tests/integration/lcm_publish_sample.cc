@@ -1,6 +1,7 @@
-// Publishes, signed with the given key, one message of several fogslam types every
-// 100 ms for the given seconds, so the lcm-spy, lcm-logger and monitor tests have live
-// traffic. usage: lcm_publish_sample URL SECONDS [KEY]
+// Publishes, signed with the key in KEY_FILE (a key file as `fogslam run` writes one; a
+// built-in key without it), one message of several fogslam types every 100 ms for the
+// given seconds, so the lcm-spy, lcm-logger and monitor tests have live traffic.
+// usage: lcm_publish_sample URL SECONDS [KEY_FILE]
 #include <chrono>
 #include <cstdlib>
 #include <iostream>
@@ -12,17 +13,18 @@
 #include "fogslam/scan_t.hpp"
 #include "fogslam/step_result_t.hpp"
 #include "fogslam/tier_stats_t.hpp"
+#include "fogslam_tiers/key_file.h"
 #include "fogslam_tiers/secure_lcm.h"
 
 int main(int argc, char** argv) {
   if (argc != 3 && argc != 4) {
-    std::cerr << "usage: lcm_publish_sample URL SECONDS [KEY]\n";
+    std::cerr << "usage: lcm_publish_sample URL SECONDS [KEY_FILE]\n";
     return 2;
   }
   fogslam_tiers::SecureLcmOptions options;
   options.url = argv[1];
   options.sender = "edge";
-  options.key = argc == 4 ? argv[3] : "fogslam-sample";
+  options.key = argc == 4 ? fogslam_tiers::ReadKeyFile(argv[3]) : "fogslam-sample";
   fogslam_tiers::SecureLcm lcm(options);
   const double seconds = std::atof(argv[2]);
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);

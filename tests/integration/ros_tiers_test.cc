@@ -33,12 +33,14 @@
 #include <string>
 #include <vector>
 
+#include "fogslam_tiers/key_file.h"
 #include "test_util.h"
 
 namespace {
 
 using fogslam_test::ReadFile;
 using fogslam_test::RunFogslam;
+using fogslam_test::RunShell;
 using fogslam_test::TempDir;
 
 const std::string kDevel = FOGSLAM_DEVEL_DIR;
@@ -131,7 +133,7 @@ class Process {
 // bag, and `fogslam slam` on that bag (the reference the tiers must reproduce).
 struct Data {
   TempDir dir;
-  std::string bag, ref, truth, config;
+  std::string bag, ref, truth, config, key_file;
 };
 Data* data = nullptr;
 
@@ -143,6 +145,8 @@ class RosEnvironment : public ::testing::Environment {
     data->ref = data->dir / "ref";
     data->truth = data->dir / "sim/truth.txt";
     data->config = kSource + "/packages/fogslam_rbpf/config/sim.ini";
+    data->key_file = data->dir / "run.key";
+    fogslam_tiers::WriteKeyFile(data->key_file, "fogslam-ros-tiers-test-key");
     auto r = RunFogslam("simulate --out " + data->dir / "sim");
     ASSERT_EQ(r.exit_code, 0) << r.output;
     r = RunFogslam("convert --log " + data->dir / "sim/sim.clf" + " --bag " + data->bag +
@@ -282,7 +286,7 @@ void RunAllTiers(const std::string& mode_args, const std::string& out_dir, Launc
   tf2_ros::TransformListener listener(buffer);
   Process launch("roslaunch fogslam_ros all_tiers.launch bag:=" + data->bag +
                      " rate:=4 particles:=" + std::to_string(kParticles) +
-                     " filter_config:=" + data->config + " out_dir:=" + out_dir + " " + mode_args,
+                     " filter_config:=" + data->config + " out_dir:=" + out_dir + " key_file:=" + data->key_file + " " + mode_args,
                  out_dir + ".launch.log");
   // The run ends 3 s (end_after_idle_s) after the bag's last scan, then the edge writes
   // its outputs and publishes the final map.
@@ -398,7 +402,7 @@ int CountEntries(const std::string& dir) {
 
 void SetTierParams(const std::string& node, const std::string& worker_id) {
   ros::param::set(node + "/tier/url", std::string("udpm://239.255.76.67:7691?ttl=0"));
-  ros::param::set(node + "/tier/key", std::string("fogslam-nodelet-test-key"));
+  ros::param::set(node + "/tier/key_file", data->key_file);
   ros::param::set(node + "/tier/worker_id", worker_id);
   ros::param::set(node + "/tier/filter_config", data->config);
 }
@@ -507,6 +511,22 @@ TEST(BadParameter, StandaloneNodeStopsNamingIt) {
   EXPECT_NE(eout.find("/bad_edge/policy"), std::string::npos) << eout;
   EXPECT_NE(eout.find("fogslam_offload/Nope"), std::string::npos) << eout;
   EXPECT_NE(eout.find("fogslam_offload/Ilp"), std::string::npos) << eout;  // the known ones
+
+  // A key file others can read is refused, naming the parameter and the file.
+  const std::string open_key = dir / "open.key";
+  ASSERT_EQ(RunShell("cp '" + data->key_file + "' '" + open_key + "' && chmod 644 '" + open_key +
+                     "'")
+                .exit_code,
+            0);
+  SetTierParams("/bad_key", "cloud");
+  ros::param::set("/bad_key/tier/key_file", open_key);
+  Process cloud("rosrun fogslam_ros cloud_tier_node __name:=bad_key", dir / "cloud.log");
+  ASSERT_TRUE(cloud.Wait(60.0)) << cloud.output();
+  EXPECT_EQ(cloud.exit_code(), 1);
+  const std::string kout = cloud.output();
+  EXPECT_NE(kout.find("/bad_key/tier/key_file: " + open_key + ": key file has mode 0644"),
+            std::string::npos)
+      << kout;
 }
 
 TEST(BadParameter, NodeletFailsToLoadNamingIt) {

@@ -75,11 +75,14 @@ fi
 
 # LCM udpm crosses robot-edge (ttl=1, the link's own group), and stops when it is cut.
 url='udpm://239.255.231.1:7667?ttl=1'
+keyfile="$(mktemp)"  # mode 0600, as a key file must be
+trap '"$tb" down --name "$name" >/dev/null 2>&1 || true; rm -f "$keyfile"' EXIT
+echo testbed-test-key-0123456789 >"$keyfile"
 lcm_rows() {
   # The publisher outlives the monitor, however slowly that starts, then is stopped.
-  "$tb" exec --name "$name" edge -- "$publisher" "$url" 60 k >/dev/null 2>&1 &
+  "$tb" exec --name "$name" edge -- "$publisher" "$url" 60 "$keyfile" >/dev/null 2>&1 &
   local pub=$!
-  "$tb" exec --name "$name" robot -- "$fogslam" monitor --lcm-url "$url" --key k --duration 2 |
+  "$tb" exec --name "$name" robot -- "$fogslam" monitor --lcm-url "$url" --key-file "$keyfile" --duration 2 |
     awk '/^fogslam monitor/{b=""} {b=b $0 "\n"} END{printf "%s", b}' | grep -c "^edge  *edge  *alive" || true
   kill "$pub" 2>/dev/null || true
   wait "$pub" 2>/dev/null || true

@@ -20,13 +20,29 @@ trap 'kill "$logger" "$cloud_logger" 2>/dev/null || true; rm -rf "$dir"' EXIT
   --links "$dir/links" --out "$dir/run" >"$dir/run.out" 2>&1 &
 run=$!
 for _ in $(seq 200); do [ -s "$dir/run/tiers/key" ] && break; sleep 0.05; done
+fail() { echo "FAIL: $1"; exit 1; }
+# The run's key: in a file of mode 0600, on no command line of the running tiers (what
+# `ps` shows every user) and in none of their configs. grep -f: the key is not on
+# grep's own command line either.
+[ "$(stat -c %a "$dir/run/tiers/key")" = 600 ] || fail "the key file is not mode 0600"
+for _ in $(seq 200); do [ -s "$dir/run/tiers/cloud.pid" ] && break; sleep 0.05; done
+tiers=0
+for f in "$dir"/run/tiers/*.pid; do
+  pid="$(cat "$f")"
+  [ -r "/proc/$pid/cmdline" ] || continue
+  tiers=$((tiers + 1))
+  if tr '\0' ' ' <"/proc/$pid/cmdline" | grep -qF -f "$dir/run/tiers/key"; then
+    fail "the key is on the command line of $(basename "$f" .pid)"
+  fi
+done
+[ "$tiers" -ge 1 ] || fail "no running tier to look at"
+if grep -lF -f "$dir/run/tiers/key" "$dir"/run/tiers/*.conf; then fail "a tier config holds the key"; fi
 "$fogslam" monitor --lcm-url "$url" --key-file "$dir/run/tiers/key" --duration 2 --interval 0.5 \
   >"$dir/monitor.out" 2>&1 || true
 wait "$run" || { cat "$dir/run.out"; echo "FAIL: fogslam run failed"; exit 1; }
 kill "$logger" "$cloud_logger" 2>/dev/null || true
 wait "$logger" "$cloud_logger" 2>/dev/null || true
 cat "$dir/monitor.out"
-fail() { echo "FAIL: $1"; exit 1; }
 for tier in robot edge cloud; do
   grep -Eq "^$tier +$tier +alive +[0-9]+" "$dir/monitor.out" || fail "no live row for $tier"
 done

@@ -2,11 +2,11 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <fstream>
 #include <iostream>
 
 #include "commands.h"
 #include "fogslam_cli/flags.h"
+#include "fogslam_tiers/key_file.h"
 #include "fogslam_tiers/monitor.h"
 #include "fogslam_tiers/secure_lcm.h"
 
@@ -22,7 +22,6 @@ double Now() {
 
 int RunMonitor(int argc, char** argv, int first) {
   std::string url = "udpm://239.255.76.67:7667?ttl=0";
-  std::string key;
   std::string key_file;
   double duration_s = 0.0;
   double interval_s = 1.0;
@@ -31,26 +30,22 @@ int RunMonitor(int argc, char** argv, int first) {
                    "broker's last decision, from their LCM statistics. Messages that fail "
                    "authentication are ignored.");
   flags.AddString("lcm-url", &url, "LCM URL the tiers publish their statistics on");
-  flags.AddString("key", &key, "the run's HMAC key");
-  flags.AddString("key-file", &key_file, "file whose first line is the run's HMAC key");
+  flags.AddString("key-file", &key_file,
+                  "file whose first line is the run's HMAC key (mode 0600, yours; `fogslam run` "
+                  "writes OUT/tiers/key)");
   flags.AddDouble("duration", &duration_s, "stop after this many seconds (0: run until killed)");
   flags.AddDouble("interval", &interval_s, "seconds between tables");
   if (auto code = ParseOrExit(flags, argc, argv, first)) return *code;
-  if (!key_file.empty()) {
-    if (!key.empty()) {
-      std::cerr << "fogslam monitor: give --key or --key-file, not both\n";
-      return 2;
-    }
-    std::ifstream in(key_file);
-    if (!in || !std::getline(in, key)) {
-      std::cerr << "fogslam monitor: cannot read a key from " << key_file << "\n";
-      return 1;
-    }
-  }
-  if (key.empty()) {
-    std::cerr << "fogslam monitor: --key or --key-file is required (the tiers sign every "
-                 "message)\n";
+  if (key_file.empty()) {
+    std::cerr << "fogslam monitor: --key-file is required (the tiers sign every message)\n";
     return 2;
+  }
+  std::string key;
+  try {
+    key = fogslam_tiers::ReadKeyFile(key_file);
+  } catch (const std::exception& e) {
+    std::cerr << "fogslam monitor: error: " << e.what() << "\n";
+    return 1;
   }
   if (duration_s < 0.0 || interval_s <= 0.0) {
     std::cerr << "fogslam monitor: --duration must be >= 0 and --interval > 0\n";

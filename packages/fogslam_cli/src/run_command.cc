@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -19,6 +20,7 @@
 #include "fogslam_cli/flags.h"
 #include "fogslam_io/log_reader.h"
 #include "fogslam_rbpf/options.h"
+#include "fogslam_tiers/key_file.h"
 #include "fogslam_tiers/tier_config.h"
 
 namespace fogslam_cli {
@@ -239,9 +241,16 @@ int RunRun(int argc, char** argv, int first) {
     if (role == "cloud") base.cloud_workers.push_back(id);
   }
   if (base.cloud_workers.empty()) base.cloud_url.clear();  // no cloud link to bridge
+  // The key goes to the tiers in a file only the user can read; their configs name the
+  // file, and no command line (visible in `ps`) carries it.
+  base.key_file = std::filesystem::absolute(out_dir + "/tiers/key").string();
+  try {
+    fogslam_tiers::WriteKeyFile(base.key_file, base.key);
+  } catch (const std::exception& e) {
+    std::cerr << "fogslam run: error: " << e.what() << "\n";
+    return 1;
+  }
   {
-    std::ofstream k(out_dir + "/tiers/key");
-    k << base.key << "\n";
     std::ofstream u(out_dir + "/tiers/url");  // the robot-edge link (sees every tier)
     u << base.url << "\n";
     std::ofstream cu(out_dir + "/tiers/cloud_url");

@@ -29,9 +29,16 @@
 // No return. max_range_m is ReaderOptions::max_range_m when > 0, else the log's
 // (ROBOTLASER1's maximum_range field for that line, PARAM robot_front_laser_max for
 // FLASER), else kDefaultNoReturnRangeM.
+//
+// A log cut off part-way (a recording that crashed) is read up to its last complete
+// line: a last line without newline that does not parse, or the partial line of a
+// compressed stream that ends early, is skipped with a warning naming it
+// (LogInfo::cut_off_line). A malformed line anywhere else is an error naming the line and
+// the field. A last line without newline that parses is an ordinary last line.
 #include <charconv>
 #include <cmath>
 #include <deque>
+#include <iostream>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -71,8 +78,47 @@ class CarmenReader final : public LogReaderInterface {
   }
 
   bool Next(LaserScan* scan) override {
+    if (ended_) return false;
+    try {
+      if (NextMessage(scan)) return true;
+    } catch (const CutOffLine& cut) {
+      EndCutOff(source_.line_number(), cut.what);
+      return false;
+    }
+    if (!source_.stream_cut_off().empty()) {
+      EndCutOff(source_.line_number() + 1, source_.stream_cut_off() + " here");
+    }
+    ended_ = true;
+    return false;
+  }
+
+  const LogInfo& info() const override { return info_; }
+
+ private:
+  // Thrown by Fail() for the last line of a log that was cut off part-way; Next() turns
+  // it into the end of the log and a warning.
+  struct CutOffLine {
+    std::string what;
+  };
+
+  void EndCutOff(long line, const std::string& what) {
+    ended_ = true;
+    info_.cut_off_line = line;
+    const std::string warning = source_.path() + ":" + std::to_string(line) + ": " + what +
+                                "; the log is read up to line " + std::to_string(line - 1);
+    if (options_.on_warning) {
+      options_.on_warning(warning);
+    } else {
+      std::cerr << "warning: " << warning << "\n";
+    }
+  }
+
+  bool NextMessage(LaserScan* scan) {
     std::string_view line;
     while (source_.NextLine(&line)) {
+      if (source_.last_line_unterminated() && !source_.stream_cut_off().empty()) {
+        throw CutOffLine{"the last line is cut off: " + source_.stream_cut_off()};
+      }
       if (line.empty()) continue;
       if (line[0] == '#') {
         if (!seen_message_) {
@@ -104,13 +150,11 @@ class CarmenReader final : public LogReaderInterface {
     return false;
   }
 
-  const LogInfo& info() const override { return info_; }
-
- private:
   [[noreturn]] void Fail(const std::string& what) const {
-    std::string message = what;
-    if (source_.last_line_unterminated()) message += " (last line is cut off: no newline)";
-    throw LogError(source_.path(), source_.line_number(), message);
+    if (source_.last_line_unterminated()) {
+      throw CutOffLine{"the last line is cut off (no newline) and does not parse: " + what};
+    }
+    throw LogError(source_.path(), source_.line_number(), what);
   }
 
   double Number(size_t index, const char* field) const {
@@ -339,6 +383,7 @@ class CarmenReader final : public LogReaderInterface {
   LogInfo info_;
   std::vector<std::string_view> tokens_;
   bool seen_message_ = false;
+  bool ended_ = false;
   std::deque<std::pair<double, Pose2D>> odom_history_;  // (ipc_timestamp, odom), odometry_lead_s
   double param_max_range_m_ = 0.0;
   double flaser_max_range_m_ = kDefaultNoReturnRangeM;

@@ -80,6 +80,12 @@ size_t LineSource::Read(char* out, size_t capacity) {
       // gzread returns 0 both at a clean end and at a cut-off stream; tell them apart.
       int code = 0;
       const char* message = gzerror(impl_->gz, &code);
+      if (code == Z_BUF_ERROR) {
+        // The input ended inside the stream (a recording that crashed): what zlib could
+        // decompress has been returned; the reader decides what the cut costs.
+        cut_off_ = std::string("gzip data ends early: ") + (message ? message : "unknown");
+        return 0;
+      }
       if (code != Z_OK && code != Z_STREAM_END) {
         throw LogError(
             path_, line_number_ + 1,
@@ -120,8 +126,13 @@ size_t LineSource::Read(char* out, size_t capacity) {
       if (n == 0 && error == BZ_OK) break;
       continue;
     }
-    const char* what = error == BZ_UNEXPECTED_EOF ? "bzip2 data is truncated"
-                       : error == BZ_DATA_ERROR || error == BZ_DATA_ERROR_MAGIC
+    if (error == BZ_UNEXPECTED_EOF) {
+      // As for gzip: the blocks before the cut are returned, the partial one is lost.
+      cut_off_ = "bzip2 data ends early (its last block is incomplete)";
+      impl_->bz_end = true;
+      break;
+    }
+    const char* what = error == BZ_DATA_ERROR || error == BZ_DATA_ERROR_MAGIC
                            ? "bzip2 data is corrupt"
                            : "bzip2 read error";
     throw LogError(path_, line_number_ + 1, what);

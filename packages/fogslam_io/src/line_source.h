@@ -29,8 +29,10 @@ class LineSource {
 
   // The next line without its '\n' (and without a trailing '\r'), valid until the next
   // call. Returns false at the end of the file. Throws LogError on a read or
-  // decompression error (a truncated .gz/.bz2 included) and on a line longer than the
-  // buffer (kMaxLineBytes).
+  // decompression error and on a line longer than the buffer (kMaxLineBytes). A
+  // compressed stream that simply ends early (a recording that crashed: gzip "unexpected
+  // end of file", bzip2 BZ_UNEXPECTED_EOF) is not an error: the lines decompressed up to
+  // the cut are returned, then false, and stream_cut_off() says so.
   bool NextLine(std::string_view* line);
 
   // 1-based number of the line last returned.
@@ -38,6 +40,8 @@ class LineSource {
   // True when the line last returned was the last one and had no '\n' (a file cut off
   // in the middle of a line looks like this).
   bool last_line_unterminated() const { return unterminated_; }
+  // Empty, or what cut the compressed stream short ("gzip data ends early: ...").
+  const std::string& stream_cut_off() const { return cut_off_; }
   const std::string& path() const { return path_; }
   Compression compression() const { return compression_; }
 
@@ -56,6 +60,7 @@ class LineSource {
   size_t end_ = 0;    // one past the last valid byte in buffer_
   bool eof_ = false;
   bool unterminated_ = false;
+  std::string cut_off_;
   long line_number_ = 0;
 };
 

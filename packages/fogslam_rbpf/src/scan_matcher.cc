@@ -485,12 +485,12 @@ Pose2D SearchLoopClosure(const TiledGrid& map, const PreparedScan& scan, const P
         const Tile* t = map.tile_slot(tx - map.tile_x0(), ty - map.tile_y0()).get();
         if (!t) continue;
         for (int ly = 0; ly < kTileSize; ++ly) {
-          const int iy = (ty << kTileShift) + ly;
+          const int iy = ty * kTileSize + ly;
           if (iy < fy0 || iy > fy1) continue;
           uint8_t* row = &occ[static_cast<size_t>(FloorDiv(iy, f) - gy0) * gw];
           const Cell* cells = t->cells() + ly * kTileSize;
           for (int lx = 0; lx < kTileSize; ++lx) {
-            const int ix = (tx << kTileShift) + lx;
+            const int ix = tx * kTileSize + lx;
             if (ix < fx0 || ix > fx1 || !cells[lx].OccupiedQ(thr)) continue;
             row[FloorDiv(ix, f) - gx0] = 1;
           }

@@ -124,7 +124,7 @@ void TiledGrid::InitGeometry(int tx0, int ty0, int w, int h) {
 }
 
 void TiledGrid::SetTile(int tx, int ty, std::shared_ptr<Tile> tile) {
-  Reserve(tx << kTileShift, ty << kTileShift, tx << kTileShift, ty << kTileShift);
+  Reserve(tx * kTileSize, ty * kTileSize, tx * kTileSize, ty * kTileSize);
   tiles_[(ty - tile_y0_) * tiles_w_ + (tx - tile_x0_)] = std::move(tile);
 }
 

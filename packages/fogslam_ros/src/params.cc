@@ -119,7 +119,7 @@ ParamTable TierTable(fogslam_tiers::TierConfig* c) {
   t.AddString("url", &c->url);
   t.AddString("cloud_url", &c->cloud_url);
   t.AddStringList("cloud_workers", &c->cloud_workers);
-  t.AddString("key", &c->key);
+  t.AddString("key_file", &c->key_file);
   t.AddDouble("heartbeat_period_s", &c->heartbeat_period_s);
   t.AddDouble("loss_timeout_s", &c->loss_timeout_s);
   t.AddDouble("retransmit_after_s", &c->retransmit_after_s);
@@ -278,8 +278,12 @@ fogslam_tiers::TierConfig TierConfigFromParams(const XmlRpc::XmlRpcValue& tree,
   fogslam_tiers::TierConfig c = defaults;
   // TierConfig::Validate messages read "key: rule". A robot node without a log takes
   // its scans from the `scan` topic.
-  LoadAndValidate(TierTable(&c), tree, where,
-                  [&c] { return fogslam_tiers::ValidateTierConfig(c, /*has_scan_source=*/true); });
+  // The HMAC key is read from key_file (mode 0600, the user's own), never a parameter.
+  LoadAndValidate(TierTable(&c), tree, where, [&c] {
+    const std::string key_error = fogslam_tiers::LoadTierKey(&c);
+    if (!key_error.empty()) return std::vector<std::string>{key_error};
+    return fogslam_tiers::ValidateTierConfig(c, /*has_scan_source=*/true);
+  });
   return c;
 }
 

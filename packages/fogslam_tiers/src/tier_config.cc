@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "fogslam_tiers/key_file.h"
+
 namespace fogslam_tiers {
 namespace {
 
@@ -65,7 +67,12 @@ std::vector<std::string> TierConfig::Validate() const {
     e.push_back("cloud_url: only the edge bridges links (a cloud's own link is its url)");
   if (!cloud_url.empty() && cloud_url != url && cloud_workers.empty())
     e.push_back("cloud_workers: list the worker ids on the cloud link");
-  if (key.size() < 16) e.push_back("key: the HMAC key must have at least 16 characters");
+  if (key.size() < kMinKeyLength) {
+    e.push_back(key_file.empty()
+                    ? "key_file: required (a file of mode 0600 holding the run's HMAC key)"
+                    : "key: the HMAC key must have at least " + std::to_string(kMinKeyLength) +
+                          " characters");
+  }
   if (!(heartbeat_period_s > 0.0)) e.push_back("heartbeat_period_s: must be > 0");
   if (!(loss_timeout_s > heartbeat_period_s))
     e.push_back("loss_timeout_s: must be > heartbeat_period_s");
@@ -158,6 +165,16 @@ std::vector<std::string> TierConfig::Validate() const {
   return e;
 }
 
+std::string LoadTierKey(TierConfig* c) {
+  if (c->key_file.empty()) return "";  // Validate() names the missing key_file
+  try {
+    c->key = ReadKeyFile(c->key_file);
+  } catch (const std::exception& e) {
+    return std::string("key_file: ") + e.what();
+  }
+  return "";
+}
+
 TierConfig LoadTierConfig(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot read");
@@ -200,8 +217,8 @@ TierConfig LoadTierConfig(const std::string& path) {
       str(&c.edge_id);
     else if (k == "url")
       str(&c.url);
-    else if (k == "key")
-      str(&c.key);
+    else if (k == "key_file")
+      str(&c.key_file);
     else if (k == "heartbeat_period_s")
       dbl(&c.heartbeat_period_s);
     else if (k == "loss_timeout_s")
@@ -362,7 +379,12 @@ TierConfig LoadTierConfig(const std::string& path) {
     else
       errors.push_back(where + "unknown key '" + k + "'");
   }
-  for (const auto& e : c.Validate()) errors.push_back(path + ": " + e);
+  const std::string key_error = LoadTierKey(&c);
+  if (!key_error.empty()) errors.push_back(path + ": " + key_error);
+  for (const auto& e : c.Validate()) {
+    // A key file that could not be read was named above; its empty key is not news.
+    if (key_error.empty() || e.rfind("key:", 0) != 0) errors.push_back(path + ": " + e);
+  }
   if (!errors.empty()) {
     std::string msg;
     for (const auto& e : errors) msg += (msg.empty() ? "" : "\n") + e;
@@ -376,7 +398,7 @@ std::string TierConfigToText(const TierConfig& c) {
   o.precision(17);
   o << "role = " << c.role << "\nworker_id = " << c.worker_id << "\nedge_id = " << c.edge_id
     << "\nurl = " << c.url << "\ncloud_url = " << c.cloud_url
-    << "\ncloud_workers = " << Join(c.cloud_workers) << "\nkey = " << c.key
+    << "\ncloud_workers = " << Join(c.cloud_workers) << "\nkey_file = " << c.key_file
     << "\nheartbeat_period_s = " << c.heartbeat_period_s
     << "\nloss_timeout_s = " << c.loss_timeout_s
     << "\nretransmit_after_s = " << c.retransmit_after_s << "\nmax_attempts = " << c.max_attempts

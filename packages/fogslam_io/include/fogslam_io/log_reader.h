@@ -69,6 +69,11 @@ struct LogInfo {
   // means the log's laser poses are not plain odometry (a corrected log, or a laser
   // mounted off the stated offset): check before trusting it.
   long laser_pose_mismatches = 0;
+  // CARMEN: > 0 when the log ends in a line cut off part-way (a recording that crashed:
+  // a last line without newline that does not parse, or a compressed stream that ends
+  // early): that line's number. The line is skipped, the scans before it are read as
+  // usual, and ReaderOptions::on_warning is told, naming the line.
+  long cut_off_line = 0;
 };
 
 struct ReaderOptions {
@@ -96,6 +101,9 @@ struct ReaderOptions {
   // ODOM lines, MRPT CObservationOdometry, nav_msgs/Odometry, odom->base tf samples),
   // from inside Next(). May be empty.
   std::function<void(const OdometryReading&)> on_odometry;
+  // Called with a warning ("FILE:LINE: what"), e.g. a log that ends in a cut-off line.
+  // Empty: the warning goes to stderr as "warning: FILE:LINE: what".
+  std::function<void(const std::string&)> on_warning;
 
   // Empty when fine, else what is wrong (naming the field and value).
   std::string Validate() const;

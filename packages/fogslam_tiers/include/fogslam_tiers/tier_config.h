@@ -19,7 +19,9 @@ struct TierConfig {
   std::string cloud_url;         // cloud_url: (edge) the edge-cloud link when it is not
                                  //   `url`; the edge bridges the two ("" = one bus)
   std::vector<std::string> cloud_workers;  // cloud_workers: (edge) ids on the cloud link
-  std::string key;                         // key: shared HMAC secret (>= 16 characters)
+  std::string key_file;                    // key_file: the file holding the shared HMAC
+                                           //   secret (key_file.h: mode 0600, own user)
+  std::string key;                         // the secret, read from key_file; never written
   double heartbeat_period_s = 0.1;         // heartbeat_period_s
   double loss_timeout_s = 0.5;             // loss_timeout_s: silent this long -> lost
   double retransmit_after_s = 0.05;        // retransmit_after_s: reliable messages
@@ -141,11 +143,15 @@ struct TierConfig {
   std::vector<std::string> Validate() const;
 };
 
-// Reads a config file. Throws std::runtime_error naming the file and line of every
-// unknown key or bad value, and every Validate() failure.
+// Reads config->key from config->key_file (ReadKeyFile) when key_file is set. Returns ""
+// on success, else "key_file: FILE: what is wrong".
+std::string LoadTierKey(TierConfig* config);
+
+// Reads a config file and the key file it names. Throws std::runtime_error naming the
+// file and line of every unknown key or bad value, and every Validate() failure.
 TierConfig LoadTierConfig(const std::string& path);
 
-// Writes `config` in the format LoadTierConfig reads.
+// Writes `config` in the format LoadTierConfig reads (key_file, never the key).
 std::string TierConfigToText(const TierConfig& config);
 
 // Runs one tier until the run ends (edge: writes the outputs; robot: streams the log).
