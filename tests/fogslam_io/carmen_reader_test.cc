@@ -34,6 +34,14 @@ std::vector<LaserScan> ReadAll(const std::string& path, const ReaderOptions& opt
   return scans;
 }
 
+// Reads `path` to its end, collecting the reader's warnings.
+std::vector<LaserScan> ReadWarning(const std::string& path, std::vector<std::string>* warnings,
+                                   LogInfo* info) {
+  ReaderOptions options;
+  options.on_warning = [warnings](const std::string& w) { warnings->push_back(w); };
+  return ReadAll(path, options, info);
+}
+
 long CountScans(const std::string& path) {
   auto reader = OpenLog(path);
   LaserScan scan;
@@ -273,17 +281,15 @@ TEST(CarmenReaderCompression, TruncatedCompressedFilesAreReadUpToTheCut) {
   TempDir dir;
   const std::string cut_gz = dir / "cut.clf.gz";
   const std::string cut_bz2 = dir / "cut.clf.bz2";
-  ASSERT_EQ(RunShell("head -c 300000 '" + gz + "' > '" + cut_gz + "' && head -c 1000000 '" + bz2 +
+  ASSERT_EQ(RunShell("head -c 300000 '" + gz + "' > '" + cut_gz + "' && head -c 600000 '" + bz2 +
                      "' > '" + cut_bz2 + "'")
                 .exit_code,
             0);
   const std::vector<LaserScan> full = ReadAll(gz);
   for (const std::string& path : {cut_gz, cut_bz2}) {
     std::vector<std::string> warnings;
-    ReaderOptions options;
-    options.on_warning = [&](const std::string& w) { warnings.push_back(w); };
     LogInfo info;
-    const std::vector<LaserScan> scans = ReadAll(path, options, &info);
+    const std::vector<LaserScan> scans = ReadWarning(path, &warnings, &info);
     ASSERT_GT(scans.size(), 10u) << path;
     ASSERT_LT(scans.size(), full.size()) << path;
     for (size_t i = 0; i < scans.size(); ++i) {
@@ -594,10 +600,8 @@ TEST(CarmenReaderErrors, TruncatedLastLineIsSkippedWithAWarning) {
   ASSERT_GT(expected.size(), 2u);
   for (const std::string& log : {path, cut_gz}) {
     std::vector<std::string> warnings;
-    ReaderOptions options;
-    options.on_warning = [&](const std::string& w) { warnings.push_back(w); };
     LogInfo info;
-    const std::vector<LaserScan> scans = ReadAll(log, options, &info);
+    const std::vector<LaserScan> scans = ReadWarning(log, &warnings, &info);
     ASSERT_EQ(scans.size(), expected.size()) << log;
     EXPECT_EQ(scans.back().ranges_m, expected.back().ranges_m) << log;
     EXPECT_EQ(info.cut_off_line, 21) << log;
@@ -628,10 +632,8 @@ TEST(CarmenReaderErrors, LastLineWithoutNewlineThatParsesIsKept) {
   const std::string path = dir / "log.clf";
   WriteFile(path, "FLASER 3 1 2 3 0 0 0 0 0 0 1.0 host 0\nFLASER 3 1 2 3 0 0 0 0 0 0 2.0 host 0");
   std::vector<std::string> warnings;
-  ReaderOptions options;
-  options.on_warning = [&](const std::string& w) { warnings.push_back(w); };
   LogInfo info;
-  EXPECT_EQ(ReadAll(path, options, &info).size(), 2u);
+  EXPECT_EQ(ReadWarning(path, &warnings, &info).size(), 2u);
   EXPECT_TRUE(warnings.empty());
   EXPECT_EQ(info.cut_off_line, 0);
 }

@@ -13,9 +13,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     const fogslam_offload::PaperInputs in = fogslam_offload::ParsePaperInputs(text);
     // What it accepted reads back the same.
-    const std::string again =
-        fogslam_offload::PaperInputsToJson(fogslam_offload::ParsePaperInputs(
-            fogslam_offload::PaperInputsToJson(in)));
+    const std::string again = fogslam_offload::PaperInputsToJson(
+        fogslam_offload::ParsePaperInputs(fogslam_offload::PaperInputsToJson(in)));
     if (again != fogslam_offload::PaperInputsToJson(in)) __builtin_trap();
   } catch (const std::invalid_argument&) {
   }

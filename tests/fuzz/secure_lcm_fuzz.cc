@@ -1,5 +1,6 @@
 // libFuzzer harness: every fogslam LCM type's decode through SecureLcm's receive path
-// (sender peek, decode, HMAC verify, replay check) on a real in-process LCM bus
+// (sender peek, decode, HMAC verify, replay check; the nested particle_result_t and
+// tile_t inside step_result_t and particle_migration_t) on a real in-process LCM bus
 // (memq://). Input: byte 0 picks the type (low 4 bits) and whether the decoded message
 // is signed with the bus key before it is published (bit 7), so the fuzzer also reaches
 // the replay check and the handler; the rest is the message as it arrives on the wire.
@@ -41,7 +42,8 @@ struct Bus {
   void Add() {
     const std::string channel = std::string("FUZZ_") + T::getTypeName();
     channels.push_back(channel);
-    lcm.Subscribe<T>(channel, [this](const T&) { ++handled; }, /*acknowledge=*/false);
+    lcm.Subscribe<T>(
+        channel, [this](const T&) { ++handled; }, /*acknowledge=*/false);
     resign.push_back([this, channel](const uint8_t* data, size_t size) {
       T msg;
       if (msg.decode(data, 0, static_cast<int>(size)) < 0) return std::vector<uint8_t>();

@@ -14,8 +14,7 @@ namespace fogslam_cli {
 namespace {
 
 double Now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 }  // namespace
@@ -58,15 +57,12 @@ int RunMonitor(int argc, char** argv, int first) {
   options.key = key;
   fogslam_tiers::SecureLcm lcm(options);
   fogslam_tiers::MonitorTable table;
-  lcm.Subscribe<fogslam::heartbeat_t>("FOGSLAM_HEARTBEAT", [&](const fogslam::heartbeat_t& m) {
-    table.OnHeartbeat(m, Now());
-  });
-  lcm.Subscribe<fogslam::tier_stats_t>("FOGSLAM_TIER_STATS", [&](const fogslam::tier_stats_t& m) {
-    table.OnTierStats(m, Now());
-  });
-  lcm.Subscribe<fogslam::link_stats_t>("FOGSLAM_LINK_STATS", [&](const fogslam::link_stats_t& m) {
-    table.OnLinkStats(m, Now());
-  });
+  lcm.Subscribe<fogslam::heartbeat_t>(
+      "FOGSLAM_HEARTBEAT", [&](const fogslam::heartbeat_t& m) { table.OnHeartbeat(m, Now()); });
+  lcm.Subscribe<fogslam::tier_stats_t>(
+      "FOGSLAM_TIER_STATS", [&](const fogslam::tier_stats_t& m) { table.OnTierStats(m, Now()); });
+  lcm.Subscribe<fogslam::link_stats_t>(
+      "FOGSLAM_LINK_STATS", [&](const fogslam::link_stats_t& m) { table.OnLinkStats(m, Now()); });
   lcm.Subscribe<fogslam::broker_decision_t>(
       "FOGSLAM_DECISION", [&](const fogslam::broker_decision_t& m) { table.OnDecision(m); });
 
