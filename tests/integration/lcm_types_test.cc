@@ -187,17 +187,23 @@ TEST(LcmTypes, ArrayLengthMismatchIsNotEncoded) {
   EXPECT_LT(s.encode(buf.data(), 0, static_cast<int>(buf.size()) - 1), 0);
 }
 
-class Receiver {
- public:
-  void OnScan(const lcm::ReceiveBuffer*, const std::string& channel, const fogslam::scan_t* msg) {
-    channel_ = channel;
-    last_ = *msg;
-    ++count_;
-  }
+struct Receiver {
   int count_ = 0;
   std::string channel_;
   fogslam::scan_t last_;
 };
+
+// A function handler, not LCM's member-function one: GCC 12's -fsanitize=vptr misreports
+// the call through a pointer to member function in lcm-cpp-impl.hpp (LCMMHSubscription)
+// as a member access within a bogus address (clang does not), which would stop this test
+// under `make check-asan`.
+// The production code subscribes the same way (SecureLcm).
+void OnScan(const lcm::ReceiveBuffer*, const std::string& channel, const fogslam::scan_t* msg,
+            Receiver* receiver) {
+  receiver->channel_ = channel;
+  receiver->last_ = *msg;
+  ++receiver->count_;
+}
 
 TEST(LcmTypes, ScanCrossesRealLcm) {
   lcm::LCM sub("udpm://239.255.76.67:7667?ttl=0");
@@ -205,7 +211,7 @@ TEST(LcmTypes, ScanCrossesRealLcm) {
   ASSERT_TRUE(sub.good());
   ASSERT_TRUE(pub.good());
   Receiver receiver;
-  sub.subscribe("FOGSLAM_SCAN", &Receiver::OnScan, &receiver);
+  sub.subscribeFunction("FOGSLAM_SCAN", &OnScan, &receiver);
   const fogslam::scan_t sent = MakeScan();
   // Retry publishing until the first message arrives: the subscription socket may need a
   // moment to join the group. The test fails if nothing arrives in 5 s.
