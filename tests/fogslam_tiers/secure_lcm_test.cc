@@ -120,6 +120,42 @@ TEST_F(SecureLcmTest, ForgedTruncatedMistypedAndReplayedAreCounted) {
   EXPECT_EQ(edge_.rejected().replayed, 2);
 }
 
+// A sender that restarts is heard at once (its numbers start at the wall clock), and
+// from its new incarnation's first message on, nothing of the previous one passes:
+// neither a replay of a message the edge saw nor one it never saw (captured elsewhere).
+// The new incarnation's own reordered messages still pass.
+TEST_F(SecureLcmTest, ANewIncarnationEndsThePreviousOne) {
+  MessageAuthenticator auth("secret");
+  const auto signed_scan = [&](int64_t step, int64_t seq) {
+    auto s = Scan(step);
+    s.sender = "robot";
+    s.seq = seq;
+    auth.Sign("SCAN", &s);
+    return MessageAuthenticator::EncodeMessage(s);
+  };
+  const auto send = [&](const std::vector<uint8_t>& bytes) {
+    robot_.raw().publish("SCAN", bytes.data(), bytes.size());
+  };
+  const int64_t old_start = 1700000000000000;             // the first incarnation
+  const int64_t new_start = old_start + 30 * 1000000 + 7;  // restarted 30 s later
+  const auto old_seen = signed_scan(1, old_start + 1);
+  const auto old_unseen = signed_scan(2, old_start + 2);  // never reached the edge
+  send(old_seen);
+  ASSERT_TRUE(PumpUntil(robot_, edge_, [&] { return received_.size() == 1; }));
+  send(signed_scan(12, new_start + 2));  // the new incarnation, out of order
+  send(signed_scan(11, new_start + 1));
+  ASSERT_TRUE(PumpUntil(robot_, edge_, [&] { return received_.size() == 3; }));
+  send(old_seen);
+  send(old_unseen);
+  send(signed_scan(3, old_start + 3));
+  ASSERT_TRUE(PumpUntil(robot_, edge_, [&] { return edge_.rejected().replayed >= 3; }));
+  send(signed_scan(13, new_start + 3));
+  ASSERT_TRUE(PumpUntil(robot_, edge_, [&] { return received_.size() == 4; }));
+  EXPECT_EQ(received_, (std::vector<int64_t>{1, 12, 11, 13}));
+  EXPECT_EQ(edge_.rejected().replayed, 3);
+  EXPECT_EQ(edge_.rejected().bad_hmac, 0);
+}
+
 TEST(SecureLcmReliable, EveryMessageArrivesOnceDespiteLoss) {
   SecureLcmOptions lossy = Options("cloud");
   lossy.drop_probability = 0.3;

@@ -16,6 +16,11 @@ namespace {
 
 // Seen sequence numbers remembered per (channel, sender) above the floor.
 constexpr size_t kSeenWindow = 4096;
+// A jump this large (1 s of the wall clock) marks a sender's new incarnation: one
+// incarnation sends far fewer than a million messages between two a receiver hears.
+constexpr int64_t kIncarnationGap = 1000000;
+// How far below the newest number of a new incarnation its messages still pass.
+constexpr int64_t kReorderSpan = 100000;
 
 }  // namespace
 
@@ -190,6 +195,12 @@ bool SecureLcm::Admit(const std::string& channel, const std::string& sender, int
     ++rejected_.replayed;
     return false;
   }
+  if (w.max_seen > 0 && seq > w.max_seen + kIncarnationGap) {
+    // A new incarnation: nothing of the previous one is admitted any more.
+    w.floor = std::max(w.floor, seq - kReorderSpan);
+    w.recent.erase(w.recent.begin(), w.recent.upper_bound(w.floor));
+  }
+  w.max_seen = std::max(w.max_seen, seq);
   w.recent[seq] = true;
   if (w.recent.size() > kSeenWindow) {
     w.floor = w.recent.begin()->first;

@@ -109,8 +109,13 @@ struct SecureLcmOptions {
 // LCM with authentication, replay protection, acknowledgement and per-channel byte
 // counts. Not thread-safe: one thread publishes and handles.
 //
-// Sequence numbers start at the wall clock in microseconds and only grow, so a tier
-// that restarts keeps being heard (its numbers are larger than any it used before).
+// Sequence numbers start at the wall clock in microseconds and grow by one per message,
+// so a tier that restarts keeps being heard (its numbers are larger than any it used
+// before). A number more than a million (1 s of the clock) above the largest a receiver
+// has seen from that sender on that channel marks a new incarnation: from then on the
+// receiver refuses every number more than 100000 below it, so messages of the previous
+// incarnation (replayed, or late) are rejected even where it never saw them, while the
+// new incarnation's own reordered and resent messages still pass.
 class SecureLcm {
  public:
   // Throws std::invalid_argument on bad options, std::runtime_error when LCM cannot open.
@@ -275,6 +280,7 @@ class SecureLcm {
   // (channel, sender): resends within the window are recognised as duplicates.
   struct SeenWindow {
     int64_t floor = 0;               // every seq <= floor counts as seen
+    int64_t max_seen = 0;            // the largest seq admitted
     std::map<int64_t, bool> recent;  // seen seqs above floor
   };
   std::map<std::pair<std::string, std::string>, SeenWindow> seen_;
