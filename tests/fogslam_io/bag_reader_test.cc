@@ -214,6 +214,43 @@ TEST(BagReader, InspectReadsABag) {
   EXPECT_NE(r.output.find("\"no_returns\":120,"), std::string::npos) << r.output;
 }
 
+// A record length that runs past the end of the file (a corrupt or hostile bag) is an
+// error naming the byte, before rosbag allocates what the length says.
+TEST(BagReader, CorruptRecordLengthsAreErrorsNamingTheByte) {
+  TempDir dir;
+  const std::string path = dir / "odom.bag";
+  WriteBag(path, false);
+  std::string bytes = fogslam_test::ReadFile(path);
+  ASSERT_GT(bytes.size(), 4200u);
+  // The record after the bag header record (at byte 13: header length, header, data
+  // length, data) gets a header length of ~2 GB (little-endian, top byte 0x7f).
+  const auto u32 = [&](size_t at) {
+    return uint32_t{static_cast<unsigned char>(bytes[at])} |
+           uint32_t{static_cast<unsigned char>(bytes[at + 1])} << 8 |
+           uint32_t{static_cast<unsigned char>(bytes[at + 2])} << 16 |
+           uint32_t{static_cast<unsigned char>(bytes[at + 3])} << 24;
+  };
+  const size_t data_at = 13 + 4 + u32(13);
+  const size_t second = data_at + 4 + u32(data_at);
+  ASSERT_LT(second + 4, bytes.size());
+  const std::string corrupt = dir / "corrupt.bag";
+  bytes[second + 3] = static_cast<char>(0x7f);
+  {
+    std::ofstream out(corrupt, std::ios::binary);
+    out << bytes;
+  }
+  try {
+    OpenLog(corrupt);
+    ADD_FAILURE() << "no error";
+  } catch (const LogError& e) {
+    EXPECT_NE(std::string(e.what()).find("corrupt bag record at byte " + std::to_string(second) +
+                                         ": header length"),
+              std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("runs past the end"), std::string::npos) << e.what();
+  }
+}
+
 TEST(BagReader, NotABag) {
   TempDir dir;
   const std::string path = dir / "fake.bag";

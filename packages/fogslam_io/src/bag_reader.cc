@@ -22,7 +22,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <deque>
+#include <fstream>
 #include <map>
 #include <set>
 #include <string>
@@ -47,6 +50,116 @@ double Yaw(const geometry_msgs::Quaternion& q) {
   return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
 }
 
+// rosbag's reader trusts the length fields of a bag's records and allocates what they
+// say before it reads (a corrupt 4-byte length in a small file asks for gigabytes).
+// CheckBagRecords checks them against the file first: every record (a 4-byte header
+// length, the header, a 4-byte data length, the data) lies inside the file, and the
+// records of an uncompressed chunk inside their chunk; the bag header's index_pos is
+// the start of a record; a compressed chunk's stated size is at most kMaxChunkBytes
+// (rosbag writes chunks of about 768 KB). Bags other than version 2.0 are left to rosbag.
+constexpr uint64_t kMaxChunkBytes = uint64_t{256} << 20;
+
+class BagRecordCheck {
+ public:
+  explicit BagRecordCheck(const std::string& path) : path_(path), in_(path, std::ios::binary) {
+    in_.seekg(0, std::ios::end);
+    size_ = static_cast<uint64_t>(std::max<std::streamoff>(in_.tellg(), 0));
+  }
+
+  void Run() {
+    char magic[13] = {};
+    in_.seekg(0);
+    if (!in_.read(magic, sizeof(magic)) || std::memcmp(magic, "#ROSBAG V2.0\n", 13) != 0) return;
+    Walk(13, size_, true);
+    if (index_pos_ != 0 && index_pos_ != size_ && starts_.count(index_pos_) == 0) {
+      Fail(index_pos_, "the bag header's index_pos is not the start of a record");
+    }
+  }
+
+ private:
+  [[noreturn]] void Fail(uint64_t at, const std::string& what) const {
+    throw LogError(path_, 0, "corrupt bag record at byte " + std::to_string(at) + ": " + what);
+  }
+
+  uint32_t U32(uint64_t at) {
+    unsigned char b[4] = {};
+    in_.seekg(static_cast<std::streamoff>(at));
+    if (!in_.read(reinterpret_cast<char*>(b), 4)) Fail(at, "cannot read a length");
+    return uint32_t{b[0]} | uint32_t{b[1]} << 8 | uint32_t{b[2]} << 16 | uint32_t{b[3]} << 24;
+  }
+
+  // The records in [pos, end); `top`: the file's own (not a chunk's).
+  void Walk(uint64_t pos, uint64_t end, bool top) {
+    while (pos < end) {
+      if (end - pos < 4) Fail(pos, "a record length runs past the end");
+      const uint32_t header_len = U32(pos);
+      if (header_len > end - pos - 4) {
+        Fail(pos, "header length " + std::to_string(header_len) + " runs past the end");
+      }
+      std::string header(header_len, '\0');
+      in_.seekg(static_cast<std::streamoff>(pos + 4));
+      if (!in_.read(header.data(), header_len)) Fail(pos, "cannot read the header");
+      const uint64_t data_at = pos + 4 + header_len;
+      if (end - data_at < 4) Fail(pos, "the data length runs past the end");
+      const uint32_t data_len = U32(data_at);
+      if (data_len > end - data_at - 4) {
+        Fail(pos, "data length " + std::to_string(data_len) + " runs past the end");
+      }
+      if (top) starts_.insert(pos);
+      Fields fields = ParseHeader(pos, header);
+      if (top && fields.op == 0x03) index_pos_ = fields.index_pos;
+      if (fields.op == 0x05) {  // a chunk
+        if (fields.compression == "none") {
+          Walk(data_at + 4, data_at + 4 + data_len, false);
+        } else if (fields.size > kMaxChunkBytes) {
+          Fail(pos, "chunk size " + std::to_string(fields.size) + " is over " +
+                        std::to_string(kMaxChunkBytes) + " bytes");
+        }
+      }
+      pos = data_at + 4 + data_len;
+    }
+  }
+
+  struct Fields {
+    int op = -1;
+    uint64_t index_pos = 0;
+    uint64_t size = 0;
+    std::string compression;
+  };
+
+  // A header is fields of a 4-byte length and "name=value".
+  Fields ParseHeader(uint64_t at, const std::string& h) const {
+    Fields f;
+    size_t i = 0;
+    while (i < h.size()) {
+      if (h.size() - i < 4) Fail(at, "a header field length runs past the header");
+      uint32_t len = 0;
+      for (int k = 3; k >= 0; --k) len = len << 8 | static_cast<unsigned char>(h[i + k]);
+      i += 4;
+      if (len > h.size() - i) Fail(at, "a header field runs past the header");
+      const std::string field = h.substr(i, len);
+      i += len;
+      const size_t eq = field.find('=');
+      if (eq == std::string::npos) continue;  // rosbag reports it
+      const std::string name = field.substr(0, eq), value = field.substr(eq + 1);
+      uint64_t number = 0;
+      for (size_t k = 0; k < value.size() && k < 8; ++k)
+        number |= uint64_t{static_cast<unsigned char>(value[k])} << (8 * k);
+      if (name == "op" && value.size() == 1) f.op = static_cast<unsigned char>(value[0]);
+      if (name == "index_pos" && value.size() == 8) f.index_pos = number;
+      if (name == "size" && value.size() == 4) f.size = number;
+      if (name == "compression") f.compression = value;
+    }
+    return f;
+  }
+
+  std::string path_;
+  std::ifstream in_;
+  uint64_t size_ = 0;
+  uint64_t index_pos_ = 0;
+  std::set<uint64_t> starts_;
+};
+
 // How far back in time odometry samples are kept for scans that arrive late.
 constexpr double kKeepS = 5.0;
 
@@ -64,6 +177,7 @@ class BagReader final : public LogReaderInterface {
       info_.max_range_m = options_.max_range_m;
       info_.max_range_source = MaxRangeSource::kOption;
     }
+    BagRecordCheck(path).Run();
     try {
       bag_.open(path, rosbag::bagmode::Read);
     } catch (const std::exception& e) {
