@@ -120,6 +120,28 @@ TEST_F(SecureLcmTest, ForgedTruncatedMistypedAndReplayedAreCounted) {
   EXPECT_EQ(edge_.rejected().replayed, 2);
 }
 
+// A string length of 0 or less (the sender's, here) makes LCM's generated decoder throw
+// instead of failing: the message is counted as undecodable and the receiver goes on.
+TEST_F(SecureLcmTest, ForgedStringLengthsAreUndecodableNotFatal) {
+  MessageAuthenticator auth("secret");
+  auto scan = Scan(6);
+  scan.sender = "robot";
+  scan.seq = 1;
+  auth.Sign("SCAN", &scan);
+  const auto good = MessageAuthenticator::EncodeMessage(scan);
+  // After the 8-byte fingerprint and the 8-byte utime: the sender's 4-byte length.
+  for (const uint8_t top : {uint8_t{0x00}, uint8_t{0xff}}) {
+    auto bytes = good;
+    for (int i = 16; i < 20; ++i) bytes[i] = top;
+    robot_.raw().publish("SCAN", bytes.data(), bytes.size());
+  }
+  ASSERT_TRUE(PumpUntil(robot_, edge_, [&] { return edge_.rejected().undecodable >= 2; }));
+  robot_.raw().publish("SCAN", good.data(), good.size());
+  ASSERT_TRUE(PumpUntil(robot_, edge_, [&] { return !received_.empty(); }));
+  EXPECT_EQ(received_, std::vector<int64_t>{6});
+  EXPECT_EQ(edge_.rejected().undecodable, 2);
+}
+
 // A sender that restarts is heard at once (its numbers start at the wall clock), and
 // from its new incarnation's first message on, nothing of the previous one passes:
 // neither a replay of a message the edge saw nor one it never saw (captured elsewhere).

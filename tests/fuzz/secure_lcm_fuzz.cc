@@ -46,7 +46,11 @@ struct Bus {
         channel, [this](const T&) { ++handled; }, /*acknowledge=*/false);
     resign.push_back([this, channel](const uint8_t* data, size_t size) {
       T msg;
-      if (msg.decode(data, 0, static_cast<int>(size)) < 0) return std::vector<uint8_t>();
+      try {
+        if (msg.decode(data, 0, static_cast<int>(size)) < 0) return std::vector<uint8_t>();
+      } catch (const std::exception&) {  // as SecureLcm: a forged length field
+        return std::vector<uint8_t>();
+      }
       auth.Sign(channel, &msg);
       return fogslam_tiers::MessageAuthenticator::EncodeMessage(msg);
     });

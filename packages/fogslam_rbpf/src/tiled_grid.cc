@@ -1,9 +1,18 @@
 #include "fogslam_rbpf/tiled_grid.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
+
+#if defined(__SANITIZE_THREAD__)
+#define FOGSLAM_THREAD_SANITIZER 1
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define FOGSLAM_THREAD_SANITIZER 1
+#endif
+#endif
 
 namespace fogslam_rbpf {
 
@@ -108,7 +117,13 @@ Tile* TiledGrid::MutableTile(int tx, int ty) {
   } else {
     // Sole holder. Pairs with the release in another holder's reference drop so that
     // its last reads of this tile happen before our writes.
+#if FOGSLAM_THREAD_SANITIZER
+    // ThreadSanitizer does not model fences: an acquire read-modify-write of the same
+    // use count (weak_ptr::lock's compare-exchange) orders the same way, visibly to it.
+    (void)std::weak_ptr<Tile>(slot).lock();
+#else
     std::atomic_thread_fence(std::memory_order_acquire);
+#endif
   }
   return slot.get();
 }

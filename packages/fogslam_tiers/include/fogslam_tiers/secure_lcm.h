@@ -172,7 +172,13 @@ class SecureLcm {
                                                          const lcm::ReceiveBuffer* rbuf,
                                                          const std::string& ch, bool local) {
       T msg;
-      const int used = msg.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size));
+      int used = -1;
+      try {
+        used = msg.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size));
+      } catch (const std::exception&) {
+        // lcm-gen's decoders trust a string's length field: a forged one makes them
+        // throw (std::length_error, std::bad_alloc) instead of returning an error.
+      }
       if (used < 0 || static_cast<uint32_t>(used) != rbuf->data_size) {
         ++rejected_.undecodable;
         return;
