@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+#include <utility>
+#include <vector>
+
 namespace fogslam_rbpf {
 namespace {
 
@@ -38,6 +42,36 @@ TEST(SerializationTest, RoundTripSharesTilesFromTheStore) {
   EXPECT_EQ(path[1]->step, 4u);
   EXPECT_EQ(path[1]->timestamp, 11.0);
   EXPECT_EQ(SerializeParticle(q), bytes);  // stable
+}
+
+// The geometry a record states is checked before it is used: tile coordinates whose
+// cell indices would overflow an int, and more tile hashes than the bytes hold.
+TEST(SerializationTest, HostileGeometryIsAnError) {
+  const Particle p = MakeParticle();
+  const std::string bytes = SerializeParticle(p);
+  TileStore store;
+  AddTiles(p.map, &store);
+  const auto with_int = [&](size_t offset, int32_t v) {
+    std::string b = bytes;
+    std::memcpy(&b[offset], &v, sizeof(v));
+    return b;
+  };
+  // After magic (4), id (8), pose (24), log_weight (8), resolution (8): x0, y0, w, h.
+  for (const auto& [offset, value] : std::vector<std::pair<size_t, int32_t>>{
+           {52, -503316482}, {56, 1 << 30}, {60, 1 << 25}}) {
+    try {
+      DeserializeParticle(with_int(offset, value), store);
+      ADD_FAILURE() << "accepted " << value << " at " << offset;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("bad map geometry"), std::string::npos) << e.what();
+    }
+  }
+  try {
+    DeserializeParticle(with_int(64, 4000), store);  // 4000 x w hashes: far more than sent
+    ADD_FAILURE() << "accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("truncated at tile hash"), std::string::npos) << e.what();
+  }
 }
 
 TEST(SerializationTest, MalformedBytesAndMissingTilesAreErrors) {

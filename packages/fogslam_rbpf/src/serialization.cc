@@ -36,6 +36,7 @@ class Reader {
     return v;
   }
   bool AtEnd() const { return pos_ == s_.size(); }
+  size_t Remaining() const { return s_.size() - pos_; }
 
  private:
   const std::string& s_;
@@ -66,9 +67,18 @@ Header ReadHeader(Reader* r) {
   h.y0 = r->Get<int32_t>("tile_y0");
   h.w = r->Get<int32_t>("tiles_w");
   h.h = r->Get<int32_t>("tiles_h");
+  // Tile coordinates within +-2^24 keep every cell index (tile * kTileSize + offset) an
+  // int; the hashes that follow must be there before space is made for them.
+  constexpr int64_t kMaxTile = int64_t{1} << 24;
+  const auto inside = [&](int64_t t) { return t >= -kMaxTile && t <= kMaxTile; };
   if (h.w < 0 || h.h < 0 || static_cast<int64_t>(h.w) * h.h > (1LL << 26) ||
-      !(h.resolution > 0.0)) {
+      !(h.resolution > 0.0) || !inside(h.x0) || !inside(h.y0) ||
+      !inside(int64_t{h.x0} + h.w) || !inside(int64_t{h.y0} + h.h)) {
     throw std::runtime_error("particle bytes: bad map geometry");
+  }
+  if (static_cast<uint64_t>(h.w) * static_cast<uint64_t>(h.h) * 8 > r->Remaining()) {
+    throw std::runtime_error("particle bytes: truncated at tile hash (" +
+                             std::to_string(static_cast<int64_t>(h.w) * h.h) + " stated)");
   }
   h.hashes.resize(static_cast<size_t>(h.w) * h.h);
   for (auto& v : h.hashes) v = r->Get<uint64_t>("tile hash");
