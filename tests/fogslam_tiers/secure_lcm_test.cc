@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <set>
 
@@ -110,35 +111,51 @@ TEST_F(SecureLcmTest, ForgedTruncatedMistypedAndReplayedAreCounted) {
   // Authentic, then replayed twice.
   for (int i = 0; i < 3; ++i) robot_.raw().publish("SCAN", good_bytes.data(), good_bytes.size());
 
+  // The HMAC is checked on the wire bytes before decoding: the cut-short copy fails it
+  // (bad_hmac, as the forged one and the one signed for another channel); the heartbeat
+  // has another type's fingerprint (undecodable).
   ASSERT_TRUE(PumpUntil(robot_, edge_, [&] {
     const auto& r = edge_.rejected();
-    return r.bad_hmac >= 2 && r.undecodable >= 2 && r.replayed >= 2;
+    return r.bad_hmac >= 3 && r.undecodable >= 1 && r.replayed >= 2;
   }));
   EXPECT_EQ(received_, std::vector<int64_t>{4});
-  EXPECT_EQ(edge_.rejected().bad_hmac, 2);
-  EXPECT_EQ(edge_.rejected().undecodable, 2);
+  EXPECT_EQ(edge_.rejected().bad_hmac, 3);
+  EXPECT_EQ(edge_.rejected().undecodable, 1);
   EXPECT_EQ(edge_.rejected().replayed, 2);
 }
 
-// A string length of 0 or less (the sender's, here) makes LCM's generated decoder throw
-// instead of failing: the message is counted as undecodable and the receiver goes on.
-TEST_F(SecureLcmTest, ForgedStringLengthsAreUndecodableNotFatal) {
+// Length fields LCM's generated decoders trust (a string of length <= 0 makes them
+// throw, an array's count is allocated before it is read): a forged message is refused
+// by its HMAC before any decoding; an authentic one (signed on its bytes) is counted as
+// undecodable; either way the receiver goes on.
+TEST_F(SecureLcmTest, HostileLengthFieldsAreRefusedNotFatal) {
   MessageAuthenticator auth("secret");
   auto scan = Scan(6);
   scan.sender = "robot";
   scan.seq = 1;
   auth.Sign("SCAN", &scan);
   const auto good = MessageAuthenticator::EncodeMessage(scan);
+  const auto sign_bytes = [&](std::vector<uint8_t> b) {
+    std::fill(b.end() - 32, b.end(), 0);
+    const auto mac = auth.Compute("SCAN", b.data(), b.size());
+    std::copy(mac.begin(), mac.end(), b.end() - 32);
+    return b;
+  };
   // After the 8-byte fingerprint and the 8-byte utime: the sender's 4-byte length.
   for (const uint8_t top : {uint8_t{0x00}, uint8_t{0xff}}) {
     auto bytes = good;
     for (int i = 16; i < 20; ++i) bytes[i] = top;
-    robot_.raw().publish("SCAN", bytes.data(), bytes.size());
+    robot_.raw().publish("SCAN", bytes.data(), bytes.size());  // forged
+    bytes = sign_bytes(bytes);
+    robot_.raw().publish("SCAN", bytes.data(), bytes.size());  // authentic, malformed
   }
-  ASSERT_TRUE(PumpUntil(robot_, edge_, [&] { return edge_.rejected().undecodable >= 2; }));
+  ASSERT_TRUE(PumpUntil(robot_, edge_, [&] {
+    return edge_.rejected().bad_hmac >= 2 && edge_.rejected().undecodable >= 2;
+  }));
   robot_.raw().publish("SCAN", good.data(), good.size());
   ASSERT_TRUE(PumpUntil(robot_, edge_, [&] { return !received_.empty(); }));
   EXPECT_EQ(received_, std::vector<int64_t>{6});
+  EXPECT_EQ(edge_.rejected().bad_hmac, 2);
   EXPECT_EQ(edge_.rejected().undecodable, 2);
 }
 

@@ -88,6 +88,13 @@ TEST(ValidateTierConfig, ARobotWithAScanSourceNeedsNoLog) {
 }
 
 int Threads() {
+  // ThreadSanitizer's runtime starts a helper thread of its own when the process creates
+  // its first thread: have it started before anything is counted.
+  static const bool warmed_up = [] {
+    std::thread([] {}).join();
+    return true;
+  }();
+  (void)warmed_up;
   int n = 0;
   if (DIR* d = opendir("/proc/self/task")) {
     while (const dirent* e = readdir(d))

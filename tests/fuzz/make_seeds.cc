@@ -62,7 +62,6 @@ void WriteLcm(const std::filesystem::path& dir, int index, const char* name) {
   auth.Sign(channel, &msg);
   const std::string bytes = Str(fogslam_tiers::MessageAuthenticator::EncodeMessage(msg));
   Write(dir / (std::string(name) + "-signed"), static_cast<uint8_t>(index), bytes);
-  Write(dir / (std::string(name) + "-resign"), static_cast<uint8_t>(0x80 | index), bytes);
 }
 
 // Three odometry + laser pairs, the observation-only rawlog layout, 30 beams each.

@@ -48,6 +48,15 @@ std::array<uint8_t, 32> MessageAuthenticator::Compute(const std::string& channel
   return mac;
 }
 
+bool MessageAuthenticator::VerifyEncoded(const std::string& channel, const uint8_t* bytes,
+                                         size_t size) const {
+  if (size < 32) return false;
+  std::vector<uint8_t> copy(bytes, bytes + size);
+  std::memset(copy.data() + size - 32, 0, 32);
+  const auto mac = Compute(channel, copy.data(), copy.size());
+  return ConstantTimeEqual(mac.data(), bytes + size - 32, mac.size());
+}
+
 bool MessageAuthenticator::ConstantTimeEqual(const uint8_t* a, const uint8_t* b, size_t n) {
   return CRYPTO_memcmp(a, b, n) == 0;
 }
@@ -101,6 +110,12 @@ SecureLcm::SecureLcm(const SecureLcmOptions& options)
 
 double SecureLcm::Now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+bool SecureLcm::HasFingerprint(const uint8_t* bytes, uint64_t hash) {
+  uint64_t got = 0;
+  for (int i = 0; i < 8; ++i) got = got << 8 | bytes[i];
+  return got == hash;
 }
 
 std::string MessageSender(const lcm::ReceiveBuffer* rb) {

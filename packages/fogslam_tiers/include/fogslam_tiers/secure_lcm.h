@@ -52,6 +52,11 @@ class MessageAuthenticator {
     return ConstantTimeEqual(mac.data(), msg.hmac, mac.size());
   }
 
+  // True when the last 32 bytes of an encoded message are the HMAC of the rest (with
+  // those bytes zeroed) for channel: Verify on the wire bytes, without decoding them
+  // (so forged length fields never reach a decoder).
+  bool VerifyEncoded(const std::string& channel, const uint8_t* bytes, size_t size) const;
+
   template <typename T>
   static std::vector<uint8_t> EncodeMessage(const T& msg) {
     std::vector<uint8_t> bytes(msg.getEncodedSize());
@@ -72,8 +77,8 @@ std::string MessageSender(const lcm::ReceiveBuffer* rb);
 
 // Why incoming messages were refused, counted, never acted upon.
 struct RejectionCounters {
-  int64_t undecodable = 0;     // truncated, garbage, or the wrong type on a channel
-  int64_t bad_hmac = 0;        // forged, foreign key, or altered in flight
+  int64_t undecodable = 0;     // too short, another type on a channel, or garbage
+  int64_t bad_hmac = 0;        // forged, foreign key, altered or cut short in flight
   int64_t replayed = 0;        // a sequence number already seen from that sender on that channel
   int64_t injected_drops = 0;  // dropped on purpose by the loss injector (tests, testbed)
   int64_t Total() const { return undecodable + bad_hmac + replayed; }
@@ -171,20 +176,29 @@ class SecureLcm {
     sub->dispatch = [this, handler = std::move(handler)](Subscription* s,
                                                          const lcm::ReceiveBuffer* rbuf,
                                                          const std::string& ch, bool local) {
-      T msg;
-      int used = -1;
-      try {
-        used = msg.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size));
-      } catch (const std::exception&) {
-        // lcm-gen's decoders trust a string's length field: a forged one makes them
-        // throw (std::length_error, std::bad_alloc) instead of returning an error.
-      }
-      if (used < 0 || static_cast<uint32_t>(used) != rbuf->data_size) {
+      // The HMAC is checked on the wire bytes before anything is decoded: lcm-gen's
+      // decoders trust the length fields (an array's count is allocated before it is
+      // read; a string of length <= 0 throws), so only authentic bytes reach them, and a
+      // forged message costs one HMAC.
+      const auto* data = static_cast<const uint8_t*>(rbuf->data);
+      const size_t size = rbuf->data_size;
+      if (size < 8 + 32 || !HasFingerprint(data, static_cast<uint64_t>(T::getHash()))) {
         ++rejected_.undecodable;
         return;
       }
-      if (!auth_.Verify(ch, msg)) {
+      if (!auth_.VerifyEncoded(ch, data, size)) {
         ++rejected_.bad_hmac;
+        return;
+      }
+      T msg;
+      int used = -1;
+      try {
+        used = msg.decode(data, 0, static_cast<int>(size));
+      } catch (const std::exception&) {
+        // Authentic but malformed (a bad length field): as undecodable.
+      }
+      if (used < 0 || static_cast<uint32_t>(used) != size) {
+        ++rejected_.undecodable;
         return;
       }
       const bool fresh = Admit(ch, msg.sender, msg.seq);
@@ -246,6 +260,8 @@ class SecureLcm {
     bool far = false;  // on the far bus
   };
 
+  // True when bytes start with LCM's 8-byte big-endian type fingerprint `hash`.
+  static bool HasFingerprint(const uint8_t* bytes, uint64_t hash);
   static void OnRawNear(const lcm::ReceiveBuffer* rbuf, const std::string& channel,
                         Subscription* sub);
   static void OnRawFar(const lcm::ReceiveBuffer* rbuf, const std::string& channel,
