@@ -36,6 +36,15 @@ fogslam::scan_t Scan(int64_t step) {
   return s;
 }
 
+// The wire bytes of Scan(step) from "robot" with sequence number seq, signed for SCAN.
+std::vector<uint8_t> SignedScan(int64_t step, int64_t seq) {
+  auto s = Scan(step);
+  s.sender = "robot";
+  s.seq = seq;
+  MessageAuthenticator("secret").Sign("SCAN", &s);
+  return MessageAuthenticator::EncodeMessage(s);
+}
+
 // Pumps both ends until `done` or the deadline; returns done().
 template <typename Done>
 bool PumpUntil(SecureLcm& a, SecureLcm& b, Done done, double seconds = 5.0) {
@@ -130,11 +139,7 @@ TEST_F(SecureLcmTest, ForgedTruncatedMistypedAndReplayedAreCounted) {
 // undecodable; either way the receiver goes on.
 TEST_F(SecureLcmTest, HostileLengthFieldsAreRefusedNotFatal) {
   MessageAuthenticator auth("secret");
-  auto scan = Scan(6);
-  scan.sender = "robot";
-  scan.seq = 1;
-  auth.Sign("SCAN", &scan);
-  const auto good = MessageAuthenticator::EncodeMessage(scan);
+  const auto good = SignedScan(6, 1);
   const auto sign_bytes = [&](std::vector<uint8_t> b) {
     std::fill(b.end() - 32, b.end(), 0);
     const auto mac = auth.Compute("SCAN", b.data(), b.size());
@@ -164,14 +169,7 @@ TEST_F(SecureLcmTest, HostileLengthFieldsAreRefusedNotFatal) {
 // neither a replay of a message the edge saw nor one it never saw (captured elsewhere).
 // The new incarnation's own reordered messages still pass.
 TEST_F(SecureLcmTest, ANewIncarnationEndsThePreviousOne) {
-  MessageAuthenticator auth("secret");
-  const auto signed_scan = [&](int64_t step, int64_t seq) {
-    auto s = Scan(step);
-    s.sender = "robot";
-    s.seq = seq;
-    auth.Sign("SCAN", &s);
-    return MessageAuthenticator::EncodeMessage(s);
-  };
+  const auto signed_scan = SignedScan;
   const auto send = [&](const std::vector<uint8_t>& bytes) {
     robot_.raw().publish("SCAN", bytes.data(), bytes.size());
   };

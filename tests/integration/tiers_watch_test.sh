@@ -37,6 +37,9 @@ for f in "$dir"/run/tiers/*.pid; do
 done
 [ "$tiers" -ge 1 ] || fail "no running tier to look at"
 if grep -lF -f "$dir/run/tiers/key" "$dir"/run/tiers/*.conf; then fail "a tier config holds the key"; fi
+# Watch once the broker has decided (the first step is written), however slowly the
+# tiers start (a sanitized build).
+for _ in $(seq 2400); do [ -s "$dir/run/steps.jsonl" ] && break; sleep 0.05; done
 "$fogslam" monitor --lcm-url "$url" --key-file "$dir/run/tiers/key" --duration 2 --interval 0.5 \
   >"$dir/monitor.out" 2>&1 || true
 wait "$run" || { cat "$dir/run.out"; echo "FAIL: fogslam run failed"; exit 1; }
