@@ -57,8 +57,8 @@ TEST(SerializationTest, HostileGeometryIsAnError) {
     return b;
   };
   // After magic (4), id (8), pose (24), log_weight (8), resolution (8): x0, y0, w, h.
-  for (const auto& [offset, value] : std::vector<std::pair<size_t, int32_t>>{
-           {52, -503316482}, {56, 1 << 30}, {60, 1 << 25}}) {
+  for (const auto& [offset, value] :
+       std::vector<std::pair<size_t, int32_t>>{{52, -503316482}, {56, 1 << 30}, {60, 1 << 25}}) {
     try {
       DeserializeParticle(with_int(offset, value), store);
       ADD_FAILURE() << "accepted " << value << " at " << offset;
