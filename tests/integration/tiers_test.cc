@@ -545,9 +545,8 @@ TEST_F(TiersTest, ForgedTruncatedAndForeignMessagesAreDropped) {
   ExpectSameOutputs(Slam(), out);
   const std::string summary = ReadFile(out + "/summary.json");
   // The edge saw 40 messages signed with a foreign key and 20 truncated ones (loopback
-  // UDP may lose a few); none changed the run.
-  EXPECT_GE(JsonNumber(summary, "rejected_bad_hmac"), 30) << summary << " (sent " << sent << ")";
-  EXPECT_GE(JsonNumber(summary, "rejected_undecodable"), 10) << summary;
+  // UDP may lose a few), all refused by their HMAC before decoding; none changed the run.
+  EXPECT_GE(JsonNumber(summary, "rejected_bad_hmac"), 45) << summary << " (sent " << sent << ")";
 }
 
 TEST_F(TiersTest, CloudKilledMidRunIsReplacedAndRejoins) {
