@@ -88,7 +88,7 @@ TEST(ValidateTierConfig, ARobotWithAScanSourceNeedsNoLog) {
 }
 
 int Threads() {
-  // ThreadSanitizer's runtime starts a helper thread of its own when the process creates
+  // ThreadSanitizer's runtime starts a background thread of its own when the process creates
   // its first thread: have it started before anything is counted.
   static const bool warmed_up = [] {
     std::thread([] {}).join();
