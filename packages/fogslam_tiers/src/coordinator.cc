@@ -141,6 +141,11 @@ void Coordinator::OnResult(const fogslam::step_result_t& m) {
 
 void Coordinator::OnEnd(const fogslam::control_t& m) { end_step_ = m.step; }
 
+int64_t Coordinator::Held(const std::string& id) const {
+  auto s = split_.find(id);
+  return s == split_.end() ? 0 : s->second;
+}
+
 fogslam_offload::TierKind Coordinator::Kind(const std::string& id) const {
   auto it = workers_.find(id);
   const std::string role = it == workers_.end() ? "" : it->second.role;
@@ -180,8 +185,7 @@ fogslam_offload::Decision Coordinator::Decide(Trigger trigger,
     t.id = id;
     t.kind = Kind(id);
     t.hub = id == config_.edge_id;
-    auto s = split_.find(id);
-    t.held = s == split_.end() ? 0 : s->second;
+    t.held = Held(id);
     if (natural != nullptr) {
       auto it = natural->find(id);
       t.natural = it == natural->end() ? 0 : it->second;
@@ -425,8 +429,7 @@ std::vector<fogslam_offload::DriftedTier> Coordinator::ObserveStep(double block_
     t.id = id;
     t.kind = Kind(id);
     t.hub = id == config_.edge_id;
-    auto s = split_.find(id);
-    t.held = s == split_.end() ? 0 : s->second;
+    t.held = Held(id);
     auto r = results_.find(id);
     auto a = arrival_s_.find(id);
     if (r != results_.end() && a != arrival_s_.end() && r->second.num_results > 0) {

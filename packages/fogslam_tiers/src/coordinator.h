@@ -108,6 +108,8 @@ class Coordinator {
                                         const std::map<std::string, int64_t>& split);
   ReplayPricing Pricing() const;
   fogslam_offload::TierKind Kind(const std::string& id) const;
+  // Particles the current split gives tier `id` (0 when it has none).
+  int64_t Held(const std::string& id) const;
   void SendPlan(int64_t step, const std::vector<uint64_t>& child_ids,
                 const std::vector<uint64_t>& parent_ids, const std::vector<std::string>& dests);
   void Finish();
