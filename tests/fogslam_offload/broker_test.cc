@@ -674,6 +674,89 @@ TEST(BrokerEnergyTest, BatteryIsPacedOverTheStepsLeft) {
   EXPECT_DOUBLE_EQ(Make(o).StepBudgetJ(0, 11), 0.1);  // the tighter of the two
 }
 
+// The robot and one cloud: the cloud's price against the value of the time it saves.
+DecisionRequest RobotAndCloud() {
+  DecisionRequest q;
+  q.trigger = Trigger::kStart;
+  q.tiers = {Tier("robot", TierKind::kRobot, 0), Tier("cloud-1", TierKind::kCloud, 0)};
+  return q;
+}
+
+BrokerOptions Priced(double cloud_usd_per_cpu_s, double rho_usd_per_s) {
+  BrokerOptions o;
+  o.split_min_gain = 0.0;
+  o.robot_usd_per_j = 0.0;  // the robot's particles cost nothing in dollars
+  o.cloud_usd_per_cpu_s = cloud_usd_per_cpu_s;
+  o.rho = rho_usd_per_s;
+  return o;
+}
+
+TEST(BrokerPriceTest, ATierIsUsedOnlyWhenTheTimeItSavesIsWorthItsPrice) {
+  // 10 particles, robot 4 ms and cloud 1 ms a particle (the priors; a cloud particle costs
+  // 1 ms of CPU until measured). All on the robot the step takes about 40 ms; the cloud
+  // saves at most that, 0.04 s a step.
+  const int64_t n = 10;
+  // At $1 per second of makespan the saving is worth up to $0.04 a step. At $100 per
+  // CPU-second a cloud particle costs $0.1: more than all the time it could save.
+  const Decision dear = Make(Priced(100.0, 1.0), n).Decide(RobotAndCloud());
+  EXPECT_EQ(Count(dear, "cloud-1"), 0);
+  EXPECT_EQ(Count(dear, "robot"), n);
+  EXPECT_EQ(dear.cost, 0.0);
+  // At $0.001 per CPU-second a cloud particle costs $1e-6 and saves about 4 ms = $0.004.
+  const Decision cheap = Make(Priced(0.001, 1.0), n).Decide(RobotAndCloud());
+  EXPECT_GT(Count(cheap, "cloud-1"), 0);
+  EXPECT_LT(cheap.makespan_s, dear.makespan_s);
+  EXPECT_NEAR(cheap.cost, 0.001 * 0.001 * static_cast<double>(Count(cheap, "cloud-1")), 1e-15);
+  // Every term in dollars: price x CPU-seconds + (USD/s) x s.
+  EXPECT_NEAR(cheap.objective, cheap.cost + 1.0 * cheap.makespan_s, 1e-12);
+  // The same price against a second worth less: the saving no longer pays for it.
+  const Decision slow = Make(Priced(0.001, 1e-6), n).Decide(RobotAndCloud());
+  EXPECT_EQ(Count(slow, "cloud-1"), 0);
+}
+
+TEST(BrokerPriceTest, MoreValueOnTimeNeverUsesTheCloudLess) {
+  int64_t last = -1;
+  for (double rho : {1e-9, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-1, 10.0}) {
+    const Decision d = Make(Priced(0.085 / 2 / 3600, rho), 60).Decide(RobotAndCloud());
+    EXPECT_GE(Count(d, "cloud-1"), last) << rho;
+    last = Count(d, "cloud-1");
+  }
+  EXPECT_GT(last, 0);
+}
+
+TEST(BrokerPriceTest, TheRobotsEnergyIsPricedPerJoule) {
+  // Er = 22 W x 4 ms = 0.088 J a particle until measured. At $10 per J a robot particle
+  // costs $0.88, above the $0.04 the whole step could be worth at $1/s: none stays on it.
+  BrokerOptions o = Priced(0.001, 1.0);
+  o.robot_usd_per_j = 10.0;
+  const Decision d = Make(o, 10).Decide(RobotAndCloud());
+  EXPECT_EQ(Count(d, "robot"), 0);
+  EXPECT_EQ(Count(d, "cloud-1"), 10);
+}
+
+TEST(BrokerPriceTest, AStepsPriceIsTheWorkersCpuAndTheRobotsEnergy) {
+  BrokerOptions o;
+  o.edge_usd_per_cpu_s = 2e-5;
+  o.cloud_usd_per_cpu_s = 1e-5;
+  o.robot_usd_per_j = 5e-8;
+  Broker b = Make(o);
+  StepObservation s;
+  s.step = 3;
+  s.scan_bytes = kScanBytes;
+  s.wall_s = 0.05;
+  TierStep robot = Step("robot", TierKind::kRobot, 5, 0.004);
+  robot.cpu_s = 0.018;
+  TierStep edge = Step("edge", TierKind::kEdge, 5, 0.002);
+  edge.cpu_s = 0.011;
+  TierStep cloud = Step("cloud-1", TierKind::kCloud, 10, 0.001);
+  cloud.cpu_s = 0.02;
+  s.tiers = {robot, edge, cloud};
+  b.ObserveStep(s);
+  const double want = 2e-5 * 0.011 + 1e-5 * 0.02 + 5e-8 * b.last_robot_energy().total_j();
+  EXPECT_NEAR(b.last_price_usd(), want, 1e-15);
+  EXPECT_NEAR(b.counters().price_usd, want, 1e-15);
+}
+
 TEST(BrokerOptionsTest, OneRowPerKeyDrivesValidationTextAndReference) {
   std::set<std::string> keys;
   const BrokerOptions defaults;

@@ -211,15 +211,15 @@ TEST(TierConfig, BrokerInputsAreKeysWithTheOldDefaults) {
   EXPECT_EQ(d.broker.prior_robot_particle_s, 0.004);
   EXPECT_EQ(d.broker.prior_edge_particle_s, 0.002);
   EXPECT_EQ(d.broker.prior_cloud_particle_s, 0.001);
-  EXPECT_EQ(d.broker.rho, 1000.0);
+  EXPECT_EQ(d.broker.rho, 0.01);
   EXPECT_EQ(d.broker.deadline_s, 1e6);
   EXPECT_EQ(d.broker.migration_bytes_prior, 20000.0);
   fogslam_test::TempDir dir;
-  std::ofstream(dir / "edge.conf") << TierConfigToText(Valid()) << "edge_cost = 0.25\n"
+  std::ofstream(dir / "edge.conf") << TierConfigToText(Valid()) << "edge_usd_per_cpu_s = 0.25\n"
                                    << "prior_cloud_particle_s = 0.0125\nbroker_rho = 7\n"
                                    << "broker_deadline_s = 0.5\nscan_bytes = 1234\n";
   const TierConfig c = LoadTierConfig(dir / "edge.conf");
-  EXPECT_EQ(c.broker.edge_cost, 0.25);
+  EXPECT_EQ(c.broker.edge_usd_per_cpu_s, 0.25);
   EXPECT_EQ(c.broker.prior_cloud_particle_s, 0.0125);
   EXPECT_EQ(c.broker.rho, 7.0);
   EXPECT_EQ(c.broker.deadline_s, 0.5);
@@ -227,11 +227,11 @@ TEST(TierConfig, BrokerInputsAreKeysWithTheOldDefaults) {
   EXPECT_EQ(TierConfigToText(LoadTierConfig(dir / "edge.conf")), TierConfigToText(c));
   TierConfig bad = Valid();
   bad.broker.prior_edge_particle_s = 0.0;
-  bad.broker.cloud_cost = -1.0;
+  bad.broker.cloud_usd_per_cpu_s = -1.0;
   const auto e = bad.Validate();
   ASSERT_EQ(e.size(), 2u);
   EXPECT_EQ(e[0].rfind("prior_edge_particle_s: must be > 0", 0), 0u) << e[0];
-  EXPECT_EQ(e[1].rfind("cloud_cost: must be >= 0", 0), 0u) << e[1];
+  EXPECT_EQ(e[1].rfind("cloud_usd_per_cpu_s: must be >= 0", 0), 0u) << e[1];
   std::ofstream(dir / "bad.conf") << TierConfigToText(Valid()) << "broker_rho = fast\n";
   try {
     LoadTierConfig(dir / "bad.conf");

@@ -238,6 +238,17 @@ void Broker::ObserveEnergy(const StepObservation& step) {
     mean(&robot_cpu_per_particle_s_, robot->cpu_s / n);
     mean(&robot_result_bytes_per_particle_, result_bytes / n);
   }
+  // The step's price: every worker's CPU seconds at its tier's price, the robot's energy
+  // at the price of energy; and each worker's CPU seconds per particle, which prices its
+  // particles in the model.
+  last_price_usd_ = options_.robot_usd_per_j * e.total_j();
+  for (const TierStep& t : step.tiers) {
+    if (t.kind == TierKind::kRobot || !t.reported) continue;
+    last_price_usd_ += TierPrice(t.kind) * t.cpu_s;
+    if (t.particles > 0 && t.cpu_s > 0.0)
+      mean(&cpu_per_particle_s_[t.id], t.cpu_s / static_cast<double>(t.particles));
+  }
+  counters_.price_usd += last_price_usd_;
   mean(&robot_radio_j_, options_.radio_tx_j_per_byte * (step.robot_tx_bytes - result_bytes) +
                             options_.radio_rx_j_per_byte * step.robot_rx_bytes);
   // How much longer the steps run than the model says of the split in force: the idle
@@ -361,6 +372,8 @@ OffloadInputs Broker::Inputs(const DecisionRequest& request) {
     in.robot.energy_per_particle_j =
         options_.robot_active_power_w * cpu_s +
         options_.radio_tx_j_per_byte * robot_result_bytes_per_particle_;
+    in.robot.energy_price = options_.robot_usd_per_j;
+    robot_er_j_ = in.robot.energy_per_particle_j;
     in.robot.comm_energy_j = 0.0;  // an offloaded particle costs the robot no bytes of its own
     in.robot.energy_factor = 0.0;
     // A static split is the policy's alone: only an adaptive one is held to the budget.
@@ -380,8 +393,12 @@ OffloadInputs Broker::Inputs(const DecisionRequest& request) {
     wi.send_s = options_.scan_bytes / re + (cloud ? options_.scan_bytes / ec : 0.0);
     wi.return_s = options_.update_bytes / re + (cloud ? options_.update_bytes / ec : 0.0);
     if (per_step()) FillFromMeasured(Measured(t.id, t.kind, t.hub), &wi);
-    wi.cost = cloud ? options_.cloud_cost : options_.edge_cost;
-    wi.cost_weight = cloud ? options_.cloud_cost_weight : options_.edge_cost_weight;
+    // Its price per particle: the CPU seconds a particle costs it (measured; its process
+    // time until then) at its price per CPU-second.
+    auto cpu = cpu_per_particle_s_.find(t.id);
+    wi.cost = TierPrice(t.kind) *
+              (cpu != cpu_per_particle_s_.end() ? cpu->second : wi.process_s);
+    wi.cost_weight = 1.0;
     in.workers.push_back(wi);
   }
   return in;
@@ -607,6 +624,12 @@ void Broker::GateDrift(const DecisionRequest& request, Decision* d) {
   }
 }
 
+double Broker::TierPrice(TierKind kind) const {
+  return kind == TierKind::kCloud ? options_.cloud_usd_per_cpu_s
+         : kind == TierKind::kEdge ? options_.edge_usd_per_cpu_s
+                                   : 0.0;
+}
+
 bool Broker::EnergyApplies(const Model& model) const {
   return AdaptsToEstimates() && model.tiers[0].available && options_.robot_idle_power_w > 0.0 &&
          budget_in_force_j_ < 1e8;
@@ -620,7 +643,7 @@ double Broker::HeldEnergyJ(const DecisionRequest& request, const Model& model,
                            const Decision& d) const {
   const int robot = ModelOrder(request)[0];
   const double x1 = robot < 0 ? 0.0 : static_cast<double>(request.tiers[robot].held);
-  return x1 * model.tiers[0].cost + options_.robot_idle_power_w * WallRatio() * d.from_makespan_s +
+  return x1 * robot_er_j_ + options_.robot_idle_power_w * WallRatio() * d.from_makespan_s +
          robot_radio_j_;
 }
 
@@ -630,14 +653,14 @@ double Broker::MovedEnergyJ(const DecisionRequest& request, const Model& model,
   double x1 = 0.0;
   for (const TierShare& t : d.split)
     if (robot >= 0 && t.id == request.tiers[robot].id) x1 = static_cast<double>(t.particles);
-  return x1 * model.tiers[0].cost +
+  return x1 * robot_er_j_ +
          options_.robot_idle_power_w * WallRatio() * (d.makespan_s + d.migration_s) +
          robot_radio_j_;
 }
 
 double Broker::SplitEnergyJ(const Model& model, const SolveResult& r) const {
   if (r.x.empty()) return 0.0;
-  return static_cast<double>(r.x[0]) * model.tiers[0].cost +
+  return static_cast<double>(r.x[0]) * robot_er_j_ +
          options_.robot_idle_power_w * WallRatio() * r.makespan_s + robot_radio_j_;
 }
 
@@ -678,7 +701,7 @@ SolveResult Broker::SolveWithinEnergy(const Model& model, const Migration* mig, 
   // solves is the optimum under the constraint.
   if (!EnergyApplies(model) || (r.status != SolveStatus::kInfeasible && WithinEnergy(model, r)))
     return r;
-  const double er = model.tiers[0].cost;
+  const double er = robot_er_j_;
   const double per_s = options_.robot_idle_power_w * WallRatio();
   const int64_t cap = TierCapacity(model, 0);
   SolveResult best;

@@ -186,6 +186,9 @@ std::string OffloadInputs::Validate() const {
   if (!(err = CheckNonNegative("robot.comm_energy_j", robot.comm_energy_j)).empty()) return err;
   if (!(err = CheckNonNegative("robot.energy_factor", robot.energy_factor)).empty()) return err;
   if (!(err = CheckNonNegative("robot.energy_budget_j", robot.energy_budget_j)).empty()) return err;
+  if (!(err = CheckNonNegative("robot.energy_price", robot.energy_price)).empty()) return err;
+  if (!std::isfinite(robot.energy_price * robot.energy_per_particle_j))
+    return "robot.energy_price * energy_per_particle_j overflows";
   if (!(err = CheckNonNegative("robot.step_send_s", robot.step_send_s)).empty()) return err;
   if (!(err = CheckNonNegative("robot.step_return_s", robot.step_return_s)).empty()) return err;
   if (!(err = CheckNonNegative("robot.step_overhead_s", robot.step_overhead_s)).empty()) return err;
@@ -208,7 +211,7 @@ std::string OffloadInputs::Validate() const {
     if (!(err = CheckNonNegative(p + "cost", w.cost)).empty()) return err;
     if (!(err = CheckNonNegative(p + "cost_weight", w.cost_weight)).empty()) return err;
     const double t = w.process_s + w.send_s + w.return_s;
-    const double c = robot.comm_energy_j + w.cost_weight * w.cost;
+    const double c = robot.energy_price * robot.comm_energy_j + w.cost_weight * w.cost;
     if (!std::isfinite(t)) return p + "process_s + send_s + return_s overflows";
     if (!std::isfinite(c)) return p + "comm_energy_j + cost_weight * cost overflows";
   }
@@ -268,7 +271,8 @@ Model BuildModel(const OffloadInputs& inputs) {
   robot.fixed_s =
       inputs.robot.step_send_s + inputs.robot.step_return_s + inputs.robot.step_overhead_s;
   robot.serial_s = inputs.robot.step_serial_s;
-  robot.cost = inputs.robot.energy_per_particle_j;
+  const double joule = inputs.robot.energy_price;  // objective units per J (1: the paper)
+  robot.cost = joule * inputs.robot.energy_per_particle_j;
   robot.available = inputs.robot.available;
   const double ethr = inputs.robot.energy_budget_j;
   robot.budgets = {{"x1*omega <= Ethr", inputs.robot.energy_factor, ethr},
@@ -284,8 +288,8 @@ Model BuildModel(const OffloadInputs& inputs) {
     // F_k: what a step costs the tier once, whatever its count (the extension).
     t.fixed_s = w.step_send_s + w.step_return_s + w.step_overhead_s;
     t.serial_s = w.step_serial_s;
-    // We = Eo + alpha*Ce; Wc = Eo + beta*Cc.
-    t.cost = inputs.robot.comm_energy_j + w.cost_weight * w.cost;
+    // We = Eo + alpha*Ce; Wc = Eo + beta*Cc (Eo priced per J).
+    t.cost = joule * inputs.robot.comm_energy_j + w.cost_weight * w.cost;
     t.available = w.available;
     m.tiers.push_back(t);
   }

@@ -348,6 +348,7 @@ void Coordinator::CompleteStep() {
     line.Add("link_s", link);
   }
   line.Add("robot_energy_j", broker_.last_robot_energy().total_j());
+  line.Add("price_usd", broker_.last_price_usd());
   const bool may_move = broker_.AdaptsToEstimates() && !finishing_ && step_ != end_step_;
   if (d.resample) {
     Resample(d, missing, &line);

@@ -248,6 +248,7 @@ void AddBrokerSummary(const fogslam_offload::Broker& broker, fogslam_io::JsonObj
       .Add("min_particles", static_cast<int64_t>(o.min_particles))
       .Add("degraded_decisions", c.degraded_decisions)
       .Add("robot_energy_j", c.robot_energy_j)
+      .Add("price_usd", c.price_usd)
       .Add("robot_energy_budget_j", o.robot_energy_budget_j)
       .Add("robot_over_budget_steps", c.over_budget_steps)
       .Add("budget_decisions", c.budget_decisions);

@@ -176,6 +176,7 @@ struct BrokerCounters {
   int budget_decisions = 0;     // re-decisions because a step broke the robot's energy budget
   int over_budget_steps = 0;    // steps whose robot energy exceeded the budget in force
   double robot_energy_j = 0.0;  // the run's total
+  double price_usd = 0.0;       // the run's price: the tiers' CPU and the robot's energy
 };
 
 // Links and transport the broker prices (from the tier configuration).
@@ -210,6 +211,9 @@ class Broker {
   // The robot's energy in the last observed step, and whether it broke the budget while
   // the robot held particles (the coordinator then re-decides with kBudget).
   const RobotEnergy& last_robot_energy() const { return last_energy_; }
+  // The last observed step's price (USD): each worker's CPU seconds at its tier's price
+  // per CPU-second, plus the robot's energy at robot_usd_per_j.
+  double last_price_usd() const { return last_price_usd_; }
   bool over_budget() const { return over_budget_; }
   // The robot's energy budget for the next step: robot_energy_budget_j, or the battery
   // left over the steps left when that is less (J).
@@ -282,6 +286,10 @@ class Broker {
   // particle, and the per-step part (idle power x wall + the scan and update radio).
   double robot_cpu_per_particle_s_ = 0.0, robot_result_bytes_per_particle_ = 0.0;
   double robot_radio_j_ = 0.0;  // the radio's per-step part (scan, update)
+  double robot_er_j_ = 0.0;     // Er of the model being solved (J per particle)
+  std::map<std::string, double> cpu_per_particle_s_;  // each worker's, measured
+  double last_price_usd_ = 0.0;
+  double TierPrice(TierKind kind) const;  // USD per CPU-second
   double wall_ratio_ = 0.0;     // measured step wall time / modelled makespan (0: none)
   double WallRatio() const { return wall_ratio_ > 0.0 ? wall_ratio_ : 1.0; }
   double in_force_makespan_s_ = 0.0;  // the modelled makespan of the split in force

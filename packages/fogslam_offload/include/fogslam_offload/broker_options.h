@@ -33,11 +33,15 @@ struct BrokerOptions {
   double robot_energy_budget_j = 1e9;  // Ethr, per step (1e9: no limit)
   double robot_battery_j = 0.0;        // over the run, paced per step when the run's
                                        // length is known (0: none)
-  double edge_cost = 0.001;            // Ce per particle
-  double cloud_cost = 0.0005;          // Cc per particle
-  double edge_cost_weight = 1.0;       // alpha
-  double cloud_cost_weight = 1.0;      // beta
-  double rho = 1000.0;                 // cost units per s of makespan
+  // The objective in US dollars per step (docs/offload.md "Price"): each tier's particles
+  // at its price per CPU-second times their measured CPU seconds, the robot's energy at
+  // its price per J, and rho per second of makespan. Defaults: AWS EC2 on-demand Linux,
+  // us-east-1, c6i.large, $0.085/h for 2 vCPU; the US average residential electricity
+  // price of 2023 (EIA, 16.0 cents/kWh).
+  double edge_usd_per_cpu_s = 0.085 / 2.0 / 3600.0;
+  double cloud_usd_per_cpu_s = 0.085 / 2.0 / 3600.0;
+  double robot_usd_per_j = 0.16 / 3.6e6;
+  double rho = 0.01;  // USD per s of makespan ($36/h)
   double deadline_s = 1e6;             // Tres on every tier (1e6: no limit)
   // X_min: when no split of the run's particles meets the deadline, the largest count
   // down to this one that does (0: the count never changes; docs/offload.md "Degradation").

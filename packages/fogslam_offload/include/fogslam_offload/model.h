@@ -66,7 +66,8 @@ enum class TierKind { kRobot, kEdge, kCloud };
 const char* TierKindName(TierKind kind);
 
 // The robot itself. Its time per particle is robot_process_s; its cost per particle is
-// energy_per_particle_j; its count x is limited by x*energy_factor, x*energy_per_particle_j
+// energy_price * energy_per_particle_j (energy_price 1 in the paper, whose objective adds
+// joules to its cost units; the broker's is USD per J); its count x is limited by x*energy_factor, x*energy_per_particle_j
 // and x*comm_energy_j <= energy_budget_j (the paper's three energy constraints).
 struct RobotInputs {
   double process_s = 0.0;  // Pr
@@ -81,12 +82,16 @@ struct RobotInputs {
   double comm_energy_j = 0.0;          // Eo
   double energy_factor = 0.0;          // omega
   double energy_budget_j = 0.0;        // Ethr
+  // What one J of the robot's energy costs in the objective's units (the paper: 1). It
+  // weighs Er and Eo in W; the energy constraints keep J.
+  double energy_price = 1.0;
   bool available = true;
 };
 
 // One edge or cloud worker. Its time per particle is process_s + send_s + return_s (the
 // paper's Te or Tc: send_s = Ore for the edge, Ore + Oec for the cloud; return_s = Ler or
-// Lce + Ler), its cost per particle comm_energy_j + cost_weight * cost (We or Wc). Its
+// Lce + Ler), its cost per particle energy_price * comm_energy_j + cost_weight * cost (We or
+// Wc). Its
 // fixed time per step when it holds particles is step_send_s + step_return_s +
 // step_overhead_s (the extension; all 0 in the paper).
 struct WorkerInputs {
