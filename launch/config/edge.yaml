@@ -13,7 +13,7 @@ tier:
   join_wait_s: 10.0
   robot_edge_mbps: 100.0
   edge_cloud_mbps: 15.0
-  deadline_s: 1.0
+  broker_deadline_s: 1.0         # Tres: the broker's deadline and the miss count's
 # The broker policy's own options, under its lookup name (costmap's convention).
 fogslam_offload/Ilp:
   node_limit: 1000000

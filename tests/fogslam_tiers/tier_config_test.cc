@@ -212,7 +212,7 @@ TEST(TierConfig, BrokerInputsAreKeysWithTheOldDefaults) {
   EXPECT_EQ(d.broker.prior_edge_particle_s, 0.002);
   EXPECT_EQ(d.broker.prior_cloud_particle_s, 0.001);
   EXPECT_EQ(d.broker.rho, 0.01);
-  EXPECT_EQ(d.broker.deadline_s, 1e6);
+  EXPECT_EQ(d.broker.deadline_s, 1e6);  // Tres, also the miss count's: one key
   EXPECT_EQ(d.broker.migration_bytes_prior, 20000.0);
   fogslam_test::TempDir dir;
   std::ofstream(dir / "edge.conf") << TierConfigToText(Valid()) << "edge_usd_per_cpu_s = 0.25\n"

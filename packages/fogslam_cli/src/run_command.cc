@@ -101,8 +101,6 @@ void ApplyLinks(const std::string& path, fogslam_tiers::TierConfig* base,
       base->retransmit_after_s = num();
     else if (k == "join_wait_s")
       base->join_wait_s = num();
-    else if (k == "deadline_s")
-      base->deadline_s = num();
     else if (k == "migrate_by_replay")
       base->migrate_by_replay = num() != 0.0;
     else if (k == "replay_recompute")
@@ -211,7 +209,7 @@ int RunRun(int argc, char** argv, int first) {
       "link settings, 'key = value' lines: url (robot-edge link), edge_cloud_url "
       "(the same as url: one bus), robot_edge_mbps, edge_cloud_mbps, "
       "drop_probability, cloud_drop_probability, heartbeat_period_s, "
-      "loss_timeout_s, retransmit_after_s, join_wait_s, deadline_s, migrate_by_replay (1: "
+      "loss_timeout_s, retransmit_after_s, join_wait_s, migrate_by_replay (1: "
       "migrations as trajectories rebuilt from scans), replay_recompute (1: the receiver "
       "recomputes the steps, only ids travel; 0, the default: the poses travel), "
       "and any broker key (docs/offload.md), e.g. broker_split_min_gain, broker_end_horizon");
@@ -221,7 +219,7 @@ int RunRun(int argc, char** argv, int first) {
   bool realtime = false;
   flags.AddBool("realtime", &realtime,
                 "the robot sends each scan at its recorded time (default: as fast as the "
-                "pipeline allows); a step slower than deadline_s counts as a miss");
+                "pipeline allows); a step slower than broker_deadline_s counts as a miss");
   bool no_progress = false;
   flags.AddBool("no-progress", &no_progress,
                 "no progress bar (by default one is drawn on stderr when it is a terminal: "

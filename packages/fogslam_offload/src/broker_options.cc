@@ -112,7 +112,7 @@ const std::vector<OptionField>& BrokerOptionFields() {
       NonNegative("broker_rho", "USD/s", &O::rho,
                   "rho, the value of a second of makespan per step"),
       Positive("broker_deadline_s", "s", &O::deadline_s,
-               "Tres: every tier's step within this (1e6: no limit)"),
+               "Tres: every tier's step within this, and a step slower than this is a deadline miss (1e6: no limit)"),
       Int("min_particles", "particles", &O::min_particles, 100000.0,
           "X_min: no split meets Tres: the largest count down to this that does (0: the "
           "count never changes; at most the run's particles)"),

@@ -229,8 +229,6 @@ ParamTable TierTable(fogslam_tiers::TierConfig* c) {
               "(edge) robot-edge bandwidth prior for the broker");
   t.AddDouble("edge_cloud_mbps", &c->edge_cloud_mbps, "Mbit/s",
               "(edge) edge-cloud bandwidth prior for the broker");
-  t.AddDouble("deadline_s", &c->deadline_s, "s",
-              "(edge) a step slower than this is a deadline miss");
   t.AddBool("measure_full_map", &c->measure_full_map, "",
             "(edge) compute full_map_bytes_equivalent in summary.json");
   t.AddBool("edge_async_step", &c->edge_async_step, "",

@@ -317,7 +317,7 @@ void Coordinator::CompleteStep() {
     d = fogslam_rbpf::DecideResampling(lw, options_, seed, static_cast<uint64_t>(step_), missing);
   last_neff_ = d.neff;
   const double block_s = Now() - gather_.forward_s();
-  if (block_s > config_.deadline_s) ++deadline_misses_;
+  if (block_s > config_.broker.deadline_s) ++deadline_misses_;  // Tres, the broker's
   const fogslam::location_update_t up =
       LocationUpdate(scan, *slot_results[d.best], lw, slot_results, d.neff);
   for (const auto& [id, w] : roster_.workers())

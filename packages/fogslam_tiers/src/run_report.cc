@@ -41,7 +41,6 @@ void WriteRunReport(const TierConfig& config, const RunReport& r,
       .Add("history_scans_resent", r.history_scans_resent)
       .Add("history_bytes_resent", r.history_bytes_resent)
       .Add("history_scans_unavailable", r.history_scans_unavailable)
-      .Add("deadline_s", config.deadline_s)
       .Add("deadline_misses", r.deadline_misses)
       .Add("run_steps_announced", r.run_steps_announced)
       .Add("tiers_lost", r.tiers_lost)

@@ -96,7 +96,6 @@ std::vector<std::string> TierConfig::Validate() const {
   if (!(join_wait_s >= 0.0)) e.push_back("join_wait_s: must be >= 0");
   if (!(robot_edge_mbps > 0.0)) e.push_back("robot_edge_mbps: must be > 0");
   if (!(edge_cloud_mbps > 0.0)) e.push_back("edge_cloud_mbps: must be > 0");
-  if (!(deadline_s > 0.0)) e.push_back("deadline_s: must be > 0");
   if (!(exit_after_s >= 0.0)) e.push_back("exit_after_s: must be >= 0");
   for (const auto& b : broker.Validate()) e.push_back(b);
   if (broker.min_particles > particles) {
@@ -203,8 +202,6 @@ TierConfig LoadTierConfig(const std::string& path) {
       dbl(&c.robot_edge_mbps);
     else if (k == "edge_cloud_mbps")
       dbl(&c.edge_cloud_mbps);
-    else if (k == "deadline_s")
-      dbl(&c.deadline_s);
     else if (k == "realtime") {
       if (v == "true" || v == "1")
         c.realtime = true;
@@ -277,7 +274,6 @@ std::string TierConfigToText(const TierConfig& c) {
     << "\nparticles = " << c.particles << "\npolicy = " << c.policy << "\nout_dir = " << c.out_dir
     << "\nworkers = " << Join(c.workers) << "\njoin_wait_s = " << c.join_wait_s
     << "\nrobot_edge_mbps = " << c.robot_edge_mbps << "\nedge_cloud_mbps = " << c.edge_cloud_mbps
-    << "\ndeadline_s = " << c.deadline_s
     << "\nmeasure_full_map = " << (c.measure_full_map ? "true" : "false")
     << "\nexit_after_s = " << c.exit_after_s
     << "\nedge_async_step = " << (c.edge_async_step ? "true" : "false")

@@ -45,7 +45,6 @@ struct TierConfig {
   double join_wait_s = 3.0;          // join_wait_s: wait at start for every worker
   double robot_edge_mbps = 100.0;    // robot_edge_mbps: link bandwidth for the broker
   double edge_cloud_mbps = 15.0;     // edge_cloud_mbps
-  double deadline_s = 1.0;           // deadline_s: Tres, a step slower than this is a miss
   bool measure_full_map = true;      // measure_full_map: compute full_map_bytes_equivalent
   // edge_async_step: (edge) the edge's own worker steps on a thread of its own, so the
   // coordinator takes the other tiers' results in (and times them) meanwhile.
