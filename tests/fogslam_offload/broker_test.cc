@@ -115,12 +115,14 @@ TEST(BrokerTest, StartDecisionPlacesEveryParticleOnTheSolversSplit) {
 TEST(BrokerTest, OneTierRuleTakesTheBestSingleTierBelowTheGain) {
   // At 10 particles a split over tiers is modelled only a little faster than the cloud
   // alone; split_min_gain decides it through the model's priced one-tier split.
+  // Without prices the split's gain is its time gain.
   BrokerOptions off;
   off.split_min_gain = 0.0;
+  off.edge_usd_per_cpu_s = off.cloud_usd_per_cpu_s = off.robot_usd_per_j = 0.0;
   Broker a = Make(off, 10);
   const Decision split = a.Decide(Request(Trigger::kStart, -1, 0, 0, 0));
   ASSERT_GE(UsedTiers(split), 2);
-  BrokerOptions on;
+  BrokerOptions on = off;
   on.split_min_gain = 0.5;
   Broker b = Make(on, 10);
   const Decision one = b.Decide(Request(Trigger::kStart, -1, 0, 0, 0));
@@ -722,6 +724,20 @@ TEST(BrokerPriceTest, MoreValueOnTimeNeverUsesTheCloudLess) {
     last = Count(d, "cloud-1");
   }
   EXPECT_GT(last, 0);
+}
+
+TEST(BrokerPriceTest, TheOneTierRuleComparesObjectivesNotTimes) {
+  // Time is almost worthless (1e-8 USD/s) and Tres = 100 ms holds at most 24 of the 60
+  // particles on the robot (4 ms each): the cheapest split keeps 24 there and pays the
+  // cloud for the rest. Cloud-only is faster, but dearer by far more than split_min_gain
+  // of its time is worth: the rule keeps the split.
+  BrokerOptions o = Priced(0.085 / 2 / 3600, 1e-8);
+  o.deadline_s = 0.1;
+  o.split_min_gain = 0.05;
+  const Decision d = Make(o, 60).Decide(RobotAndCloud());
+  EXPECT_FALSE(d.Has(Rule::kOneTier));
+  EXPECT_GT(Count(d, "robot"), 0);
+  EXPECT_GT(Count(d, "cloud-1"), 0);
 }
 
 TEST(BrokerPriceTest, TheRobotsEnergyIsPricedPerJoule) {

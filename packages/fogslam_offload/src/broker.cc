@@ -489,9 +489,12 @@ void Broker::HoldUntilMeasured(const DecisionRequest& request, const Migration& 
 void Broker::OneTier(const DecisionRequest& request, const Model& model, const Migration* mig,
                      SolveResult* r, Decision* d) {
   // A split over several tiers only for a clear modelled gain over the best one-tier
-  // split: it waits each step for the slowest of its tiers, whose step times jitter.
-  if (!AdaptsToEstimates() || options_.split_min_gain <= 0.0 || r->x.empty() ||
-      r->particles != count_)
+  // split: it waits each step for the slowest of its tiers, whose step times jitter. A
+  // term of the model: a split over two or more tiers is charged rho x split_min_gain x
+  // the best one-tier split's time. That charge is the same for every such split, so the
+  // optimum with it is the solver's split or the best one-tier split, whichever is less.
+  if (!AdaptsToEstimates() || options_.split_min_gain <= 0.0 || model.rho <= 0.0 ||
+      r->x.empty() || r->particles != count_)
     return;
   int used = 0;
   for (const int64_t v : r->x) used += v > 0 ? 1 : 0;
@@ -520,9 +523,11 @@ void Broker::OneTier(const DecisionRequest& request, const Model& model, const M
     if (!WithinEnergy(model, one)) continue;  // one tier must keep the robot's budget too
     if (best.x.empty() || one.objective < best.objective) best = one;
   }
+  if (best.x.empty()) return;
   const double one_s = best.makespan_s + best.migration_s;
-  const double gain = one_s - (r->makespan_s + r->migration_s);
-  if (best.x.empty() || gain >= options_.split_min_gain * one_s) return;
+  // The split's gain in seconds of makespan's worth (its price difference included).
+  const double gain = (best.objective - r->objective) / model.rho;
+  if (gain >= options_.split_min_gain * one_s) return;
   ++counters_.one_tier_kept;
   d->rules.push_back(Rule::kOneTier);
   d->one_tier_s = one_s;
@@ -536,7 +541,11 @@ void Broker::Finish(const DecisionRequest& request, const Model& model, const Mi
   d->from_makespan_s = mig == nullptr ? 0.0 : SplitMakespan(model, mig->current);
   d->makespan_s = r.x.empty() ? 0.0 : r.makespan_s;
   d->migration_s = r.x.empty() ? 0.0 : r.migration_s;
+  // The gain of moving, in seconds of makespan's worth: the time saved plus the price
+  // saved over rho (at rho 0, the time saved alone).
   d->drift_gain_s = d->from_makespan_s - (d->makespan_s + d->migration_s);
+  if (mig != nullptr && !r.x.empty() && model.rho > 0.0)
+    d->drift_gain_s += (SplitCost(model, mig->current) - r.cost) / model.rho;
   if (r.x.empty() || r.particles != count_) {  // e.g. static_cloud, cloud lost
     d->rules.push_back(Rule::kFallback);
     r = fallback_->Decide(model, mig);

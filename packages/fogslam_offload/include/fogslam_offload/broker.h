@@ -119,12 +119,16 @@ struct Decision {
   // The rules' numbers.
   std::vector<std::pair<std::string, int64_t>> unmeasured;  // holders, steps measured
   int64_t steps_left = 0;                                   // kEndHorizon
-  double one_tier_s = 0.0, split_gain_s = 0.0;              // kOneTier
+  // kOneTier: the one-tier split's time, and the split's gain over it in seconds of
+  // makespan's worth (objective difference / rho).
+  double one_tier_s = 0.0, split_gain_s = 0.0;
   double work_scale = 1.0;                                  // kIdleScaled
   double energy_budget_j = 0.0, energy_j = 0.0;  // kEnergyBudget/Over: the budget, the split's
   std::vector<std::string> idle_tiers;           // kIdleScaled
   DriftOutcome drift = DriftOutcome::kNone;
-  double drift_gain_s = 0.0;  // from_makespan_s - (makespan_s + migration_s)
+  // from_makespan_s - (makespan_s + migration_s) + (price of the present split - the
+  // new one's) / rho: the move's gain in seconds of makespan's worth.
+  double drift_gain_s = 0.0;
   int drift_in_a_row = 0;     // re-decisions in a row at drift_repeat_gain or more
 
   bool Has(Rule rule) const;
