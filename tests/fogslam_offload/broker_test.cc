@@ -97,7 +97,6 @@ std::vector<DriftedTier> Observe(Broker* b, int64_t step, const std::vector<Tier
 
 TEST(BrokerTest, StartDecisionPlacesEveryParticleOnTheSolversSplit) {
   BrokerOptions o;
-  o.split_min_gain = 0.0;
   Broker b = Make(o, 120);
   const Decision d = b.Decide(Request(Trigger::kStart, -1, 0, 0, 0));
   EXPECT_EQ(d.trigger, Trigger::kStart);
@@ -110,32 +109,6 @@ TEST(BrokerTest, StartDecisionPlacesEveryParticleOnTheSolversSplit) {
   // The model's step of each used tier is at most the makespan.
   for (const auto& s : d.split) EXPECT_LE(s.step_s, d.makespan_s + 1e-12) << s.id;
   EXPECT_EQ(b.counters().decisions, 1);
-}
-
-TEST(BrokerTest, OneTierRuleTakesTheBestSingleTierBelowTheGain) {
-  // At 10 particles a split over tiers is modelled only a little faster than the cloud
-  // alone; split_min_gain decides it through the model's priced one-tier split.
-  // Without prices the split's gain is its time gain.
-  BrokerOptions off;
-  off.split_min_gain = 0.0;
-  off.edge_usd_per_cpu_s = off.cloud_usd_per_cpu_s = off.robot_usd_per_j = 0.0;
-  Broker a = Make(off, 10);
-  const Decision split = a.Decide(Request(Trigger::kStart, -1, 0, 0, 0));
-  ASSERT_GE(UsedTiers(split), 2);
-  BrokerOptions on = off;
-  on.split_min_gain = 0.5;
-  Broker b = Make(on, 10);
-  const Decision one = b.Decide(Request(Trigger::kStart, -1, 0, 0, 0));
-  EXPECT_TRUE(one.Has(Rule::kOneTier));
-  EXPECT_EQ(UsedTiers(one), 1);
-  EXPECT_EQ(Total(one), 10);
-  EXPECT_GT(one.one_tier_s, 0.0);
-  EXPECT_LT(one.split_gain_s, 0.5 * one.one_tier_s);
-  EXPECT_NEAR(one.split_gain_s, one.one_tier_s - split.makespan_s, 1e-9);
-  EXPECT_EQ(b.counters().one_tier_kept, 1);
-  // A static policy's split is its own: the rule is the adaptive policy's.
-  Broker s = Make(on, 10, "static_edge");
-  EXPECT_FALSE(s.Decide(Request(Trigger::kStart, -1, 0, 0, 0)).Has(Rule::kOneTier));
 }
 
 TEST(BrokerTest, DeadlineNoSplitMeetsIsRelaxedAndReportedInfeasible) {
@@ -160,7 +133,6 @@ BrokerOptions DegradingOptions(int min_particles) {
   BrokerOptions o;
   o.model = "paper";
   o.deadline_s = 0.05;
-  o.split_min_gain = 0.0;
   o.min_particles = min_particles;
   return o;
 }
@@ -259,100 +231,17 @@ TEST(BrokerTest, FallbackToTheExactSolverWhenThePolicysTiersAreGone) {
   EXPECT_EQ(Count(d, "cloud-1"), 0);
 }
 
-TEST(BrokerTest, ResamplingIsHeldUntilTheHoldersAreMeasured) {
-  // The edge holds every particle; the cloud's prior is twice as fast and moving is cheap
-  // (step 99, one replayed step a particle): unheld, the broker moves children to it.
-  BrokerOptions held;
-  held.split_min_gain = 0.0;
-  BrokerOptions free = held;
-  free.drift_min_samples = 0;
-  Broker a = Make(free);
-  const Decision moved = a.Decide(Request(Trigger::kResampling, 99, 0, 20, 0));
-  EXPECT_FALSE(moved.Has(Rule::kHeldUntilMeasured));
-  EXPECT_GT(Count(moved, "cloud-1"), 0);
-  Broker b = Make(held);
-  const Decision d = b.Decide(Request(Trigger::kResampling, 99, 0, 20, 0));
-  EXPECT_TRUE(d.Has(Rule::kHeldUntilMeasured));
-  ASSERT_EQ(d.unmeasured.size(), 1u);
-  EXPECT_EQ(d.unmeasured[0].first, "edge");
-  EXPECT_EQ(d.unmeasured[0].second, 0);
-  // No tier above max(its count, its children's): all stay on the edge.
-  EXPECT_EQ(Count(d, "edge"), 20);
-  EXPECT_EQ(b.counters().resamplings_held, 1);
-  // Measured on drift_min_samples steps, the hold is gone.
-  for (int64_t s = 1; s <= 10; ++s)
-    Observe(&b, s,
-            {Step("edge", TierKind::kEdge, 20, 0.002), Step("robot", TierKind::kRobot, 0, 0),
-             Step("cloud-1", TierKind::kCloud, 0, 0)});
-  EXPECT_EQ(b.Samples("edge"), 10);
-  EXPECT_FALSE(b.Decide(Request(Trigger::kResampling, 99, 0, 20, 0)).Has(Rule::kHeldUntilMeasured));
-}
-
-TEST(BrokerTest, EndHorizonPaysMovesOverTheStepsLeft) {
-  BrokerOptions o;
-  o.drift_min_samples = 0;
-  DecisionRequest q = Request(Trigger::kResampling, 50, 0, 20, 0);
-  q.run_steps = 53;  // steps 51 and 52 are left
-  Broker on = Make(o);
-  const Decision d = on.Decide(q);
-  EXPECT_TRUE(d.Has(Rule::kEndHorizon));
-  EXPECT_EQ(d.steps_left, 2);
-  EXPECT_EQ(on.counters().end_capped, 1);
-  // Moves paid over two steps do not pay: nothing leaves the edge.
-  EXPECT_EQ(Count(d, "edge"), 20);
-  o.end_horizon = false;
-  Broker off = Make(o);
-  const Decision far = off.Decide(q);
-  EXPECT_FALSE(far.Has(Rule::kEndHorizon));
-  EXPECT_LT(Count(far, "edge"), 20);
-  // Not known (a live run): no cap.
-  q.run_steps = 0;
-  EXPECT_FALSE(Make(BrokerOptions{}).Decide(q).Has(Rule::kEndHorizon));
-}
-
-TEST(BrokerTest, DriftHorizonFloorSpreadsAMoveOverMoreSteps) {
-  // At step 5 with no placement yet, the mean interval is 6 steps; the floor makes it 30.
-  BrokerOptions o;
-  o.drift_min_samples = 0;
-  o.split_min_gain = 0.0;
-  o.drift_horizon_steps = 30;
-  Broker floor = Make(o);
-  const Decision a = floor.Decide(Request(Trigger::kDrift, 5, 20, 0, 0));
-  o.drift_horizon_steps = 0;
-  Broker none = Make(o);
-  const Decision b = none.Decide(Request(Trigger::kDrift, 5, 20, 0, 0));
-  ASSERT_GT(b.migration_s, 0.0);
-  // Cheaper moves: at least as many particles leave the robot, for a shorter step.
-  EXPECT_LE(Count(a, "robot"), Count(b, "robot"));
-  EXPECT_LE(a.makespan_s, b.makespan_s);
-  EXPECT_LT(a.makespan_s + a.migration_s, b.makespan_s + b.migration_s);
-}
-
 TEST(BrokerTest, DriftMovesForAClearGain) {
   BrokerOptions o;
-  o.drift_min_samples = 0;
-  o.split_min_gain = 0.0;
   Broker b = Make(o);
   // Every particle on the robot (4 ms each): any split is far faster.
   const Decision d = b.Decide(Request(Trigger::kDrift, 100, 20, 0, 0));
   EXPECT_EQ(d.drift, DriftOutcome::kMoved);
   EXPECT_GT(d.from_makespan_s, 0.0);
-  EXPECT_GT(d.drift_gain_s, o.drift_min_gain * d.from_makespan_s);
+  EXPECT_GT(d.drift_gain_s, 0.1 * d.from_makespan_s);
   EXPECT_LT(Count(d, "robot"), 20);
   EXPECT_EQ(b.counters().drift_moves, 1);
   EXPECT_EQ(b.counters().drift_decisions, 1);
-}
-
-TEST(BrokerTest, DriftKeepsTheSplitWhileAHolderIsUnmeasured) {
-  BrokerOptions o;
-  o.split_min_gain = 0.0;
-  Broker b = Make(o);
-  const Decision d = b.Decide(Request(Trigger::kDrift, 100, 20, 0, 0));
-  EXPECT_EQ(d.drift, DriftOutcome::kKeptUnmeasured);
-  EXPECT_LT(Count(d, "robot"), 20);  // what it proposed; the particles stay
-  ASSERT_EQ(d.unmeasured.size(), 1u);
-  EXPECT_EQ(d.unmeasured[0].first, "robot");
-  EXPECT_EQ(b.counters().drift_kept, 1);
 }
 
 // The start split at 120 particles, with one particle moved from the busiest tier to the
@@ -366,99 +255,6 @@ DecisionRequest NearOptimal(Broker* b) {
   --s[busiest];
   ++s["robot"];
   return Request(Trigger::kDrift, 100, s["robot"], s["edge"], s["cloud-1"]);
-}
-
-TEST(BrokerTest, DriftKeepsTheSplitBelowTheGainThresholds) {
-  BrokerOptions o;
-  o.drift_min_samples = 0;
-  o.split_min_gain = 0.0;
-  o.drift_repeat = 0;
-  Broker b = Make(o, 120);
-  const DecisionRequest q = NearOptimal(&b);
-  const Decision d = b.Decide(q);
-  ASSERT_GT(d.drift_gain_s, 0.0);
-  ASSERT_LT(d.drift_gain_s, o.drift_min_gain * d.from_makespan_s);
-  EXPECT_EQ(d.drift, DriftOutcome::kKeptSmallGain);
-  EXPECT_EQ(b.counters().drift_kept, 1);
-  EXPECT_EQ(b.counters().drift_moves, 0);
-  // With no thresholds the same gain moves.
-  o.drift_min_gain = 0.0;
-  o.drift_min_gain_s = 0.0;
-  Broker c = Make(o, 120);
-  EXPECT_EQ(c.Decide(NearOptimal(&c)).drift, DriftOutcome::kMoved);
-  // drift_min_gain_s alone keeps it: the gain is below a second.
-  o.drift_min_gain_s = 0.99;
-  Broker e = Make(o, 120);
-  EXPECT_EQ(e.Decide(NearOptimal(&e)).drift, DriftOutcome::kKeptSmallGain);
-}
-
-TEST(BrokerTest, DriftRepeatMovesOnTheThirdNearGainInARow) {
-  BrokerOptions o;
-  o.drift_min_samples = 0;
-  o.split_min_gain = 0.0;
-  o.drift_min_gain_s = 0.0;
-  o.drift_repeat_gain = 0.0;  // every positive gain counts
-  o.drift_repeat = 3;
-  Broker b = Make(o, 120);
-  const DecisionRequest q = NearOptimal(&b);
-  EXPECT_EQ(b.Decide(q).drift, DriftOutcome::kKeptSmallGain);
-  const Decision second = b.Decide(q);
-  EXPECT_EQ(second.drift, DriftOutcome::kKeptSmallGain);
-  EXPECT_EQ(second.drift_in_a_row, 2);
-  const Decision third = b.Decide(q);
-  EXPECT_EQ(third.drift, DriftOutcome::kMovedRepeated);
-  EXPECT_EQ(b.counters().drift_repeat_moves, 1);
-  // A resampling starts the count again.
-  b.Decide(q);
-  b.Decide(Request(Trigger::kResampling, 100, 0, 120, 0));
-  EXPECT_EQ(b.Decide(q).drift_in_a_row, 1);
-  // drift_repeat = 0: never.
-  o.drift_repeat = 0;
-  Broker n = Make(o, 120);
-  const DecisionRequest nq = NearOptimal(&n);
-  for (int i = 0; i < 5; ++i) EXPECT_EQ(n.Decide(nq).drift, DriftOutcome::kKeptSmallGain);
-}
-
-TEST(BrokerTest, IdleTierPricedAtItsPriorTimesTheBusyTiersWorkScale) {
-  // The edge's steps take twice its prior; the idle cloud is priced at 2x its prior.
-  for (const double max_scale : {1.0, 2.0}) {
-    BrokerOptions o;
-    o.work_scale_max = max_scale;
-    Broker b = Make(o);
-    for (int64_t s = 1; s <= 20; ++s)
-      Observe(&b, s,
-              {Step("edge", TierKind::kEdge, 20, 2 * o.prior_edge_particle_s),
-               Step("robot", TierKind::kRobot, 0, 0), Step("cloud-1", TierKind::kCloud, 0, 0)});
-    EXPECT_NEAR(b.ProcessS("cloud-1", TierKind::kCloud, false),
-                max_scale * o.prior_cloud_particle_s, 1e-6)
-        << max_scale;
-    const Decision d = b.Decide(Request(Trigger::kStart, 20, 0, 20, 0));
-    EXPECT_EQ(d.Has(Rule::kIdleScaled), max_scale > 1.0);
-    if (max_scale > 1.0) {
-      EXPECT_NEAR(d.work_scale, 2.0, 1e-9);
-      EXPECT_EQ(d.idle_tiers, (std::vector<std::string>{"cloud-1", "robot"}));
-    }
-  }
-}
-
-TEST(BrokerTest, IdleTierDecaysTowardsItsPrior) {
-  // The cloud measured at 3x its prior, then idle: idle_decay per step back to the prior.
-  for (const double decay : {0.05, 1.0}) {
-    BrokerOptions o;
-    o.idle_decay = decay;
-    Broker b = Make(o);
-    for (int64_t s = 1; s <= 10; ++s)
-      Observe(&b, s,
-              {Step("cloud-1", TierKind::kCloud, 20, 3 * o.prior_cloud_particle_s),
-               Step("edge", TierKind::kEdge, 0, 0)});
-    const double busy = b.ProcessS("cloud-1", TierKind::kCloud, false);
-    ASSERT_NEAR(busy, 3 * o.prior_cloud_particle_s, 1e-9);
-    Observe(&b, 11,
-            {Step("cloud-1", TierKind::kCloud, 0, 0),
-             Step("edge", TierKind::kEdge, 20, o.prior_edge_particle_s)});
-    const double after = b.ProcessS("cloud-1", TierKind::kCloud, false);
-    EXPECT_NEAR(after, busy + decay * (o.prior_cloud_particle_s - busy), 1e-9) << decay;
-  }
 }
 
 TEST(BrokerTest, ResultsTakenInWithTheHubsAreNotLinkSamples) {
@@ -498,11 +294,26 @@ TEST(BrokerTest, ReplayScaleLearntFromTheStallAfterAPlan) {
   EXPECT_EQ(c.replay_scales().count("cloud-1"), 0u);
 }
 
-TEST(BrokerTest, InsertFractionOnlyRaisesTheConfiguredOne) {
+TEST(BrokerTest, DriftMovesOnlyWhenTheMovesPayForThemselvesInTheObjective) {
+  // One particle off its best tier: a gain of a few per cent of the step. Moves that cost
+  // little (step 100, one replayed step a particle, amortised) are worth it; the same
+  // move charged a migration of 1 GB a particle is not, and the split is unchanged.
+  Broker b = Make(BrokerOptions{}, 120);
+  const Decision moved = b.Decide(NearOptimal(&b));
+  EXPECT_EQ(moved.drift, DriftOutcome::kMoved);
+  EXPECT_GT(moved.drift_gain_s, 0.0);
+  BrokerOptions dear;
+  dear.migration_bytes_prior = 1e9;
+  Broker c = Make(dear, 120);
+  const Decision kept = c.Decide(NearOptimal(&c));
+  EXPECT_EQ(kept.drift, DriftOutcome::kUnchanged);
+  EXPECT_EQ(c.counters().drift_moves, 0);
+}
+
+TEST(BrokerTest, InsertFractionIsTheMeasuredOne) {
   Broker b = Make(BrokerOptions{});
-  EXPECT_DOUBLE_EQ(b.insert_fraction(), 0.15);
-  EXPECT_DOUBLE_EQ(b.NoteInsertCost(0.01, 0.1), 0.15);
-  EXPECT_DOUBLE_EQ(b.NoteInsertCost(0.05, 0.1), 0.5);
+  EXPECT_DOUBLE_EQ(b.insert_fraction(), 0.0);  // not measured: replays charge steps only
+  EXPECT_DOUBLE_EQ(b.NoteInsertCost(0.01, 0.1), 0.1);
   EXPECT_DOUBLE_EQ(b.NoteInsertCost(10.0, 1.0), 5.0);
   EXPECT_DOUBLE_EQ(b.insert_fraction(), 5.0);
 }
@@ -515,7 +326,7 @@ TEST(BrokerTest, StaticPoliciesDoNotAdapt) {
 
 TEST(BrokerTest, InvalidOptionsAndPolicyAreRejected) {
   BrokerOptions o;
-  o.drift_min_gain = 2.0;
+  o.drift_fraction = 0.0;
   EXPECT_THROW(Make(o), std::invalid_argument);
   EXPECT_THROW(Broker(BrokerOptions{}, LinkSetup(20), nullptr), std::invalid_argument);
 }
@@ -548,7 +359,6 @@ TEST(BrokerEnergyTest, StepEnergyIsCpuRadioAndIdle) {
 BrokerOptions FastRobot() {
   BrokerOptions o;
   o.prior_robot_particle_s = 0.0005;
-  o.split_min_gain = 0.0;
   return o;
 }
 
@@ -615,7 +425,6 @@ TEST(BrokerEnergyTest, IdlePowerTiesTheBudgetToTheMakespan) {
 TEST(BrokerEnergyTest, AStepOverTheBudgetReDecidesAndMovesWhateverTheGain) {
   BrokerOptions o = FastRobot();
   o.robot_energy_budget_j = 0.05;
-  o.drift_min_samples = 0;
   Broker b = Make(o);
   b.Decide(Request(Trigger::kStart, -1, 0, 0, 0));
   StepObservation s;
@@ -686,7 +495,6 @@ DecisionRequest RobotAndCloud() {
 
 BrokerOptions Priced(double cloud_usd_per_cpu_s, double rho_usd_per_s) {
   BrokerOptions o;
-  o.split_min_gain = 0.0;
   o.robot_usd_per_j = 0.0;  // the robot's particles cost nothing in dollars
   o.cloud_usd_per_cpu_s = cloud_usd_per_cpu_s;
   o.rho = rho_usd_per_s;
@@ -724,20 +532,6 @@ TEST(BrokerPriceTest, MoreValueOnTimeNeverUsesTheCloudLess) {
     last = Count(d, "cloud-1");
   }
   EXPECT_GT(last, 0);
-}
-
-TEST(BrokerPriceTest, TheOneTierRuleComparesObjectivesNotTimes) {
-  // Time is almost worthless (1e-8 USD/s) and Tres = 100 ms holds at most 24 of the 60
-  // particles on the robot (4 ms each): the cheapest split keeps 24 there and pays the
-  // cloud for the rest. Cloud-only is faster, but dearer by far more than split_min_gain
-  // of its time is worth: the rule keeps the split.
-  BrokerOptions o = Priced(0.085 / 2 / 3600, 1e-8);
-  o.deadline_s = 0.1;
-  o.split_min_gain = 0.05;
-  const Decision d = Make(o, 60).Decide(RobotAndCloud());
-  EXPECT_FALSE(d.Has(Rule::kOneTier));
-  EXPECT_GT(Count(d, "robot"), 0);
-  EXPECT_GT(Count(d, "cloud-1"), 0);
 }
 
 TEST(BrokerPriceTest, TheRobotsEnergyIsPricedPerJoule) {
@@ -791,23 +585,21 @@ TEST(BrokerOptionsTest, OneRowPerKeyDrivesValidationTextAndReference) {
 }
 
 TEST(BrokerOptionsTest, BadValuesNameTheKeyAndTheRule) {
-  const OptionField* gain = FindBrokerOption("broker_split_min_gain");
-  const OptionField* samples = FindBrokerOption("broker_drift_min_samples");
-  const OptionField* horizon = FindBrokerOption("broker_end_horizon");
+  const OptionField* drift = FindBrokerOption("broker_drift_fraction");
+  const OptionField* count = FindBrokerOption("min_particles");
   const OptionField* model = FindBrokerOption("broker_model");
-  ASSERT_TRUE(gain && samples && horizon && model);
+  ASSERT_TRUE(drift && count && model);
   BrokerOptions o;
-  EXPECT_EQ(SetBrokerOption(*gain, "fast", &o), "not a number: 'fast'");
-  EXPECT_EQ(SetBrokerOption(*samples, "2.5", &o), "not an integer: '2.5'");
-  EXPECT_EQ(SetBrokerOption(*horizon, "maybe", &o), "must be true or false, got 'maybe'");
-  EXPECT_EQ(SetBrokerOption(*gain, "1", &o), "");
+  EXPECT_EQ(SetBrokerOption(*drift, "fast", &o), "not a number: 'fast'");
+  EXPECT_EQ(SetBrokerOption(*count, "2.5", &o), "not an integer: '2.5'");
+  EXPECT_EQ(SetBrokerOption(*drift, "0", &o), "");
   EXPECT_EQ(SetBrokerOption(*model, "exact", &o), "");
   const auto e = o.Validate();
   ASSERT_EQ(e.size(), 2u);
   EXPECT_EQ(e[0], "broker_model: must be per_step or paper, got 'exact'");
-  EXPECT_EQ(e[1].rfind("broker_split_min_gain: must be in [0, 1), got 1", 0), 0u) << e[1];
-  EXPECT_EQ(BrokerOptionRule(*samples), "must be >= 0");
-  EXPECT_EQ(BrokerOptionRule(*FindBrokerOption("broker_idle_decay")), "must be in (0, 1]");
+  EXPECT_EQ(e[1].rfind("broker_drift_fraction: must be in (0, 1000000), got 0", 0), 0u) << e[1];
+  EXPECT_EQ(BrokerOptionRule(*count), "must be in [0, 100000]");
+  EXPECT_EQ(BrokerOptionRule(*FindBrokerOption("broker_rho")), "must be >= 0");
 }
 
 }  // namespace

@@ -358,7 +358,7 @@ TEST(ConfigurationReference, EveryKeyHasARowWithAMeaning) {
                                   DumpNodeOptions({}), DumpSolveOptions({})}) {
     for (const std::string& k : DumpKeys(dump)) keys.push_back(k);
   }
-  EXPECT_GT(keys.size(), 130u);
+  EXPECT_GT(keys.size(), 110u);  // every table was read (not a count of the keys)
   std::istringstream lines(ref);
   std::map<std::string, int> rows;
   for (std::string line; std::getline(lines, line);) {

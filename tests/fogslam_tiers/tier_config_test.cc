@@ -242,97 +242,26 @@ TEST(TierConfig, BrokerInputsAreKeysWithTheOldDefaults) {
   }
 }
 
-TEST(TierConfig, MigrationChargeKeys) {
+TEST(TierConfig, MigrationAndDriftKeys) {
   const TierConfig d;
-  EXPECT_EQ(d.broker.drift_min_gain, 0.1);
-  EXPECT_EQ(d.broker.replay_insert_fraction, 0.15);
-  EXPECT_EQ(d.broker.split_min_gain, 0.05);
+  EXPECT_EQ(d.broker.drift_fraction, 0.2);
   EXPECT_TRUE(d.edge_async_step);
   EXPECT_FALSE(d.replay_recompute);
   fogslam_test::TempDir dir;
-  std::ofstream(dir / "edge.conf") << TierConfigToText(Valid()) << "broker_drift_min_gain = 0.2\n"
-                                   << "broker_replay_insert_fraction = 0.3\n"
-                                   << "broker_split_min_gain = 0.25\n"
+  std::ofstream(dir / "edge.conf") << TierConfigToText(Valid()) << "broker_drift_fraction = 0.3\n"
                                    << "edge_async_step = false\n";
   const TierConfig c = LoadTierConfig(dir / "edge.conf");
   EXPECT_FALSE(c.edge_async_step);
-  EXPECT_EQ(c.broker.drift_min_gain, 0.2);
-  EXPECT_EQ(c.broker.replay_insert_fraction, 0.3);
-  EXPECT_EQ(c.broker.split_min_gain, 0.25);
+  EXPECT_EQ(c.broker.drift_fraction, 0.3);
   EXPECT_EQ(TierConfigToText(LoadTierConfig(dir / "edge.conf")), TierConfigToText(c));
   TierConfig bad = Valid();
-  bad.broker.drift_min_gain = 1.0;
-  bad.broker.replay_insert_fraction = -0.1;
-  bad.broker.split_min_gain = -0.5;
+  bad.broker.drift_fraction = 0.0;
   const auto e = bad.Validate();
-  ASSERT_EQ(e.size(), 3u);
-  EXPECT_EQ(e[0].rfind("broker_drift_min_gain: must be in [0, 1)", 0), 0u) << e[0];
-  EXPECT_EQ(e[1].rfind("broker_split_min_gain: must be in [0, 1)", 0), 0u) << e[1];
-  EXPECT_EQ(e[2].rfind("broker_replay_insert_fraction: must be in [0, 10]", 0), 0u) << e[2];
-  // broker_drift_min_samples: an integer >= 0, 10 by default.
-  EXPECT_EQ(d.broker.drift_min_samples, 10);
-  std::ofstream(dir / "n.conf") << TierConfigToText(Valid()) << "broker_drift_min_samples = 0\n";
-  EXPECT_EQ(LoadTierConfig(dir / "n.conf").broker.drift_min_samples, 0);
-  std::ofstream(dir / "f.conf") << TierConfigToText(Valid()) << "broker_drift_min_samples = 2.5\n";
-  try {
-    LoadTierConfig(dir / "f.conf");
-    ADD_FAILURE() << "a fractional broker_drift_min_samples was accepted";
-  } catch (const std::runtime_error& ex) {
-    EXPECT_NE(std::string(ex.what()).find("broker_drift_min_samples: not an integer: '2.5'"),
-              std::string::npos)
-        << ex.what();
-  }
-  // broker_drift_repeat likewise, 3 by default (0: off).
-  EXPECT_EQ(d.broker.drift_repeat, 3);
-  std::ofstream(dir / "r.conf") << TierConfigToText(Valid()) << "broker_drift_repeat = 0\n";
-  EXPECT_EQ(LoadTierConfig(dir / "r.conf").broker.drift_repeat, 0);
-  // broker_drift_horizon_steps: 30 by default (0: no floor).
-  EXPECT_EQ(d.broker.drift_horizon_steps, 30);
-  std::ofstream(dir / "h.conf") << TierConfigToText(Valid()) << "broker_drift_horizon_steps = 0\n";
-  EXPECT_EQ(LoadTierConfig(dir / "h.conf").broker.drift_horizon_steps, 0);
-  // broker_drift_min_gain_s: 1.5 ms by default, in [0, 1).
-  EXPECT_EQ(d.broker.drift_min_gain_s, 0.0015);
-  std::ofstream(dir / "m.conf") << TierConfigToText(Valid()) << "broker_drift_min_gain_s = 0\n";
-  EXPECT_EQ(LoadTierConfig(dir / "m.conf").broker.drift_min_gain_s, 0.0);
-  TierConfig neg_s = Valid();
-  neg_s.broker.drift_min_gain_s = -0.001;
-  const auto nse = neg_s.Validate();
-  ASSERT_EQ(nse.size(), 1u);
-  EXPECT_EQ(nse[0].rfind("broker_drift_min_gain_s: must be in [0, 1), got -0.001", 0), 0u) << nse[0];
-  // broker_end_horizon: on by default; true/false (or 1/0), anything else an error.
-  EXPECT_TRUE(d.broker.end_horizon);
-  std::ofstream(dir / "e.conf") << TierConfigToText(Valid()) << "broker_end_horizon = false\n";
-  EXPECT_FALSE(LoadTierConfig(dir / "e.conf").broker.end_horizon);
-  std::ofstream(dir / "e2.conf") << TierConfigToText(Valid()) << "broker_end_horizon = maybe\n";
-  try {
-    LoadTierConfig(dir / "e2.conf");
-    ADD_FAILURE() << "broker_end_horizon = maybe was accepted";
-  } catch (const std::runtime_error& ex) {
-    EXPECT_NE(std::string(ex.what()).find("broker_end_horizon: must be true or false, got 'maybe'"),
-              std::string::npos)
-        << ex.what();
-  }
-  // broker_drift_repeat_gain: 0.05 by default (half broker_drift_min_gain).
-  EXPECT_EQ(d.broker.drift_repeat_gain, 0.05);
-  std::ofstream(dir / "g.conf") << TierConfigToText(Valid()) << "broker_drift_repeat_gain = 0.025\n";
-  EXPECT_EQ(LoadTierConfig(dir / "g.conf").broker.drift_repeat_gain, 0.025);
-  // broker_decision_smoothing: in [0, 1], 0 by default.
-  EXPECT_EQ(d.broker.decision_smoothing, 0.0);
-  std::ofstream(dir / "s.conf") << TierConfigToText(Valid()) << "broker_decision_smoothing = 0.05\n";
-  EXPECT_EQ(LoadTierConfig(dir / "s.conf").broker.decision_smoothing, 0.05);
-  TierConfig neg = Valid();
-  neg.broker.drift_min_samples = -1;
-  neg.broker.drift_repeat = -2;
-  neg.broker.drift_horizon_steps = -3;
-  neg.broker.decision_smoothing = 2;
-  neg.broker.drift_repeat_gain = 1;
-  const auto ne = neg.Validate();
-  ASSERT_EQ(ne.size(), 5u);
-  EXPECT_EQ(ne[0], "broker_drift_min_samples: must be >= 0, got -1");
-  EXPECT_EQ(ne[1], "broker_drift_repeat: must be >= 0, got -2");
-  EXPECT_EQ(ne[2].rfind("broker_drift_repeat_gain: must be in [0, 1), got 1", 0), 0u) << ne[2];
-  EXPECT_EQ(ne[3].rfind("broker_decision_smoothing: must be in [0, 1], got 2", 0), 0u) << ne[3];
-  EXPECT_EQ(ne[4], "broker_drift_horizon_steps: must be in [0, 1000000], got -3");
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].rfind("broker_drift_fraction: must be in (0, 1000000)", 0), 0u) << e[0];
+  // A key the broker no longer has is an error naming it.
+  std::ofstream(dir / "old.conf") << TierConfigToText(Valid()) << "broker_split_min_gain = 0.05\n";
+  EXPECT_THROW(LoadTierConfig(dir / "old.conf"), std::runtime_error);
 }
 
 }  // namespace

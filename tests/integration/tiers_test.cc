@@ -197,7 +197,7 @@ TEST_F(TiersTest, EveryPolicyGivesTheSingleProcessResult) {
     const std::string stats = ReadFile(Slam() + "/stats.json");
     EXPECT_EQ(JsonNumber(summary, "resamplings"), JsonNumber(stats, "resamplings")) << policy;
     EXPECT_EQ(JsonNumber(summary, "processed_scans"), JsonNumber(stats, "processed_scans"));
-    // The robot counted the log's steps when it started (broker_end_horizon) and got
+    // The robot counted the log's steps when it started (battery pacing) and got
     // what it then streamed.
     EXPECT_EQ(JsonNumber(summary, "run_steps_announced"), JsonNumber(stats, "processed_scans"))
         << policy;
@@ -223,16 +223,14 @@ TEST_F(TiersTest, EveryPolicyGivesTheSingleProcessResult) {
   EXPECT_GE(JsonNumber(cloud, "relayed_copies_dropped"), JsonNumber(cloud, "processed_scans"))
       << cloud;
   EXPECT_EQ(JsonNumber(cloud, "edge_cloud_publish_failures"), 0) << cloud;
-  // The broker moves particles on drift only once the tiers holding them have been
-  // measured on broker_drift_min_samples (10) steps: never before step 10; nor for a
-  // modelled gain below broker_drift_min_gain_s (1.5 ms) (decisions.jsonl).
+  // A drift re-decision moves particles only for a modelled gain, its moves paid for
+  // (decisions.jsonl).
   int drift_decisions = 0;
   for (const std::string& l : ReadLines(Out("run-ilp") + "/decisions.jsonl")) {
     if (l.find("\"trigger\":\"drift\"") == std::string::npos) continue;
     ++drift_decisions;
     if (l.find("\"drift\":\"moved") == std::string::npos) continue;
-    EXPECT_GE(JsonNumber(l, "step"), 10) << l;
-    EXPECT_GE(JsonNumber(l, "drift_gain_s"), 0.0015) << l;
+    EXPECT_GT(JsonNumber(l, "drift_gain_s"), 0.0) << l;
   }
   EXPECT_EQ(drift_decisions,
             JsonNumber(ReadFile(Out("run-ilp") + "/summary.json"), "drift_decisions"));
@@ -306,143 +304,50 @@ TEST_F(TiersTest, TwoCloudWorkersMigrateByReplayRecomputed) {
   EXPECT_LT(per_recompute, per_poses) << summary;
 }
 
-// The start split comes from the priors alone (deterministic): at 10 particles they model
-// a split a little faster than the cloud alone (by less than 50 %). broker_split_min_gain
-// decides whether that is worth a split.
-TEST_F(TiersTest, ASplitNeedsAClearModelledGain) {
-  for (const double gain : {0.0, 0.5}) {
-    const std::string name = "split-gain-" + std::to_string(gain);
-    std::ofstream(Out(name + ".links")) << "broker_split_min_gain = " << gain << "\n";
-    const auto r = Run(name, "ilp", "--links " + Out(name + ".links"));
-    ASSERT_EQ(r.exit_code, 0) << r.output;
-    ExpectSameOutputs(Slam(), Out(name));
-    const std::string summary = ReadFile(Out(name) + "/summary.json");
-    // The replay charge's insert fraction was measured (step 5), never below the prior.
-    EXPECT_NE(summary.find("step 5: replay insert fraction"), std::string::npos) << summary;
-    EXPECT_GE(JsonNumber(summary, "replay_insert_fraction"), 0.15) << summary;
-    // The factors learnt from measured replay stalls are reported, within their clamp.
-    {
-      std::smatch m;
-      ASSERT_TRUE(std::regex_search(summary, m, std::regex("\"replay_scales\": *\\{([^}]*)\\}")))
-          << summary;
-      const std::string body = m[1].str();
-      const std::regex kv("\"[a-z0-9_-]+\": *([0-9.eE+-]+)");
-      for (auto it = std::sregex_iterator(body.begin(), body.end(), kv);
-           it != std::sregex_iterator(); ++it) {
-        const double v = std::stod((*it)[1].str());
-        EXPECT_GE(v, 0.25) << body;
-        EXPECT_LE(v, 20.0) << body;
-      }
-    }
-    // The start decision (decisions.jsonl's first line): the tiers it used, and whether
-    // the one-tier rule shaped it.
-    const std::vector<std::string> decisions = ReadLines(Out(name) + "/decisions.jsonl");
-    ASSERT_FALSE(decisions.empty());
-    const std::string& start = decisions.front();
-    EXPECT_NE(start.find("\"trigger\":\"start\""), std::string::npos) << start;
-    int used = 0;
-    for (const auto& [tier, n] : ObjectField(start, "split")) used += n > 0 ? 1 : 0;
-    if (gain == 0.0) {
-      EXPECT_GE(used, 2) << start;
-      EXPECT_FALSE(HasField(start, "one_tier")) << start;
-      EXPECT_EQ(JsonNumber(summary, "one_tier_kept"), 0) << summary;
-    } else {
-      EXPECT_EQ(used, 1) << start;
-      EXPECT_EQ(ObjectField(start, "split").at("cloud"), 10) << start;
-      const auto one = ObjectField(start, "one_tier");
-      ASSERT_EQ(one.size(), 2u) << start;
-      EXPECT_LT(one.at("split_gain_s"), gain * one.at("one_tier_s")) << start;
-      EXPECT_GE(JsonNumber(summary, "one_tier_kept"), 1) << summary;
-    }
+// The replay charge's insert fraction is measured at step 5, and the factors learnt from
+// measured replay stalls are reported within their clamp.
+TEST_F(TiersTest, ReplayChargesAreMeasured) {
+  const auto r = Run("replay-charges", "ilp", "");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ExpectSameOutputs(Slam(), Out("replay-charges"));
+  const std::string summary = ReadFile(Out("replay-charges") + "/summary.json");
+  EXPECT_NE(summary.find("step 5: replay insert fraction"), std::string::npos) << summary;
+  EXPECT_GT(JsonNumber(summary, "replay_insert_fraction"), 0.0) << summary;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(summary, m, std::regex("\"replay_scales\": *\\{([^}]*)\\}")))
+      << summary;
+  const std::string body = m[1].str();
+  const std::regex kv("\"[a-z0-9_-]+\": *([0-9.eE+-]+)");
+  for (auto it = std::sregex_iterator(body.begin(), body.end(), kv); it != std::sregex_iterator();
+       ++it) {
+    const double v = std::stod((*it)[1].str());
+    EXPECT_GE(v, 0.25) << body;
+    EXPECT_LE(v, 20.0) << body;
   }
 }
 
-// The robot counts the log's steps when it starts and its scans say so; a placement near
-// the end then pays its moves over the steps left (broker_end_horizon). The simulated run
-// resamples at its last step (29 of 0..29), where no move can pay for itself. And a
-// resampling before the tiers are measured gives no tier more than it held or than its
-// particles' children (the simulated run resamples at step 6).
-TEST_F(TiersTest, ResamplingsMoveNoChildEarlyAndPayMovesOverTheStepsLeft) {
-  for (const bool on : {true, false}) {
-    const std::string name = std::string("end-horizon-") + (on ? "on" : "off");
-    std::ofstream(Out(name + ".links")) << "broker_end_horizon = " << (on ? 1 : 0) << "\n";
-    const auto r = Run(name, "ilp", "--links " + Out(name + ".links"));
-    ASSERT_EQ(r.exit_code, 0) << r.output;
-    ExpectSameOutputs(Slam(), Out(name));
-    const std::string summary = ReadFile(Out(name) + "/summary.json");
-    const int64_t steps = static_cast<int64_t>(JsonNumber(summary, "processed_scans"));
-    EXPECT_EQ(JsonNumber(summary, "run_steps_announced"), steps) << summary;
-    // Every capped decision names the steps left after its own step (decisions.jsonl).
-    const std::vector<std::string> decisions = ReadLines(Out(name) + "/decisions.jsonl");
-    int capped = 0;
-    bool last = false;
-    for (const std::string& l : decisions) {
-      const auto cap = ObjectField(l, "end_horizon");
-      if (cap.empty()) continue;
-      const int64_t at = static_cast<int64_t>(JsonNumber(l, "step"));
-      EXPECT_EQ(cap.at("steps_left"), steps - 1 - at) << l;
-      last = last || at == steps - 1;
-      ++capped;
-    }
-    EXPECT_EQ(JsonNumber(summary, "end_capped_decisions"), capped) << summary;
-    // Resamplings before the tiers holding particles were measured on
-    // broker_drift_min_samples (10) steps.
-    int held = 0, early = 0;
-    const std::vector<std::string> lines = ReadLines(Out(name) + "/steps.jsonl");
-    // A tier's count in a JSON object field of a steps line ("field":{"cloud":4,...}).
-    auto count = [](const std::string& l, const std::string& field, const std::string& tier) {
-      const size_t at = l.find("\"" + field + "\":{");
-      if (at == std::string::npos) return int64_t{-1};
-      const std::string obj = l.substr(at, l.find('}', at) - at);
-      std::smatch m;
-      if (!std::regex_search(obj, m, std::regex("\"" + tier + "\":([0-9]+)"))) return int64_t{0};
-      return static_cast<int64_t>(std::stoll(m[1]));
-    };
-    for (size_t i = 0; i + 1 < lines.size(); ++i) {
-      const std::string& l = lines[i];
-      if (l.find("\"resampled\":true") == std::string::npos) continue;
-      const int64_t at = static_cast<int64_t>(JsonNumber(l, "step"));
-      if (at >= 10) continue;
-      ++early;
-      // No tier got more than it held at this step or than its particles' children.
-      int64_t moved = 0;
-      for (const char* tier : {"robot", "edge", "cloud"}) {
-        const int64_t before = count(l, "particles", tier),
-                      natural = count(l, "children_at_parents", tier),
-                      after = count(lines[i + 1], "particles", tier);
-        ASSERT_GE(natural, 0) << l;
-        EXPECT_LE(after, std::max(before, natural)) << tier << " at step " << at << ": " << l;
-        moved += std::max<int64_t>(0, natural - after);
-      }
-      EXPECT_EQ(JsonNumber(l, "children_moved"), moved) << l;
-    }
-    // Every tier a held resampling names was measured on fewer than 10 steps.
-    for (const std::string& l : decisions) {
-      if (!HasField(l, "held_until_measured")) continue;
-      ++held;
-      EXPECT_NE(l.find("\"trigger\":\"resampling\""), std::string::npos) << l;
-      const auto tiers = ObjectField(l, "held_until_measured");
-      EXPECT_FALSE(tiers.empty()) << l;
-      for (const auto& [tier, samples] : tiers) EXPECT_LT(samples, 10) << tier << ": " << l;
-    }
-    // The robot's measured energy: every step has some (idle power over the step at
-    // least), and summary.json's total is their sum.
-    double energy_j = 0.0;
-    for (const std::string& l : lines) {
-      const double e = JsonNumber(l, "robot_energy_j");
-      EXPECT_GT(e, 0.0) << l;
-      energy_j += e;
-    }
-    EXPECT_NEAR(JsonNumber(summary, "robot_energy_j"), energy_j, 1e-9 * energy_j + 1e-12);
-    EXPECT_GE(early, 1) << "no resampling before step 10: the check above tested nothing";
-    EXPECT_GE(held, early) << summary;
-    EXPECT_EQ(JsonNumber(summary, "resamplings_held"), held) << summary;
-    if (on) {
-      EXPECT_TRUE(last) << "the last step's resampling was not capped: " << summary;
-    } else {
-      EXPECT_EQ(capped, 0) << summary;
-    }
+// The robot counts the log's steps when it starts and its scans say so (a battery is
+// paced over the steps left); the robot's measured energy is in every step.
+TEST_F(TiersTest, RunStepsAnnouncedAndTheRobotsEnergyMeasured) {
+  const std::string name = "run-steps";
+  const auto r = Run(name, "ilp", "");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ExpectSameOutputs(Slam(), Out(name));
+  const std::string summary = ReadFile(Out(name) + "/summary.json");
+  const int64_t steps = static_cast<int64_t>(JsonNumber(summary, "processed_scans"));
+  EXPECT_EQ(JsonNumber(summary, "run_steps_announced"), steps) << summary;
+  // Every step has some energy (idle power over the step at least), and summary.json's
+  // total is their sum; likewise the price.
+  double energy_j = 0.0, price_usd = 0.0;
+  for (const std::string& l : ReadLines(Out(name) + "/steps.jsonl")) {
+    const double e = JsonNumber(l, "robot_energy_j");
+    EXPECT_GT(e, 0.0) << l;
+    energy_j += e;
+    price_usd += JsonNumber(l, "price_usd");
   }
+  EXPECT_NEAR(JsonNumber(summary, "robot_energy_j"), energy_j, 1e-9 * energy_j + 1e-12);
+  EXPECT_GT(price_usd, 0.0);
+  EXPECT_NEAR(JsonNumber(summary, "price_usd"), price_usd, 1e-9 * price_usd + 1e-15);
 }
 
 TEST_F(TiersTest, ADeadlineNoSplitMeetsShedsParticlesAndSlamReplaysTheCounts) {

@@ -212,7 +212,7 @@ int RunRun(int argc, char** argv, int first) {
       "loss_timeout_s, retransmit_after_s, join_wait_s, migrate_by_replay (1: "
       "migrations as trajectories rebuilt from scans), replay_recompute (1: the receiver "
       "recomputes the steps, only ids travel; 0, the default: the poses travel), "
-      "and any broker key (docs/offload.md), e.g. broker_split_min_gain, broker_end_horizon");
+      "and any broker key (docs/offload.md), e.g. broker_rho, broker_deadline_s");
   flags.AddString("config", &config_path, "filter .ini (default: chosen as `fogslam slam` does)");
   flags.AddInt("clouds", &clouds, "cloud workers to start (0: the no-cloud model)");
   flags.AddInt("threads", &threads, "threads per tier stepping particles");

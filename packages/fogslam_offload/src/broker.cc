@@ -60,16 +60,8 @@ const char* DecisionStatusName(DecisionStatus s) {
 
 const char* RuleName(Rule r) {
   switch (r) {
-    case Rule::kHeldUntilMeasured:
-      return "held_until_measured";
-    case Rule::kEndHorizon:
-      return "end_horizon";
-    case Rule::kOneTier:
-      return "one_tier";
     case Rule::kDeadlineRelaxed:
       return "deadline_relaxed";
-    case Rule::kIdleScaled:
-      return "idle_scaled";
     case Rule::kFallback:
       return "fallback";
     case Rule::kEnergyBudget:
@@ -88,14 +80,10 @@ const char* DriftOutcomeName(DriftOutcome o) {
       return "none";
     case DriftOutcome::kUnchanged:
       return "unchanged";
-    case DriftOutcome::kKeptUnmeasured:
-      return "kept_unmeasured";
     case DriftOutcome::kKeptSmallGain:
       return "kept_small_gain";
     case DriftOutcome::kMoved:
       return "moved";
-    case DriftOutcome::kMovedRepeated:
-      return "moved_repeated";
   }
   return "?";
 }
@@ -139,7 +127,6 @@ MeasuredTier& Broker::Measured(const std::string& id, TierKind kind, bool hub) {
     o.drift_fraction = options_.drift_fraction;
     o.min_transfer_change_s = 0.001;  // per-step link samples wobble by ~0.1-1 ms
     o.mean_first_samples = true;      // one odd early step is not the tier's speed
-    o.decision_smoothing = options_.decision_smoothing;
     TierPrior p;
     if (kind == TierKind::kRobot) {
       p.process_s = options_.prior_robot_particle_s;
@@ -155,9 +142,6 @@ MeasuredTier& Broker::Measured(const std::string& id, TierKind kind, bool hub) {
       p.bandwidth_bytes_per_s = hub ? 1e9 / 8.0 : re;
       p.step_overhead_s = options_.prior_edge_step_s;
     }
-    // The hub's own worker computes on the coordinator's CPU quota: while it holds
-    // particles the coordinator forwards and gathers the other tiers' messages later.
-    p.serial_s = hub ? options_.edge_serial_s : options_.serial_s;
     slot = std::make_unique<MeasuredTier>(o, p);
   }
   return *slot;
@@ -180,13 +164,8 @@ void Broker::NoteCompute(const std::string& id, double compute_s, int64_t partic
 }
 
 double Broker::NoteInsertCost(double insert_s, double step_s) {
-  insert_fraction_ =
-      std::clamp(insert_s / step_s, options_.replay_insert_fraction, kMaxInsertFraction);
+  insert_fraction_ = std::clamp(insert_s / step_s, 0.0, kMaxInsertFraction);
   return insert_fraction_;
-}
-
-double Broker::insert_fraction() const {
-  return insert_fraction_ > 0.0 ? insert_fraction_ : options_.replay_insert_fraction;
 }
 
 void Broker::PlanReplay(const std::map<std::string, double>& units) {
@@ -285,20 +264,8 @@ std::vector<DriftedTier> Broker::ObserveStep(const StepObservation& step) {
     Measured(t.id, t.kind, t.hub)
         .AddStep(t.particles, t.compute_s, t.link_s, step.scan_bytes, t.result_bytes);
   }
-  // The tiers holding particles say how heavy this stretch of the log is against their
-  // priors; a tier holding none is priced at its prior times that (work_scale_max).
-  std::vector<std::pair<double, double>> busy;
   for (const TierStep& t : step.tiers) {
-    auto it = measured_.find(t.id);
-    if (it == measured_.end() || it->second->samples() == 0 || t.held <= 0) continue;
-    busy.emplace_back(it->second->ProcessS(), it->second->PriorProcessS());
-  }
-  work_scale_ = WorkScale(busy, options_.work_scale_max);
-  for (const TierStep& t : step.tiers) {
-    if (t.held <= 0) {
-      Measured(t.id, t.kind, t.hub).Idle(options_.idle_decay, work_scale_);
-      continue;
-    }
+    if (t.held <= 0) continue;
     auto it = measured_.find(t.id);
     if (it != measured_.end() && it->second->Drifted())
       drifted.push_back({t.id, it->second->PredictStepS(t.held), t.held});
@@ -306,15 +273,6 @@ std::vector<DriftedTier> Broker::ObserveStep(const StepObservation& step) {
   return drifted;
 }
 
-std::vector<std::pair<std::string, int64_t>> Broker::Unmeasured(const DecisionRequest& request) {
-  std::map<std::string, int64_t> out;
-  for (const BrokerTier& t : request.tiers) {
-    if (t.held <= 0) continue;
-    const int64_t k = Measured(t.id, t.kind, t.hub).samples();
-    if (k < options_.drift_min_samples) out[t.id] = k;
-  }
-  return {out.begin(), out.end()};
-}
 
 // The tiers holding particles now, and those the decision gives some.
 static std::map<std::string, int64_t> Occupied(const DecisionRequest& request) {
@@ -404,28 +362,11 @@ OffloadInputs Broker::Inputs(const DecisionRequest& request) {
   return in;
 }
 
-double Broker::Horizon(const DecisionRequest& request, Decision* d) {
+double Broker::Horizon(const DecisionRequest& request) const {
   // A split holds until particles are placed again, at a resampling or a drift
-  // re-decision that moved some: the mean interval between those so far. A drift move
-  // changes the counts, and what it gains lasts as long as the new counts are the right
-  // ones, past the next resampling (whose children stay where their parents are): it is
-  // paid over at least drift_horizon_steps.
-  double horizon = std::max(1.0, static_cast<double>(request.step + 1) /
-                                     std::max(1, counters_.resamplings + counters_.drift_moves));
-  if (request.trigger == Trigger::kDrift || request.trigger == Trigger::kBudget)
-    horizon = std::max(horizon, static_cast<double>(options_.drift_horizon_steps));
-  // A log replay ends where the robot said: the split decided now holds for the steps
-  // after this one and no longer.
-  if (per_step() && options_.end_horizon && request.run_steps > 0) {
-    const double left = std::max(1.0, static_cast<double>(request.run_steps - 1 - request.step));
-    if (left < horizon) {
-      horizon = left;
-      ++counters_.end_capped;
-      d->rules.push_back(Rule::kEndHorizon);
-      d->steps_left = request.run_steps - 1 - request.step;
-    }
-  }
-  return horizon;
+  // re-decision that moved some: the mean interval between those so far.
+  return std::max(1.0, static_cast<double>(request.step + 1) /
+                           std::max(1, counters_.resamplings + counters_.drift_moves));
 }
 
 Migration Broker::Moves(const DecisionRequest& request, double horizon) {
@@ -468,72 +409,7 @@ Migration Broker::Moves(const DecisionRequest& request, double horizon) {
   return mig;
 }
 
-void Broker::HoldUntilMeasured(const DecisionRequest& request, const Migration& mig, Model* model,
-                               Decision* d) {
-  // Before every tier that holds particles has been measured on drift_min_samples steps
-  // (early samples differ from later ones by more than any gain threshold), a resampling
-  // gives no tier more particles than it held before or than its particles' children,
-  // whichever is more: a budget per tier in the model.
-  d->unmeasured = Unmeasured(request);
-  if (d->unmeasured.empty()) return;
-  const std::vector<int> order = ModelOrder(request);
-  for (size_t k = 0; k < order.size() && k < model->tiers.size(); ++k) {
-    const int64_t before = order[k] < 0 ? 0 : request.tiers[order[k]].held;
-    model->tiers[k].budgets.push_back(
-        {"held until measured", 1.0, static_cast<double>(std::max(before, mig.current[k]))});
-  }
-  ++counters_.resamplings_held;
-  d->rules.push_back(Rule::kHeldUntilMeasured);
-}
 
-void Broker::OneTier(const DecisionRequest& request, const Model& model, const Migration* mig,
-                     SolveResult* r, Decision* d) {
-  // A split over several tiers only for a clear modelled gain over the best one-tier
-  // split: it waits each step for the slowest of its tiers, whose step times jitter. A
-  // term of the model: a split over two or more tiers is charged rho x split_min_gain x
-  // the best one-tier split's time. That charge is the same for every such split, so the
-  // optimum with it is the solver's split or the best one-tier split, whichever is less.
-  if (!AdaptsToEstimates() || options_.split_min_gain <= 0.0 || model.rho <= 0.0 ||
-      r->x.empty() || r->particles != count_)
-    return;
-  int used = 0;
-  for (const int64_t v : r->x) used += v > 0 ? 1 : 0;
-  if (used < 2) return;
-  Model within = model;
-  if (d->Has(Rule::kDeadlineRelaxed)) within.deadline_s = kNoDeadlineS;
-  const std::vector<int> order = ModelOrder(request);
-  SolveResult best;
-  for (size_t k = 0; k < order.size(); ++k) {
-    if (order[k] < 0 || TierCapacity(within, static_cast<int>(k)) < count_) continue;
-    std::vector<int64_t> x(order.size(), 0);
-    x[k] = count_;
-    SolveResult one = *r;
-    one.x = x;
-    one.makespan_s = SplitMakespan(model, x);
-    one.cost = SplitCost(model, x);
-    one.migration_s = 0.0;
-    if (mig != nullptr) {
-      for (size_t j = 0; j < order.size(); ++j) {
-        const int64_t dx = x[j] - mig->current[j];
-        const double per = dx > 0 ? mig->migrate_s[j] : mig->migrate_out_s[j];
-        one.migration_s = std::max(one.migration_s, std::abs(static_cast<double>(dx)) * per);
-      }
-    }
-    one.objective = one.cost + model.rho * (one.makespan_s + one.migration_s);
-    if (!WithinEnergy(model, one)) continue;  // one tier must keep the robot's budget too
-    if (best.x.empty() || one.objective < best.objective) best = one;
-  }
-  if (best.x.empty()) return;
-  const double one_s = best.makespan_s + best.migration_s;
-  // The split's gain in seconds of makespan's worth (its price difference included).
-  const double gain = (best.objective - r->objective) / model.rho;
-  if (gain >= options_.split_min_gain * one_s) return;
-  ++counters_.one_tier_kept;
-  d->rules.push_back(Rule::kOneTier);
-  d->one_tier_s = one_s;
-  d->split_gain_s = gain;
-  *r = best;
-}
 
 void Broker::Finish(const DecisionRequest& request, const Model& model, const Migration* mig,
                     SolveResult r, Decision* d) {
@@ -577,60 +453,17 @@ void Broker::Finish(const DecisionRequest& request, const Model& model, const Mi
   d->solve_us = r.solve_us;
   d->makespan_s = r.makespan_s;
   d->migration_s = r.migration_s;
-  // Tiers that held no particles were priced at their priors times the busy tiers' work.
-  if (per_step() && std::fabs(work_scale_ - 1.0) >= 0.005) {
-    std::map<std::string, bool> idle;
-    for (const BrokerTier& t : request.tiers)
-      if (t.held <= 0) idle[t.id] = true;
-    if (!idle.empty()) {
-      d->rules.push_back(Rule::kIdleScaled);
-      d->work_scale = work_scale_;
-      for (const auto& [id, b] : idle) d->idle_tiers.push_back(id);
-    }
-  }
 }
 
 void Broker::GateDrift(const DecisionRequest& request, Decision* d) {
-  const std::map<std::string, int64_t> now = Occupied(request);
-  std::map<std::string, int64_t> want = Occupied(*d);
-  const double from = d->from_makespan_s, gain = d->drift_gain_s;
-  // Kept: the tiers keep what they hold; `split` stays the one the solver proposed.
-  auto keep = [&](DriftOutcome why) {
-    ++counters_.drift_kept;
-    d->drift = why;
-    want = now;
-  };
-  bool repeated = false;
-  // Nor on a tier measured on only a few steps: early per-step samples of one tier
-  // differ from its later ones by more than the gain threshold.
-  const auto unmeasured = Unmeasured(request);
-  if (want == now) {
-    drift_near_ = 0;  // nothing to move: no run of near-gains
+  // The solver's split is migration-aware: it leaves the present split only when the
+  // moves, amortised over the steps the split holds, pay for themselves in the objective.
+  if (Occupied(request) == Occupied(*d)) {
     d->drift = DriftOutcome::kUnchanged;
-  } else if (!unmeasured.empty()) {
-    drift_near_ = 0;
-    d->unmeasured = unmeasured;
-    keep(DriftOutcome::kKeptUnmeasured);
-  } else if (from > 0.0 &&
-             (gain < options_.drift_min_gain * from || gain < options_.drift_min_gain_s)) {
-    // A gain of at least drift_repeat_gain found again and again is not jitter: the split
-    // is off. Neither below drift_min_gain_s: the model is not that exact on a short step.
-    if (gain >= options_.drift_repeat_gain * from && gain >= options_.drift_min_gain_s)
-      ++drift_near_;
-    else
-      drift_near_ = 0;
-    repeated = options_.drift_repeat > 0 && drift_near_ >= options_.drift_repeat;
-    d->drift_in_a_row = drift_near_;
-    if (repeated)
-      ++counters_.drift_repeat_moves;
-    else
-      keep(DriftOutcome::kKeptSmallGain);
+    return;
   }
-  if (want != now) {
-    ++counters_.drift_moves;
-    drift_near_ = 0;
-    d->drift = repeated ? DriftOutcome::kMovedRepeated : DriftOutcome::kMoved;
-  }
+  ++counters_.drift_moves;
+  d->drift = DriftOutcome::kMoved;
 }
 
 double Broker::TierPrice(TierKind kind) const {
@@ -785,9 +618,7 @@ Decision Broker::Decide(const DecisionRequest& request, std::vector<DriftedTier>
   Model model = BuildModel(Inputs(request));
   std::optional<Migration> mig;
   if (request.migration_aware) {
-    mig = Moves(request, Horizon(request, &d));
-    if (request.trigger == Trigger::kResampling && AdaptsToEstimates())
-      HoldUntilMeasured(request, *mig, &model, &d);
+    mig = Moves(request, Horizon(request));
   }
   const Migration* m = mig ? &*mig : nullptr;
   SolveResult r = SolveWithinEnergy(model, m, &d);
@@ -802,7 +633,6 @@ Decision Broker::Decide(const DecisionRequest& request, std::vector<DriftedTier>
       ++counters_.infeasible;
     }
   }
-  OneTier(request, model, m, &r, &d);
   Finish(request, model, m, r, &d);
   ++counters_.decisions;
   if (request.trigger == Trigger::kDrift) GateDrift(request, &d);
@@ -820,10 +650,8 @@ Decision Broker::Decide(const DecisionRequest& request, std::vector<DriftedTier>
     if (less) ++counters_.drift_moves;
     if (!same && !less) ++counters_.drift_kept;
   }
-  if (request.resampled) drift_near_ = 0;
-  const bool kept = d.drift == DriftOutcome::kUnchanged ||
-                    d.drift == DriftOutcome::kKeptUnmeasured ||
-                    d.drift == DriftOutcome::kKeptSmallGain;
+  const bool kept =
+      d.drift == DriftOutcome::kUnchanged || d.drift == DriftOutcome::kKeptSmallGain;
   in_force_makespan_s_ = kept ? d.from_makespan_s : d.makespan_s;
   return d;
 }

@@ -30,12 +30,6 @@ OptionField Int(const char* key, const char* unit, int O::*field, double max, co
   return f;
 }
 
-OptionField Flag(const char* key, bool O::*field, const char* help) {
-  OptionField f{key, "", help, OptionType::kBool};
-  f.flag = field;
-  return f;
-}
-
 OptionField Choice(const char* key, std::string O::*field, std::vector<std::string> choices,
                    const char* help) {
   OptionField f{key, "", help, OptionType::kChoice};
@@ -54,10 +48,6 @@ OptionField NonNegative(const char* key, const char* unit, double O::*field, con
 OptionField StepTerm(const char* key, double O::*field, const char* help) {
   return Num(key, "s", field, 0.0, 1e6, false, true, help);
 }
-OptionField Fraction(const char* key, double O::*field, const char* help) {
-  return Num(key, "", field, 0.0, 1.0, false, true, help);
-}
-
 std::string Bound(double v) {
   char buf[32];
   std::snprintf(buf, sizeof(buf), "%.15g", v);
@@ -112,7 +102,8 @@ const std::vector<OptionField>& BrokerOptionFields() {
       NonNegative("broker_rho", "USD/s", &O::rho,
                   "rho, the value of a second of makespan per step"),
       Positive("broker_deadline_s", "s", &O::deadline_s,
-               "Tres: every tier's step within this, and a step slower than this is a deadline miss (1e6: no limit)"),
+               "Tres: every tier's step within this; a slower step is a deadline miss (1e6: "
+               "no limit)"),
       Int("min_particles", "particles", &O::min_particles, 100000.0,
           "X_min: no split meets Tres: the largest count down to this that does (0: the "
           "count never changes; at most the run's particles)"),
@@ -121,36 +112,8 @@ const std::vector<OptionField>& BrokerOptionFields() {
                "one location update on the wire (paper model)"),
       Positive("migration_bytes_prior", "bytes", &O::migration_bytes_prior,
                "one migration, until measured"),
-      StepTerm("broker_serial_s", &O::serial_s, "H, serial time per tier of a split, per step"),
-      StepTerm("broker_edge_serial_s", &O::edge_serial_s,
-               "H of the coordinator's own worker, per step"),
-      Num("broker_idle_decay", "", &O::idle_decay, 0.0, 1.0, true, false,
-          "weight per idle step of an idle tier's decay towards its prior"),
-      Num("broker_work_scale_max", "", &O::work_scale_max, 1.0, 100.0, false, false,
-          "an idle tier is priced at its prior x the busy tiers' work scale, clamped to "
-          "[1/this, this]"),
-      Fraction("broker_drift_min_gain", &O::drift_min_gain,
-               "a drift move needs this modelled gain (fraction of the present makespan)"),
-      Num("broker_drift_min_gain_s", "s", &O::drift_min_gain_s, 0.0, 1.0, false, true,
-          "and this many seconds"),
-      Int("broker_drift_min_samples", "steps", &O::drift_min_samples, kInf,
-          "no drift move, and a resampling held, before every holder is measured this often"),
-      Int("broker_drift_repeat", "", &O::drift_repeat, kInf,
-          "this many drift re-decisions in a row at broker_drift_repeat_gain move (0: never)"),
-      Fraction("broker_drift_repeat_gain", &O::drift_repeat_gain,
-               "the gain that counts towards broker_drift_repeat"),
-      Num("broker_decision_smoothing", "", &O::decision_smoothing, 0.0, 1.0, false, false,
-          "a second, slower moving mean for the decided process times (0: off)"),
-      Int("broker_drift_horizon_steps", "steps", &O::drift_horizon_steps, 1000000.0,
-          "a drift move is paid over at least this many steps (0, 1: no floor)"),
-      Fraction("broker_split_min_gain", &O::split_min_gain,
-               "a split over tiers must beat the best one-tier split by this fraction"),
-      Num("broker_replay_insert_fraction", "", &O::replay_insert_fraction, 0.0, 10.0, false, false,
-          "one scan insertion as a fraction of a particle step (replay charge)"),
       Num("broker_drift_fraction", "", &O::drift_fraction, 0.0, 1e6, true, true,
           "an estimate that moved this much since the last decision re-decides"),
-      Flag("broker_end_horizon", &O::end_horizon,
-           "a placement's moves are paid over at most the steps left (log replays)"),
   };
   return *fields;
 }

@@ -34,8 +34,6 @@ std::string ProfilerOptions::Validate() const {
   if (!(min_transfer_change_s >= 0 && std::isfinite(min_transfer_change_s))) {
     return "min_transfer_change_s must be finite and >= 0, got " + Num(min_transfer_change_s);
   }
-  if (!(decision_smoothing >= 0 && decision_smoothing <= 1))
-    return "decision_smoothing must be in [0, 1], got " + Num(decision_smoothing);
   return "";
 }
 
@@ -270,13 +268,6 @@ MeasuredTier::MeasuredTier(const ProfilerOptions& options, const TierPrior& prio
     : options_(options),
       prior_(prior),
       profiler_(options, 1, 1),
-      decision_(
-          [&options] {
-            ProfilerOptions d = options;
-            if (d.decision_smoothing > 0) d.smoothing = d.decision_smoothing;
-            return d;
-          }(),
-          1, 0),
       trigger_(options, 1, 1) {
   auto bad = [](double v) { return !std::isfinite(v) || v < 0; };
   if (bad(prior.process_s) || bad(prior.step_overhead_s) || bad(prior.serial_s) ||
@@ -300,7 +291,6 @@ void MeasuredTier::AddStep(int64_t particles, double compute_s, double link_s, d
         Num(link_s));
   }
   profiler_.AddComputeSample(0, compute_s, particles);
-  decision_.AddComputeSample(0, compute_s, particles);
   // The result message: a fixed part and one record per particle (the record's size
   // stays as last estimated; the fixed part is what remains).
   scan_bytes_ = scan_bytes;
@@ -314,34 +304,8 @@ void MeasuredTier::AddStep(int64_t particles, double compute_s, double link_s, d
   ++samples_;
 }
 
-void MeasuredTier::Idle(double weight, double work_scale) {
-  if (!(work_scale > 0) || !std::isfinite(work_scale))
-    throw std::invalid_argument("MeasuredTier::Idle: work_scale must be finite and > 0, got " +
-                                Num(work_scale));
-  work_scale_ = work_scale;
-  const double bytes = scan_bytes_ + result_header_bytes_ + result_per_particle_bytes_;
-  profiler_.DecayCompute(0, prior_.process_s * work_scale, weight);
-  decision_.DecayCompute(0, prior_.process_s * work_scale, weight);
-  profiler_.DecayTransfer(0, bytes, bytes / prior_.bandwidth_bytes_per_s, weight);
-}
-
 double MeasuredTier::ProcessS() const {
-  const OnlineProfiler& p = options_.decision_smoothing > 0 ? decision_ : profiler_;
-  return p.ProcessingTime(0).value_or(prior_.process_s * work_scale_);
-}
-
-double WorkScale(const std::vector<std::pair<double, double>>& busy, double max_scale) {
-  if (!(max_scale > 1.0) || !std::isfinite(max_scale)) return 1.0;
-  double sum = 0.0;
-  int n = 0;
-  for (const auto& [estimate, prior] : busy) {
-    if (!(estimate > 0) || !(prior > 0) || !std::isfinite(estimate) || !std::isfinite(prior))
-      continue;
-    sum += std::log(estimate / prior);
-    ++n;
-  }
-  if (n == 0) return 1.0;
-  return std::clamp(std::exp(sum / n), 1.0 / max_scale, max_scale);
+  return profiler_.ProcessingTime(0).value_or(prior_.process_s);
 }
 
 double MeasuredTier::bandwidth_bytes_per_s() const {

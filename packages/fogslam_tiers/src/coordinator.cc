@@ -234,8 +234,7 @@ void Coordinator::SendPlan(int64_t step, const std::vector<uint64_t>& child_ids,
 void Coordinator::MeasureInsertFraction() {
   // One that scores every fifth beam makes a step far cheaper than an insertion: an
   // insertion and a particle step timed the same way on the edge (scratch particles on its
-  // compute quota). Only ever raises broker_replay_insert_fraction: a charge too low costs
-  // stalls, one too high only moves forgone.
+  // compute quota). Until then replays are charged their particle steps only.
   if (insert_measured_ || step_ < 5 || !broker_.per_step()) return;
   double insert_s = 0.0, step_s = 0.0;
   if (!local_->MeasureInsertCost(step_, &insert_s, &step_s)) return;
@@ -459,9 +458,7 @@ void Coordinator::Redecide(Trigger trigger, std::vector<fogslam_offload::Drifted
              std::move(drifted));
   const std::string event = DriftEvent(d, config_.broker);
   if (!event.empty()) events_.push_back(event);
-  if (d.drift != fogslam_offload::DriftOutcome::kMoved &&
-      d.drift != fogslam_offload::DriftOutcome::kMovedRepeated)
-    return;
+  if (d.drift != fogslam_offload::DriftOutcome::kMoved) return;
   const std::map<std::string, int64_t> next = d.Split();
   const std::vector<std::string> dests = PlaceAndNote(identity, next);
   SendPlan(step_, book_.slots, book_.slots, dests);

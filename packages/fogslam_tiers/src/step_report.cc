@@ -12,13 +12,6 @@ namespace {
 using fogslam_offload::Decision;
 using fogslam_offload::Rule;
 
-std::string Unmeasured(const Decision& d) {
-  std::string out;
-  for (const auto& [id, k] : d.unmeasured)
-    out += (out.empty() ? "" : ", ") + id + " " + std::to_string(k);
-  return out;
-}
-
 }  // namespace
 
 std::string DecisionReason(const Decision& d) {
@@ -61,34 +54,11 @@ std::string DecisionEvent(const Decision& d, const fogslam_offload::BrokerOption
                   1000.0 * o.deadline_s);
     notes += buf;
   }
-  if (d.Has(Rule::kHeldUntilMeasured)) {
-    std::snprintf(buf, sizeof(buf),
-                  "; no tier above its count or its children's (steps measured: %s, below %d)",
-                  Unmeasured(d).c_str(), o.drift_min_samples);
-    notes += buf;
-  }
-  if (d.Has(Rule::kEndHorizon)) {
-    std::snprintf(buf, sizeof(buf), "; moves paid over the %lld steps left",
-                  static_cast<long long>(d.steps_left));
-    notes += buf;
-  }
-  if (d.Has(Rule::kOneTier)) {
-    std::snprintf(buf, sizeof(buf),
-                  "; one tier taken (a split's modelled gain %.2f ms of %.1f ms, below %.0f %%)",
-                  1000.0 * d.split_gain_s, 1000.0 * d.one_tier_s, 100.0 * o.split_min_gain);
-    notes += buf;
-  }
   if (d.Has(Rule::kEnergyBudget) || d.Has(Rule::kEnergyOver)) {
     std::snprintf(buf, sizeof(buf), "; %s the robot's energy budget (%.3f of %.3f J)",
                   d.Has(Rule::kEnergyBudget) ? "within" : "least energy over", d.energy_j,
                   d.energy_budget_j);
     notes += buf;
-  }
-  if (d.Has(Rule::kIdleScaled)) {
-    std::snprintf(buf, sizeof(buf), "; idle at %.2f× their priors: ", d.work_scale);
-    std::string idle;
-    for (const auto& id : d.idle_tiers) idle += (idle.empty() ? "" : ", ") + id;
-    notes += buf + idle;
   }
   const std::string used = d.policy + (d.Has(Rule::kFallback) ? "->ilp" : "");
   return "step " + std::to_string(d.step) + ": decision (" + DecisionReason(d) + ", " + used +
@@ -100,24 +70,16 @@ std::string DriftEvent(const Decision& d, const fogslam_offload::BrokerOptions& 
   char buf[240];
   const long long step = static_cast<long long>(d.step);
   switch (d.drift) {
-    case DriftOutcome::kKeptUnmeasured:
-      std::snprintf(buf, sizeof(buf), "step %lld: split kept (steps measured: %s, below %d)", step,
-                    Unmeasured(d).c_str(), o.drift_min_samples);
-      return buf;
     case DriftOutcome::kKeptSmallGain:
       std::snprintf(buf, sizeof(buf),
-                    "step %lld: split kept (modelled gain %.2f ms of %.1f ms, below %.0f %% "
-                    "or %.1f ms; %d in a row at %.0f %% or more)",
-                    step, 1000.0 * d.drift_gain_s, 1000.0 * d.from_makespan_s,
-                    100.0 * o.drift_min_gain, 1000.0 * o.drift_min_gain_s, d.drift_in_a_row,
-                    100.0 * o.drift_repeat_gain);
+                    "step %lld: split kept (the move would not lower the robot's modelled "
+                    "energy)",
+                    step);
       return buf;
     case DriftOutcome::kMoved:
-    case DriftOutcome::kMovedRepeated:
-      std::snprintf(
-          buf, sizeof(buf), "step %lld: particles moved (modelled gain %.2f ms of %.1f ms%s)", step,
-          1000.0 * d.drift_gain_s, 1000.0 * d.from_makespan_s,
-          d.drift == DriftOutcome::kMovedRepeated ? ", on that many re-decisions in a row" : "");
+      std::snprintf(buf, sizeof(buf),
+                    "step %lld: particles moved (modelled gain %.2f ms of %.1f ms)", step,
+                    1000.0 * d.drift_gain_s, 1000.0 * d.from_makespan_s);
       return buf;
     default:
       return "";
@@ -158,23 +120,9 @@ std::string DecisionJson(const Decision& d) {
     split.Add(t.id, t.particles);
     if (t.particles > 0) step_s.Add(t.id, t.step_s);
   }
-  JsonObject unmeasured;
-  for (const auto& [id, k] : d.unmeasured) unmeasured.Add(id, k);
   for (const Rule r : d.rules) {
     JsonObject numbers;
     switch (r) {
-      case Rule::kHeldUntilMeasured:
-        numbers = unmeasured;
-        break;
-      case Rule::kEndHorizon:
-        numbers.Add("steps_left", d.steps_left);
-        break;
-      case Rule::kOneTier:
-        numbers.Add("one_tier_s", d.one_tier_s).Add("split_gain_s", d.split_gain_s);
-        break;
-      case Rule::kIdleScaled:
-        numbers.Add("work_scale", d.work_scale);
-        break;
       case Rule::kEnergyBudget:
       case Rule::kEnergyOver:
         numbers.Add("energy_j", d.energy_j).Add("budget_j", d.energy_budget_j);
@@ -202,9 +150,7 @@ std::string DecisionJson(const Decision& d) {
       .Add("from_makespan_s", d.from_makespan_s)
       .Add("rules", rules)
       .Add("drift", fogslam_offload::DriftOutcomeName(d.drift));
-  if (d.drift == fogslam_offload::DriftOutcome::kKeptUnmeasured) line.Add("unmeasured", unmeasured);
-  if (d.drift != fogslam_offload::DriftOutcome::kNone)
-    line.Add("drift_gain_s", d.drift_gain_s).Add("drift_in_a_row", d.drift_in_a_row);
+  if (d.drift != fogslam_offload::DriftOutcome::kNone) line.Add("drift_gain_s", d.drift_gain_s);
   return line.str();
 }
 
@@ -238,10 +184,6 @@ void AddBrokerSummary(const fogslam_offload::Broker& broker, fogslam_io::JsonObj
       .Add("broker_deadline_s", o.deadline_s)
       .Add("drift_decisions", c.drift_decisions)
       .Add("drift_splits_kept", c.drift_kept)
-      .Add("drift_repeat_moves", c.drift_repeat_moves)
-      .Add("end_capped_decisions", c.end_capped)
-      .Add("resamplings_held", c.resamplings_held)
-      .Add("one_tier_kept", c.one_tier_kept)
       .Add("replay_insert_fraction", broker.insert_fraction())
       .Add("replay_scales", replay_scales)
       .Add("infeasible_decisions", c.infeasible)

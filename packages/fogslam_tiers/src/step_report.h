@@ -53,9 +53,9 @@ class LinkMeter {
 };
 
 // The decision as one line of decisions.jsonl: step, trigger, status, policy, split, the
-// objective's terms, and each rule that shaped it with its numbers ("rules": {"one_tier":
-// {"one_tier_s": .., "split_gain_s": ..}, "end_horizon": {"steps_left": ..},
-// "held_until_measured": {"<tier>": samples, ..}, ...}), and a drift outcome.
+// objective's terms, and each rule that shaped it with its numbers ("rules":
+// {"energy_budget": {"energy_j": .., "budget_j": ..}, "degraded": {"particles": ..}, ...}),
+// and a drift outcome.
 std::string DecisionJson(const fogslam_offload::Decision& d);
 
 // The decision as published on the decision channel (lcm-spy, the monitor).

@@ -58,7 +58,7 @@ struct GateDecision {
 
 // The motion gate over the log as the streamer reads it (up to max_scans, 0: all), one
 // decision per scan read. The robot gates the log once when it starts, so that it can
-// tell the edge how many steps the run has (broker_end_horizon), and the streamer
+// tell the edge how many steps the run has (a battery is paced over them), and the streamer
 // replays these decisions rather than gating again: with scan_odometry the gate matches
 // every scan read (intel: about 4 s), work worth doing once.
 std::vector<GateDecision> GateLog(const std::string& path, int64_t max_scans,
@@ -438,7 +438,7 @@ void Tier::Start() {
           config_.filter_config.empty() ? fogslam_io::ReaderOptions{}
                                         : fogslam_rbpf::LoadReaderOptions(config_.filter_config);
       source = CreateLogScanSource(config_.log, 0, reader);
-      // The scans tell the edge where the run ends (broker_end_horizon).
+      // The scans tell the edge where the run ends (battery pacing).
       gated = GateLog(config_.log, config_.max_scans, reader, filter);
       std::fprintf(stderr, "%s: %s: %lld steps to process%s\n", config_.worker_id.c_str(),
                    config_.log.c_str(), static_cast<long long>(PassCount(gated)),

@@ -29,16 +29,10 @@ enum class DecisionStatus {
 const char* DecisionStatusName(DecisionStatus status);  // "optimal", "limit", "infeasible"
 
 // A rule around the solver that shaped a decision (docs/offload.md). Each one acts
-// through the model (a budget or the migration's horizon) or compares whole splits the
-// model priced; none edits a split by hand.
+// through the model (a constraint relaxed or added, the particle count); none edits a
+// split by hand.
 enum class Rule {
-  kHeldUntilMeasured,  // a resampling before every holder was measured: no tier above
-                       // max(its count, its children's) (a budget per tier)
-  kEndHorizon,         // the moves are paid over the steps left in the run
-  kOneTier,            // a split's modelled gain over the best one-tier split was below
-                       // split_min_gain: that one tier takes every particle
   kDeadlineRelaxed,    // no split meets the deadline: solved without it
-  kIdleScaled,         // idle tiers priced at their priors x the busy tiers' work scale
   kFallback,           // the policy placed no split of every particle: the exact solver's
   kEnergyBudget,       // the robot's step energy (x1 Er + idle power x the step + radio)
                        // was over its budget: solved within it (docs/offload.md "Energy")
@@ -47,16 +41,14 @@ enum class Rule {
                        // and this count, the largest down to min_particles, does (Count())
 };
 
-const char* RuleName(Rule rule);  // "held_until_measured", "end_horizon", "one_tier", ...
+const char* RuleName(Rule rule);  // "deadline_relaxed", "fallback", "energy_budget", ...
 
 // What became of a drift re-decision's split.
 enum class DriftOutcome {
   kNone,            // not a drift re-decision
   kUnchanged,       // the split it found is the present one
-  kKeptUnmeasured,  // kept: a holder was measured on fewer than drift_min_samples steps
-  kKeptSmallGain,   // kept: the gain was below drift_min_gain (or drift_min_gain_s)
-  kMoved,           // moved for a gain of at least drift_min_gain and drift_min_gain_s
-  kMovedRepeated,   // moved: drift_repeat re-decisions in a row gained drift_repeat_gain
+  kKeptSmallGain,   // kept (a budget re-decision): the move would not lower the energy
+  kMoved,           // moved: the solver's split, its moves paid for in the objective
 };
 
 const char* DriftOutcomeName(DriftOutcome outcome);  // "none", "unchanged", "moved", ...
@@ -117,19 +109,11 @@ struct Decision {
   double solve_us = 0.0;
   std::vector<Rule> rules;
   // The rules' numbers.
-  std::vector<std::pair<std::string, int64_t>> unmeasured;  // holders, steps measured
-  int64_t steps_left = 0;                                   // kEndHorizon
-  // kOneTier: the one-tier split's time, and the split's gain over it in seconds of
-  // makespan's worth (objective difference / rho).
-  double one_tier_s = 0.0, split_gain_s = 0.0;
-  double work_scale = 1.0;                                  // kIdleScaled
   double energy_budget_j = 0.0, energy_j = 0.0;  // kEnergyBudget/Over: the budget, the split's
-  std::vector<std::string> idle_tiers;           // kIdleScaled
   DriftOutcome drift = DriftOutcome::kNone;
   // from_makespan_s - (makespan_s + migration_s) + (price of the present split - the
   // new one's) / rho: the move's gain in seconds of makespan's worth.
   double drift_gain_s = 0.0;
-  int drift_in_a_row = 0;     // re-decisions in a row at drift_repeat_gain or more
 
   bool Has(Rule rule) const;
   // Particles per tier id (tiers with none included).
@@ -174,7 +158,6 @@ struct RobotEnergy {
 // What the broker has done so far (summary.json).
 struct BrokerCounters {
   int decisions = 0, drift_decisions = 0, drift_kept = 0, drift_moves = 0;
-  int drift_repeat_moves = 0, end_capped = 0, resamplings_held = 0, one_tier_kept = 0;
   int infeasible = 0, resamplings = 0;
   int degraded_decisions = 0;   // decisions that placed fewer particles than the run's
   int budget_decisions = 0;     // re-decisions because a step broke the robot's energy budget
@@ -209,7 +192,7 @@ class Broker {
 
   // Any result of a tier (paper model: its per-particle time, a moving mean).
   void NoteCompute(const std::string& id, double compute_s, int64_t particles);
-  // A completed step: feeds the measurements, decays the idle tiers; returns the holders
+  // A completed step: feeds the measurements; returns the holders
   // whose estimates drifted since the last decision. Also measures the robot's energy.
   std::vector<DriftedTier> ObserveStep(const StepObservation& step);
   // The robot's energy in the last observed step, and whether it broke the budget while
@@ -222,10 +205,10 @@ class Broker {
   // The robot's energy budget for the next step: robot_energy_budget_j, or the battery
   // left over the steps left when that is less (J).
   double StepBudgetJ(int64_t step, int64_t run_steps) const;
-  // The replay charge's insert fraction from a measured insertion and particle step; only
-  // ever raises replay_insert_fraction (at most 5). Returns the fraction now in use.
+  // The replay charge's insert fraction (one scan insertion over one particle step) from a
+  // measured insertion and particle step, at most 5; 0 until measured. Returns it.
   double NoteInsertCost(double insert_s, double step_s);
-  double insert_fraction() const;
+  double insert_fraction() const { return insert_fraction_; }
   // The replay seconds a placement is expected to cost each destination, from replay units.
   void PlanReplay(const std::map<std::string, double>& units);
   const std::map<std::string, double>& replay_scales() const { return replay_scale_; }
@@ -253,14 +236,9 @@ class Broker {
     Migration migration;
   };
   MeasuredTier& Measured(const std::string& id, TierKind kind, bool hub);
-  std::vector<std::pair<std::string, int64_t>> Unmeasured(const DecisionRequest& request);
   OffloadInputs Inputs(const DecisionRequest& request);
-  double Horizon(const DecisionRequest& request, Decision* d);
+  double Horizon(const DecisionRequest& request) const;
   Migration Moves(const DecisionRequest& request, double horizon);
-  void HoldUntilMeasured(const DecisionRequest& request, const Migration& mig, Model* model,
-                         Decision* d);
-  void OneTier(const DecisionRequest& request, const Model& model, const Migration* mig,
-               SolveResult* r, Decision* d);
   void Finish(const DecisionRequest& request, const Model& model, const Migration* mig,
               SolveResult r, Decision* d);
   void GateDrift(const DecisionRequest& request, Decision* d);
@@ -300,8 +278,6 @@ class Broker {
   double budget_in_force_j_ = 0.0;    // the last decision's step budget
   RobotEnergy last_energy_;
   bool over_budget_ = false;
-  double work_scale_ = 1.0;
-  int drift_near_ = 0;
   int64_t count_ = 0;  // the particles of the decision being made (request.particles)
   BrokerCounters counters_;
 };

@@ -49,21 +49,7 @@ struct BrokerOptions {
   double scan_bytes = 3000.0;   // one observation on the wire (paper model)
   double update_bytes = 300.0;  // one location update (paper model)
   double migration_bytes_prior = 20000.0;
-  double serial_s = 0.001;           // H of a tier used in a split
-  double edge_serial_s = 0.001;      // H of the coordinator's own worker
-  double idle_decay = 0.05;          // per idle step, towards the prior
-  double work_scale_max = 2.0;       // clamp of the idle tiers' prior scale
-  double drift_fraction = 0.2;       // an estimate moved this much: re-decide
-  double drift_min_gain = 0.1;       // a drift move's least modelled gain (fraction)
-  double drift_min_gain_s = 0.0015;  // and in seconds
-  int drift_min_samples = 10;        // no move before every holder has this many steps
-  int drift_repeat = 3;              // re-decisions in a row at drift_repeat_gain move
-  double drift_repeat_gain = 0.05;
-  int drift_horizon_steps = 30;  // a drift move is paid over at least this many steps
-  bool end_horizon = true;       // moves are paid over at most the steps left
-  double decision_smoothing = 0.0;
-  double split_min_gain = 0.05;          // a split over tiers must beat one tier by this fraction
-  double replay_insert_fraction = 0.15;  // one insertion, as a fraction of a particle step
+  double drift_fraction = 0.2;  // an estimate moved this much: re-decide
 
   // One message per bad field, "key: rule, got value", in table order; empty when valid.
   std::vector<std::string> Validate() const;

@@ -67,8 +67,9 @@ const char* TierKindName(TierKind kind);
 
 // The robot itself. Its time per particle is robot_process_s; its cost per particle is
 // energy_price * energy_per_particle_j (energy_price 1 in the paper, whose objective adds
-// joules to its cost units; the broker's is USD per J); its count x is limited by x*energy_factor, x*energy_per_particle_j
-// and x*comm_energy_j <= energy_budget_j (the paper's three energy constraints).
+// joules to its cost units; the broker's is USD per J); its count x is limited by
+// x*energy_factor, x*energy_per_particle_j and x*comm_energy_j <= energy_budget_j (the
+// paper's three energy constraints).
 struct RobotInputs {
   double process_s = 0.0;  // Pr
   // Per-step fixed terms, charged once per step when the robot holds particles (the

@@ -24,11 +24,6 @@ struct ProfilerOptions {
   // the weight max(1 / n, smoothing), so the first 1 / smoothing samples are a plain mean
   // and one odd first step does not stand for the tier until later ones wash it out.
   bool mean_first_samples = false;
-  // MeasuredTier only: the process time the model reads is a second moving mean with
-  // this weight (0: the same estimate that drift is measured on). Drift fires when the
-  // fast estimate has moved, i.e. at one of its highs or lows; a slower mean gives the
-  // decision the tier's speed rather than that extreme.
-  double decision_smoothing = 0.0;
 
   std::string Validate() const;  // "" when valid
 };
@@ -129,7 +124,7 @@ class RedecideTrigger {
 };
 
 // The priors of one tier for MeasuredTier: what the broker assumes before the tier has
-// reported and what its estimates decay towards while it holds no particles.
+// reported.
 struct TierPrior {
   double process_s = 0.0;              // per particle and step
   double bandwidth_bytes_per_s = 0.0;  // of the tier's link (all hops), > 0
@@ -144,7 +139,7 @@ struct TierPrior {
 // scan and result. The link time is fitted as latency + bytes / bandwidth (OnlineProfiler);
 // while the sizes do not vary the prior's overhead is taken as the latency and the rest as
 // transfer. Drift of any estimate by more than drift_fraction since the last decision is
-// reported (RedecideTrigger); while the tier is idle its estimates decay to the prior.
+// reported (RedecideTrigger); a tier that holds no particles keeps its last estimates.
 class MeasuredTier {
  public:
   // Throws std::invalid_argument on invalid options or priors.
@@ -154,13 +149,6 @@ class MeasuredTier {
   // `particles` particle results. Throws std::invalid_argument on bad values.
   void AddStep(int64_t particles, double compute_s, double link_s, double scan_bytes,
                double result_bytes);
-  // One step with no particles on the tier: decays towards the prior times `work_scale`
-  // with `weight`; until the tier has been measured its process time is the prior times
-  // the last `work_scale` (WorkScale: how heavy the log's scans are for the busy tiers
-  // against their priors). Throws std::invalid_argument on a weight outside (0, 1] or a
-  // scale that is not finite and > 0.
-  void Idle(double weight, double work_scale = 1.0);
-
   // Per particle: process time and the result bytes' transfer.
   double ProcessS() const;
   double ReturnPerParticleS() const;
@@ -169,7 +157,6 @@ class MeasuredTier {
   double StepReturnS() const;
   double StepOverheadS() const;
   double SerialS() const { return prior_.serial_s; }
-  double PriorProcessS() const { return prior_.process_s; }
   // What ProcessS..StepOverheadS predict for a step of `particles` particles.
   double PredictStepS(int64_t particles) const;
   int64_t samples() const { return samples_; }
@@ -182,22 +169,11 @@ class MeasuredTier {
   ProfilerOptions options_;
   TierPrior prior_;
   OnlineProfiler profiler_;
-  OnlineProfiler decision_;  // compute samples only, at decision_smoothing (when > 0)
   RedecideTrigger trigger_;
   int64_t samples_ = 0;
-  double work_scale_ = 1.0;  // the last Idle()'s: the prior's scale while unmeasured
   // Sizes last seen: the scan, a result message's fixed part, one particle's result.
   double scan_bytes_ = 1000.0, result_header_bytes_ = 100.0, result_per_particle_bytes_ = 41.0;
 };
-
-// How much heavier (above 1) or lighter the steps are now than the priors say, from the
-// tiers that hold particles: the geometric mean of their process time over their prior's,
-// each pair (estimate, prior) in seconds per particle, clamped to [1 / max_scale,
-// max_scale]. The tiers run the same filter on the same scans, so a stretch of the log
-// that costs one tier more costs the others about as much more (docs/offload.md, "Idle
-// tiers"). 1 with no pairs or max_scale <= 1; a pair with a value not finite and > 0 is
-// skipped.
-double WorkScale(const std::vector<std::pair<double, double>>& busy, double max_scale);
 
 // The per-step model's inputs of one tier from its measurements: process time (the robot:
 // plus its results' transfer per particle, which RobotInputs has no field for), per-particle
