@@ -234,8 +234,7 @@ void Coordinator::SendPlan(int64_t step, const std::vector<uint64_t>& child_ids,
 void Coordinator::MeasureInsertFraction() {
   // One that scores every fifth beam makes a step far cheaper than an insertion: an
   // insertion and a particle step timed the same way on the edge (scratch particles on its
-  // compute quota). Only ever raises broker_replay_insert_fraction: a charge too low costs
-  // stalls, one too high only moves forgone.
+  // compute quota). Until then replays are charged their particle steps only.
   if (insert_measured_ || step_ < 5 || !broker_.per_step()) return;
   double insert_s = 0.0, step_s = 0.0;
   if (!local_->MeasureInsertCost(step_, &insert_s, &step_s)) return;
@@ -317,7 +316,7 @@ void Coordinator::CompleteStep() {
     d = fogslam_rbpf::DecideResampling(lw, options_, seed, static_cast<uint64_t>(step_), missing);
   last_neff_ = d.neff;
   const double block_s = Now() - gather_.forward_s();
-  if (block_s > config_.deadline_s) ++deadline_misses_;
+  if (block_s > config_.broker.deadline_s) ++deadline_misses_;  // Tres, the broker's
   const fogslam::location_update_t up =
       LocationUpdate(scan, *slot_results[d.best], lw, slot_results, d.neff);
   for (const auto& [id, w] : roster_.workers())
@@ -348,6 +347,7 @@ void Coordinator::CompleteStep() {
     line.Add("link_s", link);
   }
   line.Add("robot_energy_j", broker_.last_robot_energy().total_j());
+  line.Add("price_usd", broker_.last_price_usd());
   const bool may_move = broker_.AdaptsToEstimates() && !finishing_ && step_ != end_step_;
   if (d.resample) {
     Resample(d, missing, &line);
@@ -458,9 +458,7 @@ void Coordinator::Redecide(Trigger trigger, std::vector<fogslam_offload::Drifted
              std::move(drifted));
   const std::string event = DriftEvent(d, config_.broker);
   if (!event.empty()) events_.push_back(event);
-  if (d.drift != fogslam_offload::DriftOutcome::kMoved &&
-      d.drift != fogslam_offload::DriftOutcome::kMovedRepeated)
-    return;
+  if (d.drift != fogslam_offload::DriftOutcome::kMoved) return;
   const std::map<std::string, int64_t> next = d.Split();
   const std::vector<std::string> dests = PlaceAndNote(identity, next);
   SendPlan(step_, book_.slots, book_.slots, dests);

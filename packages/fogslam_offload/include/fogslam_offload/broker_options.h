@@ -33,11 +33,15 @@ struct BrokerOptions {
   double robot_energy_budget_j = 1e9;  // Ethr, per step (1e9: no limit)
   double robot_battery_j = 0.0;        // over the run, paced per step when the run's
                                        // length is known (0: none)
-  double edge_cost = 0.001;            // Ce per particle
-  double cloud_cost = 0.0005;          // Cc per particle
-  double edge_cost_weight = 1.0;       // alpha
-  double cloud_cost_weight = 1.0;      // beta
-  double rho = 1000.0;                 // cost units per s of makespan
+  // The objective in US dollars per step (docs/offload.md "Price"): each tier's particles
+  // at its price per CPU-second times their measured CPU seconds, the robot's energy at
+  // its price per J, and rho per second of makespan. Defaults: AWS EC2 on-demand Linux,
+  // us-east-1, c6i.large, $0.085/h for 2 vCPU; the US average residential electricity
+  // price of 2023 (EIA, 16.0 cents/kWh).
+  double edge_usd_per_cpu_s = 0.085 / 2.0 / 3600.0;
+  double cloud_usd_per_cpu_s = 0.085 / 2.0 / 3600.0;
+  double robot_usd_per_j = 0.16 / 3.6e6;
+  double rho = 0.01;  // USD per s of makespan ($36/h)
   double deadline_s = 1e6;             // Tres on every tier (1e6: no limit)
   // X_min: when no split of the run's particles meets the deadline, the largest count
   // down to this one that does (0: the count never changes; docs/offload.md "Degradation").
@@ -45,21 +49,7 @@ struct BrokerOptions {
   double scan_bytes = 3000.0;   // one observation on the wire (paper model)
   double update_bytes = 300.0;  // one location update (paper model)
   double migration_bytes_prior = 20000.0;
-  double serial_s = 0.001;           // H of a tier used in a split
-  double edge_serial_s = 0.001;      // H of the coordinator's own worker
-  double idle_decay = 0.05;          // per idle step, towards the prior
-  double work_scale_max = 2.0;       // clamp of the idle tiers' prior scale
-  double drift_fraction = 0.2;       // an estimate moved this much: re-decide
-  double drift_min_gain = 0.1;       // a drift move's least modelled gain (fraction)
-  double drift_min_gain_s = 0.0015;  // and in seconds
-  int drift_min_samples = 10;        // no move before every holder has this many steps
-  int drift_repeat = 3;              // re-decisions in a row at drift_repeat_gain move
-  double drift_repeat_gain = 0.05;
-  int drift_horizon_steps = 30;  // a drift move is paid over at least this many steps
-  bool end_horizon = true;       // moves are paid over at most the steps left
-  double decision_smoothing = 0.0;
-  double split_min_gain = 0.05;          // a split over tiers must beat one tier by this fraction
-  double replay_insert_fraction = 0.15;  // one insertion, as a fraction of a particle step
+  double drift_fraction = 0.2;  // an estimate moved this much: re-decide
 
   // One message per bad field, "key: rule, got value", in table order; empty when valid.
   std::vector<std::string> Validate() const;
