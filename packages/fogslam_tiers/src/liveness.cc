@@ -7,6 +7,15 @@
 #include "fogslam/heartbeat_t.hpp"
 
 namespace fogslam_tiers {
+namespace {
+
+// The watcher only listens (heartbeats): it takes no acks, so forged ones cost it nothing.
+SecureLcmOptions WithoutAcks(SecureLcmOptions options) {
+  options.receive = ReceiveMode::kSubscriptionsOnly;
+  return options;
+}
+
+}  // namespace
 
 LivenessTracker::LivenessTracker(double timeout_s) : timeout_s_(timeout_s) {
   if (!(timeout_s > 0.0) || !std::isfinite(timeout_s))
@@ -51,7 +60,7 @@ std::vector<std::string> LivenessTracker::Alive() const {
 
 LivenessWatcher::LivenessWatcher(const SecureLcmOptions& options, double timeout_s,
                                  std::function<void(const Event&)> on_lost)
-    : lcm_(options), on_lost_(std::move(on_lost)), tracker_(timeout_s) {
+    : lcm_(WithoutAcks(options)), on_lost_(std::move(on_lost)), tracker_(timeout_s) {
   // kHeartbeatChannel (worker.h).
   lcm_.Subscribe<fogslam::heartbeat_t>("FOGSLAM_HEARTBEAT", [this](const fogslam::heartbeat_t& m) {
     const double now = Now();

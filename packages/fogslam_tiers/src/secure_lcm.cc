@@ -105,7 +105,14 @@ SecureLcm::SecureLcm(const SecureLcmOptions& options)
     far_ = std::make_unique<lcm::LCM>(options.far_url);
     if (!far_->good()) throw std::runtime_error("cannot open LCM at '" + options.far_url + "'");
   }
-  Subscribe<fogslam::ack_t>(kAckChannel, [this](const fogslam::ack_t& ack) { OnAck(ack); });
+  if (options.receive == ReceiveMode::kSubscriptionsAndAcks)
+    Subscribe<fogslam::ack_t>(kAckChannel, [this](const fogslam::ack_t& ack) { OnAck(ack); });
+}
+
+void SecureLcm::RequireReceiving(const char* what) const {
+  if (options_.receive == ReceiveMode::kPublishOnly)
+    throw std::logic_error(std::string("SecureLcm ") + options_.sender + ": " + what +
+                           " on a publish-only instance");
 }
 
 double SecureLcm::Now() {
@@ -282,6 +289,8 @@ int SecureLcm::Drain(lcm::LCM* lcm) {
 int SecureLcm::Handle(int timeout_ms) { return Handle(timeout_ms, -1); }
 
 int SecureLcm::Handle(int timeout_ms, int wake_fd) {
+  // (getFileno would make LCM open the receive side a publish-only instance does without.)
+  RequireReceiving("Handle");
   // In-process messages first: they are already here, so LCM is not waited on.
   int handled = DispatchLocal();
   struct pollfd fds[3];

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -209,23 +210,50 @@ class Streamer {
 // worker. It relays byte for byte (the HMAC stays valid: it covers channel and payload),
 // and only away from the side the sender lives on, so nothing loops. Only authentic
 // messages are relayed (their HMAC checked first): a foreign sender on one link cannot
-// put its traffic on the other. Runs on its own thread with its own LCM instances.
+// put its traffic on the other.
+//
+// On A it listens through the edge's own LCM instance (handled by the tier's loop, which
+// waits at most 2 ms at a time and steps particles on other threads), subscribed to the
+// channels it may relay only: LCM's udpm provider takes in every datagram sent to a bus
+// once per instance, in a thread of its own, so a second instance on A would take in all
+// the robot-edge traffic (and a flood on it) a second time. LCM's receive thread drops the
+// channels not subscribed to before they are queued. On B, which carries only the tiers'
+// own traffic, it has an instance and a thread of its own.
 class Bridge {
  public:
-  Bridge(const std::string& a_url, const std::string& b_url, const std::vector<std::string>& b,
+  // `a` is the edge's instance on A; it must outlive the bridge and be handled (its
+  // handlers run) on one thread.
+  Bridge(lcm::LCM* a, const std::string& b_url, const std::vector<std::string>& b,
          const std::string& edge_id, const std::string& key)
-      : a_(a_url), b_(b_url), b_workers_(b.begin(), b.end()), edge_id_(edge_id), auth_(key) {
-    if (!a_.good()) throw std::runtime_error("bridge: cannot open LCM at '" + a_url + "'");
+      : a_(a), b_(b_url), b_workers_(b.begin(), b.end()), edge_id_(edge_id), auth_(key) {
     if (!b_.good()) throw std::runtime_error("bridge: cannot open LCM at '" + b_url + "'");
-    a_.subscribeFunction(".*", &Bridge::FromA, this);
+    a_sub_ = a_->subscribeFunction(RelayedFromA(b), &Bridge::FromA, this);
     b_.subscribeFunction(".*", &Bridge::FromB, this);
     thread_ = std::thread([this] { Loop(); });
   }
   ~Bridge() {
     stop_.store(true);
     thread_.join();
+    a_->unsubscribe(a_sub_);
   }
   int64_t relayed() const { return relayed_.load(); }
+
+  // One LCM subscription (a regular expression LCM anchors at both ends) for the channels
+  // FromA may relay: acks, decisions, heartbeats, and every channel addressed to a worker
+  // on B ("..._<worker>"). One, not one per pattern: two that matched the same channel
+  // would relay its messages twice.
+  static std::string RelayedFromA(const std::vector<std::string>& b) {
+    std::string workers;
+    for (const auto& w : b) {
+      if (!workers.empty()) workers += "|";
+      for (const char c : w) {
+        if (!std::isalnum(static_cast<unsigned char>(c))) workers += '\\';
+        workers += c;
+      }
+    }
+    return std::string("(?:") + kAckChannel + "|" + kDecisionChannel + "|" + kHeartbeatChannel +
+           "|.*_(?:" + workers + "))";
+  }
 
  private:
   static void FromA(const lcm::ReceiveBuffer* rb, const std::string& channel, Bridge* self) {
@@ -248,22 +276,23 @@ class Bridge {
   static void FromB(const lcm::ReceiveBuffer* rb, const std::string& channel, Bridge* self) {
     if (!self->b_workers_.count(MessageSender(rb))) return;  // relayed by us, or foreign
     if (!self->Authentic(rb, channel)) return;
-    self->a_.publish(channel, rb->data, rb->data_size);
+    self->a_->publish(channel, rb->data, rb->data_size);
     ++self->relayed_;
   }
   bool Authentic(const lcm::ReceiveBuffer* rb, const std::string& channel) const {
     return auth_.VerifyEncoded(channel, static_cast<const uint8_t*>(rb->data), rb->data_size);
   }
   void Loop() {
-    struct pollfd fds[2] = {{a_.getFileno(), POLLIN, 0}, {b_.getFileno(), POLLIN, 0}};
+    struct pollfd fd = {b_.getFileno(), POLLIN, 0};
     while (!stop_.load()) {
-      if (poll(fds, 2, 20) <= 0) continue;
-      if (fds[0].revents & POLLIN) a_.handle();
-      if (fds[1].revents & POLLIN) b_.handle();
+      if (poll(&fd, 1, 20) <= 0) continue;
+      if (fd.revents & POLLIN) b_.handle();
     }
   }
 
-  lcm::LCM a_, b_;
+  lcm::LCM* a_;
+  lcm::Subscription* a_sub_ = nullptr;
+  lcm::LCM b_;
   std::set<std::string> b_workers_;
   std::string edge_id_;
   MessageAuthenticator auth_;
@@ -406,7 +435,7 @@ void Tier::Start() {
   }
   lcm_ = std::make_unique<SecureLcm>(so);
   if (two_buses)
-    bridge_ = std::make_unique<Bridge>(config_.url, config_.cloud_url, config_.cloud_workers,
+    bridge_ = std::make_unique<Bridge>(&lcm_->raw(), config_.cloud_url, config_.cloud_workers,
                                        config_.worker_id, config_.key);
   worker_ = std::make_unique<Worker>(config_, filter, lcm_.get());
   if (config_.role == "edge") {
@@ -461,6 +490,8 @@ void Tier::Start() {
   hbo.drop_probability = 0.0;
   hbo.far_url.clear();  // heartbeats are broadcasts: on `url`, bridged to the cloud's bus
   hbo.far_senders.clear();
+  // Publish only: a receiving instance would take in every datagram on the bus for nothing.
+  hbo.receive = ReceiveMode::kPublishOnly;
   hb_lcm_ = std::make_unique<SecureLcm>(hbo);
   running_.store(true);
   heartbeat_thread_ = std::thread([this] {

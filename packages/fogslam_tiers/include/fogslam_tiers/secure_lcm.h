@@ -84,10 +84,22 @@ struct RejectionCounters {
   int64_t Total() const { return undecodable + bad_hmac + replayed; }
 };
 
+// What a SecureLcm takes in. LCM's udpm provider gives every instance that receives a
+// socket and a thread of its own, which take in every datagram sent to the bus (group and
+// port), whatever its channel: an instance that needs less should say so.
+enum class ReceiveMode {
+  kSubscriptionsAndAcks,  // its subscriptions, and the acks that PublishReliable waits for
+  kSubscriptionsOnly,     // its subscriptions (it never publishes reliably): forged acks
+                          // are dropped by LCM's receive thread, unread
+  kPublishOnly,           // nothing (a heartbeat publisher): no receive socket, no thread;
+                          // Subscribe, Handle and PublishReliable throw std::logic_error
+};
+
 struct SecureLcmOptions {
   std::string url;     // LCM URL, e.g. "udpm://239.255.76.67:7667?ttl=0" or "tcpq://127.0.0.1:7700"
   std::string sender;  // this worker's id, e.g. "edge" or "cloud-1"
   std::string key;     // shared HMAC secret (from the tier config)
+  ReceiveMode receive = ReceiveMode::kSubscriptionsAndAcks;
   // Reliable (acknowledged) publishing: resend after this long without an ack (doubling
   // per unanswered attempt, up to 8x), at most max_attempts times in all, then report
   // the message undeliverable.
@@ -150,6 +162,9 @@ class SecureLcm {
   template <typename T>
   int64_t PublishReliable(const std::string& channel, T* msg, const std::string& receiver,
                           std::function<void()> on_give_up = {}) {
+    if (options_.receive != ReceiveMode::kSubscriptionsAndAcks)
+      throw std::logic_error("SecureLcm " + options_.sender +
+                             ": PublishReliable on an instance that takes no acks");
     Stamp(channel, msg);
     const std::vector<uint8_t> bytes = MessageAuthenticator::EncodeMessage(*msg);
     if (receiver == options_.sender && SubscribedHere(channel)) {
@@ -169,6 +184,7 @@ class SecureLcm {
   template <typename T>
   void Subscribe(const std::string& channel, std::function<void(const T&)> handler,
                  bool acknowledge = false) {
+    RequireReceiving("Subscribe");
     auto sub = std::make_unique<Subscription>();
     sub->owner = this;
     sub->channel = channel;
@@ -269,6 +285,8 @@ class SecureLcm {
   void OnRaw(const lcm::ReceiveBuffer* rbuf, const std::string& channel, Subscription* sub,
              bool far);
   bool IsFar(const std::string& sender) const;
+  // Throws std::logic_error naming `what` on a publish-only instance.
+  void RequireReceiving(const char* what) const;
   // Drains what is waiting on one LCM instance (and what the handlers hand over
   // in-process); returns how many were handled, or -1 on an LCM error.
   int Drain(lcm::LCM* lcm);
