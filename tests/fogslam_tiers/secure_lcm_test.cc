@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <set>
 
 #include "fogslam/heartbeat_t.hpp"
@@ -339,6 +340,64 @@ TEST(SecureLcmTwoBuses, ToAFarSenderGoesStraightOntoItsBus) {
   EXPECT_TRUE(beats_cloud.empty());
   EXPECT_EQ(edge.far_publish_failures(), 0);
   EXPECT_EQ(edge.retransmissions(), 0);
+}
+
+int ThreadCount() {
+  int n = 0;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc/self/task")) {
+    (void)entry;
+    ++n;
+  }
+  return n;
+}
+
+// A publish-only instance (the tiers' heartbeat publishers) is heard, opens no receive
+// thread (so a flood on its bus costs it nothing), and refuses to receive.
+TEST(SecureLcmReceiveMode, PublishOnlyIsHeardAndTakesNothingIn) {
+  SecureLcm edge(Options("edge"));  // receives; also starts any runtime's own threads
+  std::vector<int64_t> beats;
+  edge.Subscribe<fogslam::heartbeat_t>(
+      "HEARTBEAT", [&](const fogslam::heartbeat_t& m) { beats.push_back(m.num_particles); });
+  const int before = ThreadCount();
+  SecureLcmOptions po = Options("robot");
+  po.receive = ReceiveMode::kPublishOnly;
+  SecureLcm robot(po);
+  fogslam::heartbeat_t hb{};
+  hb.num_particles = 7;
+  robot.Publish("HEARTBEAT", &hb);
+  EXPECT_EQ(ThreadCount(), before);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (beats.empty() && std::chrono::steady_clock::now() < end) edge.Handle(5);
+  EXPECT_EQ(beats, std::vector<int64_t>{7});
+  EXPECT_THROW(robot.Handle(0), std::logic_error);
+  EXPECT_THROW(robot.Subscribe<fogslam::heartbeat_t>("HEARTBEAT", [](const auto&) {}),
+               std::logic_error);
+  auto scan = Scan(1);
+  EXPECT_THROW(robot.PublishReliable("SCAN", &scan, "edge"), std::logic_error);
+  EXPECT_EQ(ThreadCount(), before);
+  // A receiving instance is what adds LCM's receive thread.
+  SecureLcm listener(Options("cloud"));
+  EXPECT_EQ(ThreadCount(), before + 1);
+}
+
+// An instance that takes no acks still gets its subscriptions, and cannot publish
+// reliably (nothing would hear the acks).
+TEST(SecureLcmReceiveMode, SubscriptionsOnlyGetsItsSubscriptions) {
+  SecureLcmOptions lo = Options("edge-liveness");
+  lo.receive = ReceiveMode::kSubscriptionsOnly;
+  SecureLcm watcher(lo);
+  SecureLcm robot(Options("robot"));
+  std::vector<int64_t> beats;
+  watcher.Subscribe<fogslam::heartbeat_t>(
+      "HEARTBEAT", [&](const fogslam::heartbeat_t& m) { beats.push_back(m.num_particles); });
+  fogslam::heartbeat_t hb{};
+  hb.num_particles = 3;
+  robot.Publish("HEARTBEAT", &hb);
+  ASSERT_TRUE(PumpUntil(robot, watcher, [&] { return !beats.empty(); }));
+  EXPECT_EQ(beats, std::vector<int64_t>{3});
+  auto scan = Scan(1);
+  EXPECT_THROW(watcher.PublishReliable("SCAN", &scan, "robot"), std::logic_error);
+  EXPECT_EQ(watcher.rejected().Total(), 0);
 }
 
 TEST(SecureLcmOptions, ValidateNamesTheField) {
