@@ -13,7 +13,9 @@
 namespace fogslam_fuzz {
 
 // One temporary file per fuzzing process, rewritten with each input, for the decoders that
-// read a path (their name's suffix chooses the format). Removed at exit.
+// read a path (their name's suffix chooses the format), in $TMPDIR (else /tmp). Removed at
+// exit; a process killed first (libFuzzer's fork mode ends a child that runs out of memory
+// or time) leaves it, so tools/fuzz gives each run a TMPDIR of its own and removes that.
 class InputFile {
  public:
   explicit InputFile(const std::string& suffix) {
