@@ -291,8 +291,10 @@ int SecureLcm::Handle(int timeout_ms) { return Handle(timeout_ms, -1); }
 int SecureLcm::Handle(int timeout_ms, int wake_fd) {
   // (getFileno would make LCM open the receive side a publish-only instance does without.)
   RequireReceiving("Handle");
+  const int64_t authentic_before = authentic_;
   // In-process messages first: they are already here, so LCM is not waited on.
   int handled = DispatchLocal();
+  const double deadline = Now() + 1e-3 * std::max(0, timeout_ms);
   struct pollfd fds[3];
   nfds_t n = 0;
   fds[n++] = {lcm_.getFileno(), POLLIN, 0};
@@ -300,22 +302,33 @@ int SecureLcm::Handle(int timeout_ms, int wake_fd) {
   if (far_) fds[n++] = {far_->getFileno(), POLLIN, 0};
   const nfds_t wake_at = n;
   if (wake_fd >= 0) fds[n++] = {wake_fd, POLLIN, 0};
-  const int wait = handled > 0 || !local_.empty() ? 0 : timeout_ms;
-  if (poll(fds, n, wait) < 0 && errno != EINTR) return -1;
-  if (wake_fd >= 0 && (fds[wake_at].revents & POLLIN)) {
-    uint64_t count = 0;
-    if (::read(wake_fd, &count, sizeof(count)) < 0 && errno != EAGAIN) return -1;
-  }
   bool error = false;
-  if (fds[0].revents & (POLLIN | POLLERR | POLLHUP)) {
-    const int r = Drain(&lcm_);
-    if (r < 0) error = true; else handled += r;
+  // Waits on until an authentic message arrives, the wake fd fires or the time is up:
+  // rejected traffic (a flood of forged messages) is drained as it comes but does not
+  // end the wait, so it does not make the caller's loop go round once per datagram.
+  for (;;) {
+    const double left_ms = 1e3 * (deadline - Now());
+    const bool delivered = authentic_ != authentic_before || !local_.empty();
+    const int wait = !delivered && left_ms > 0.0 ? static_cast<int>(std::ceil(left_ms)) : 0;
+    for (nfds_t i = 0; i < n; ++i) fds[i].revents = 0;
+    if (poll(fds, n, wait) < 0 && errno != EINTR) return -1;
+    bool woken = false;
+    if (wake_fd >= 0 && (fds[wake_at].revents & POLLIN)) {
+      uint64_t count = 0;
+      if (::read(wake_fd, &count, sizeof(count)) < 0 && errno != EAGAIN) return -1;
+      woken = true;
+    }
+    if (fds[0].revents & (POLLIN | POLLERR | POLLHUP)) {
+      const int r = Drain(&lcm_);
+      if (r < 0) error = true; else handled += r;
+    }
+    if (far_ && (fds[far_at].revents & (POLLIN | POLLERR | POLLHUP))) {
+      const int r = Drain(far_.get());
+      if (r < 0) error = true; else handled += r;
+    }
+    handled += DispatchLocal();
+    if (error || woken || authentic_ != authentic_before || Now() >= deadline) break;
   }
-  if (far_ && (fds[far_at].revents & (POLLIN | POLLERR | POLLHUP))) {
-    const int r = Drain(far_.get());
-    if (r < 0) error = true; else handled += r;
-  }
-  handled += DispatchLocal();
   ServiceRetransmissions();
   return error ? -1 : handled;
 }

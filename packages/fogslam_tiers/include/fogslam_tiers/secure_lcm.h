@@ -217,6 +217,7 @@ class SecureLcm {
         ++rejected_.undecodable;
         return;
       }
+      ++authentic_;
       const bool fresh = Admit(ch, msg.sender, msg.seq);
       if (s->acknowledge && !local) ack_bytes_sent_[ch] += Acknowledge(msg.sender, msg.seq);
       if (!fresh) return;
@@ -229,8 +230,10 @@ class SecureLcm {
   }
 
   // Waits up to timeout_ms for messages and handles them; then resends unacknowledged
-  // reliable messages that are due. Returns the number of LCM messages handled (>= 0),
-  // or -1 on an LCM error.
+  // reliable messages that are due. Returns once an authentic message (or one handed over
+  // in-process) has been handled, or the time is up: rejected ones are handled (counted)
+  // as they come without ending the wait. Returns the number of LCM messages handled
+  // (>= 0), rejected ones included, or -1 on an LCM error.
   int Handle(int timeout_ms);
   // As Handle, and also returns early when `wake_fd` (an eventfd, or -1 for none) becomes
   // readable; its counter is then reset.
@@ -327,6 +330,7 @@ class SecureLcm {
   std::map<int64_t, Pending> pending_;
   std::deque<std::pair<std::string, std::vector<uint8_t>>> local_;  // (channel, bytes)
   int64_t local_deliveries_ = 0;
+  int64_t authentic_ = 0;  // messages that passed the HMAC and decoded (Handle's wait)
   int64_t relayed_copies_dropped_ = 0;
   int64_t far_publish_failures_ = 0;
   RejectionCounters rejected_;
