@@ -660,6 +660,8 @@ int Tier::Loop() {
   double next_link_stats = 0.0, shutdown_s = 0.0;
   int64_t stats_step = -1;
   int stats_particles = -1;
+  int64_t tiles_in_memory = 0;
+  double tiles_counted_s = -1e300;
   SecureLcm& lcm = *lcm_;
   Worker& worker = *worker_;
   while (!stop_.load()) {
@@ -686,7 +688,12 @@ int Tier::Loop() {
       ts.step_ms = 1000.0 * worker.last_step_s();
       ts.per_particle_ms = ts.num_particles > 0 ? ts.step_ms / ts.num_particles : 0.0;
       ts.rss_mb = RssMb();
-      ts.tiles_held = worker.tiles_held();
+      // Counted over every particle's map: at most once a second.
+      if (now - tiles_counted_s >= 1.0) {
+        tiles_in_memory = worker.tiles_in_memory();
+        tiles_counted_s = now;
+      }
+      ts.tiles_held = tiles_in_memory;
       ts.rejected_messages = lcm.rejected().Total();
       lcm.Publish(kTierStatsChannel, &ts);
     }

@@ -15,6 +15,7 @@
 #include <numeric>
 #include <optional>
 #include <stdexcept>
+#include <unordered_set>
 
 #include "fogslam/step_result_t.hpp"
 #include "fogslam_rbpf/coordination.h"
@@ -127,6 +128,18 @@ Worker::MigrationBytes Worker::migration_bytes() const {
 }
 
 int64_t Worker::tiles_held() const { return static_cast<int64_t>(store_.size()); }
+
+int64_t Worker::tiles_in_memory() const {
+  std::unordered_set<const fogslam_rbpf::Tile*> tiles;
+  for (const auto& [id, p] : held_) {
+    for (int j = 0; j < p.map.tiles_h(); ++j)
+      for (int i = 0; i < p.map.tiles_w(); ++i)
+        if (const auto& t = p.map.tile_slot(i, j)) tiles.insert(t.get());
+  }
+  for (const fogslam_rbpf::TileStore* s : {&store_, &received_tiles_})
+    for (const auto& [h, t] : *s) tiles.insert(t.get());
+  return static_cast<int64_t>(tiles.size());
+}
 
 void Worker::RebuildStore() {
   store_.clear();

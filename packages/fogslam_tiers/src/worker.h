@@ -89,7 +89,13 @@ class Worker {
   int num_particles() const { return static_cast<int>(held_.size()); }
   int64_t last_step() const { return last_step_; }
   double last_step_s() const { return last_step_s_; }
+  // Distinct tile contents in the tile store (what migrations look tiles up in; rebuilt
+  // on assignments, resamplings and arrivals, not at every step).
   int64_t tiles_held() const;
+  // Distinct tile objects in memory now: every held particle's map (tiles shared between
+  // particles count once, a copy made by a step's write counts), the store's and the
+  // received ones. O(tile slots of every held particle): not for every step.
+  int64_t tiles_in_memory() const;
   // The particle with this id, or null (the edge's coordinator reads the final best).
   const fogslam_rbpf::Particle* Find(uint64_t id) const;
   // Every particle held, by id (the tier's API looks for a copy of the best one).
