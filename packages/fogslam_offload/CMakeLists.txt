@@ -14,6 +14,9 @@ add_library(fogslam_offload
   src/bench.cc
   src/broker_options.cc
   src/broker.cc
+  src/joint_model.cc
+  src/joint_solver.cc
+  src/joint_bench.cc
 )
 target_include_directories(fogslam_offload PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(fogslam_offload PUBLIC cxx_std_17)

@@ -3,6 +3,7 @@
 // fogslam offload keys                         the broker's configuration reference
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -14,6 +15,7 @@
 #include "fogslam_cli/flags.h"
 #include "fogslam_offload/bench.h"
 #include "fogslam_offload/broker_options.h"
+#include "fogslam_offload/joint_bench.h"
 #include "fogslam_offload/json.h"
 #include "fogslam_offload/model.h"
 #include "fogslam_offload/policy.h"
@@ -70,8 +72,58 @@ int RunSolve(int argc, char** argv, int first) {
   return 0;
 }
 
+// The joint decision's bench (fogslam offload bench --robots 1,2,4,8): one row per R.
+int RunJointBenchTable(const std::string& robots, int64_t tiers, bool weighted, int64_t instances,
+                       int64_t repeats, int64_t seed) {
+  fogslam_offload::JointBenchOptions options;
+  options.robots.clear();
+  std::stringstream list(robots);
+  std::string item;
+  while (std::getline(list, item, ',')) {
+    char* end = nullptr;
+    const long v = std::strtol(item.c_str(), &end, 10);
+    if (item.empty() || *end != '\0') {
+      std::cerr << "fogslam offload bench: error: --robots must be a comma-separated list of "
+                   "robot counts, got '" << robots << "'\n";
+      return 2;
+    }
+    options.robots.push_back(static_cast<int>(v));
+  }
+  options.tiers = static_cast<int>(std::max<int64_t>(std::min<int64_t>(tiers, 1 << 20), -1));
+  options.objective = weighted ? fogslam_offload::JointObjective::kWeightedSum
+                               : fogslam_offload::JointObjective::kWorstRobot;
+  options.instances = static_cast<int>(std::min<int64_t>(instances, 1 << 30));
+  options.repeats = static_cast<int>(std::min<int64_t>(repeats, 1 << 30));
+  options.seed = static_cast<uint64_t>(seed);
+  const std::string err = options.Validate();
+  if (!err.empty()) {
+    std::cerr << "fogslam offload bench: error: " << err << "\n";
+    return 2;
+  }
+  const auto rows = fogslam_offload::RunJointBench(options);
+  std::cout << "machine: " << fogslam_offload::MachineDescription() << "\n";
+  std::cout << "joint decision, objective " << fogslam_offload::JointObjectiveName(options.objective)
+            << ", K = " << options.tiers << " tiers per robot, " << options.min_particles << "-"
+            << options.max_particles << " particles per robot\n";
+  std::cout << "instances per row: " << options.instances << " x " << options.repeats
+            << " solves, seed " << options.seed << "\n\n";
+  std::printf("%3s %3s %10s %9s %9s %7s %9s %7s %9s %9s\n", "R", "K", "median_us", "p99_us",
+              "alone_us", "nodes", "max_nodes", "flows", "optimal", "degraded");
+  for (const auto& r : rows) {
+    std::printf("%3d %3d %10.2f %9.2f %9.2f %7lld %9lld %7lld %4d/%-4d %9d\n", r.robots, r.tiers,
+                r.median_us, r.p99_us, r.alone_median_us, static_cast<long long>(r.nodes),
+                static_cast<long long>(r.max_nodes), static_cast<long long>(r.flows), r.optimal,
+                r.solves, r.degraded);
+  }
+  std::fflush(stdout);
+  return 0;
+}
+
 int RunBench(int argc, char** argv, int first) {
   bool json = false;
+  std::string robots;
+  int64_t tiers = 3;
+  bool weighted = false;
   int64_t instances = 200;
   int64_t repeats = 5;
   int64_t seed = 1;
@@ -83,7 +135,23 @@ int RunBench(int argc, char** argv, int first) {
   parser.AddInt("instances", &instances, "random instances per (K, X) cell");
   parser.AddInt("repeats", &repeats, "timed solves per instance");
   parser.AddInt("seed", &seed, "instance generator seed");
+  parser.AddString("robots", &robots,
+                   "time the joint decision of several robots instead, one row per robot count "
+                   "(e.g. 1,2,4,8; docs/offload.md \"Several robots\")");
+  parser.AddInt("tiers", &tiers, "with --robots: tiers a robot may use (its own, the edge, clouds)");
+  parser.AddBool("weighted", &weighted, "with --robots: the weighted-sum objective");
   if (auto code = ParseOrExit(parser, argc, argv, first)) return *code;
+  if (!robots.empty()) {
+    if (json) {
+      std::cerr << "fogslam offload bench: error: --json is not available with --robots\n";
+      return 2;
+    }
+    if (instances < 1 || repeats < 1) {
+      std::cerr << "error: --instances and --repeats must be >= 1\n\n" << parser.Usage();
+      return 2;
+    }
+    return RunJointBenchTable(robots, tiers, weighted, instances, repeats, seed);
+  }
 
   fogslam_offload::BenchOptions options;
   options.instances = static_cast<int>(std::min<int64_t>(instances, 1 << 30));
