@@ -10,6 +10,7 @@ add_library(fogslam_tiers
   src/liveness.cc
   src/monitor.cc
   src/key_file.cc
+  src/lcm_url.cc
   src/secure_lcm.cc
   src/tier_config.cc
   src/tile_codec.cc

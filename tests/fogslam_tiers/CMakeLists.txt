@@ -10,3 +10,4 @@ fogslam_add_gtest(compute_cgroup_test SOURCES compute_cgroup_test.cc LIBS fogsla
 # A private unit of the tiers package (the coordinator's placement), tested on inline books.
 fogslam_add_gtest(placement_test SOURCES placement_test.cc LIBS fogslam_tiers)
 target_include_directories(placement_test PRIVATE ${CMAKE_SOURCE_DIR}/packages/fogslam_tiers/src)
+fogslam_add_gtest(secure_lcm_tcpq_test SOURCES secure_lcm_tcpq_test.cc LIBS fogslam_tiers NETNS TIMEOUT 180)

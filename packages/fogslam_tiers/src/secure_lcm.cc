@@ -11,6 +11,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "fogslam_tiers/lcm_url.h"
+
 namespace fogslam_tiers {
 namespace {
 
@@ -63,6 +65,8 @@ bool MessageAuthenticator::ConstantTimeEqual(const uint8_t* a, const uint8_t* b,
 
 std::string SecureLcmOptions::Validate() const {
   if (url.empty()) return "url: empty LCM URL";
+  if (std::string e = CheckLcmUrl(url); !e.empty()) return "url: " + e;
+  if (std::string e = CheckLcmUrl(far_url); !e.empty()) return "far_url: " + e;
   if (sender.empty()) return "sender: empty worker id";
   if (key.empty()) return "key: empty HMAC key";
   if (!(retransmit_after_s > 0.0) || !std::isfinite(retransmit_after_s))
@@ -101,9 +105,15 @@ SecureLcm::SecureLcm(const SecureLcmOptions& options)
                .count()),
       drop_rng_(options.drop_seed) {
   if (!lcm_.good()) throw std::runtime_error("cannot open LCM at '" + options.url + "'");
+  if (std::string e = CheckTcpqConnected(options.url, lcm_); !e.empty()) {
+    throw std::runtime_error(e);
+  }
   if (!options.far_url.empty()) {
     far_ = std::make_unique<lcm::LCM>(options.far_url);
     if (!far_->good()) throw std::runtime_error("cannot open LCM at '" + options.far_url + "'");
+    if (std::string e = CheckTcpqConnected(options.far_url, *far_); !e.empty()) {
+      throw std::runtime_error(e);
+    }
   }
   Subscribe<fogslam::ack_t>(kAckChannel, [this](const fogslam::ack_t& ack) { OnAck(ack); });
 }
