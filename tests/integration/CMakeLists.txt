@@ -78,3 +78,9 @@ add_dependencies(ros_tiers_test fogslam fogslam_ros_nodelets fogslam_ros_policie
 # eval): below the divergence bound tools/bench-generalise uses.
 fogslam_add_gtest(random_worlds_test SOURCES random_worlds_test.cc LIBS fogslam_io TIMEOUT 300)
 add_dependencies(random_worlds_test fogslam)
+# Tiers on separate hosts (root): the edge-cloud link through a router namespace with no
+# multicast routing, shaped with tbf, over LCM's TCP provider and its TCPService; outputs
+# identical to `fogslam slam`.
+add_test(NAME tiers_routed_test
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tiers_routed_test.sh ${CMAKE_SOURCE_DIR} ${FOGSLAM_BIN_DIR}/fogslam)
+set_tests_properties(tiers_routed_test PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
