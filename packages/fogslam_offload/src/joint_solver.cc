@@ -56,7 +56,6 @@ class Transport {
     pr_.resize(r);
     pj_.resize(static_cast<size_t>(shared));
     cost_ = 0.0;
-    cut_ = false;
   }
   void SetRobot(int r, int64_t supply, int64_t own_cap, double own_cost) {
     supply_[static_cast<size_t>(r)] = supply;
@@ -71,11 +70,9 @@ class Transport {
   void SetCap(int j, int64_t cap) { cap_[static_cast<size_t>(j)] = cap; }
   int64_t OwnFlow(int r) const { return own_flow_[static_cast<size_t>(r)]; }
   int64_t Flow(int r, int j) const { return flow_[static_cast<size_t>(r * J_ + j)]; }
-  // Whether the last Push stopped at its cutoff.
-  bool Cut() const { return cut_; }
 
   // Pushes up to `amount` more units along cheapest paths; returns the units pushed. Stops
-  // (Cut()) once the flow cannot cost less than `cutoff`: the costs are >= 0, so the
+  // early once the flow cannot cost less than `cutoff`: the costs are >= 0, so the
   // shortest path's cost only grows while a phase pushes, and a later phase adds >= 0.
   int64_t Push(int64_t amount, double cutoff = kInf) {
     int64_t pushed = 0;
@@ -138,7 +135,6 @@ class Transport {
       }
       if (!found) break;
       if (cost_ + static_cast<double>(amount - pushed) * std::max(path, 0.0) >= cutoff) {
-        cut_ = true;
         return pushed;
       }
       // Bottleneck, walking back to the source.
@@ -195,7 +191,6 @@ class Transport {
   std::vector<char> allowed_;
   std::vector<int> pr_, pj_;
   double cost_ = 0.0;  // of the flow pushed so far, from the paths' lengths
-  bool cut_ = false;
 };
 
 class JointSearch {
@@ -446,7 +441,7 @@ class JointSearch {
   // search below over level ranges, maximising the flow instead of minimising cost.
   int64_t LargestTotal() {
     int64_t best = -1;
-    ForLevelRanges(need_, [&](bool) {
+    ForLevelRanges(need_, [&] {
       Build();
       const int64_t f = Route();
       if (f < 0) return false;
@@ -509,7 +504,7 @@ class JointSearch {
   bool LeastCost(std::vector<int64_t>* x, double* cost, double cutoff = kInf) {
     bool found = false;
     double best = kInf;
-    ForLevelRanges(total_, [&](bool) {
+    ForLevelRanges(total_, [&] {
       double c = 0;
       // Each robot alone on the case's capacities: a relaxation (the shared capacities
       // are not divided among the robots). When its loads fit, it is the case's optimum.
@@ -539,8 +534,9 @@ class JointSearch {
   // Branch-and-bound over the cases of each shared tier's level (see Levels): a node is a
   // range [lo_j, hi_j] of levels per tier; its relaxation lets tier j serve every robot
   // admitted at level lo_j and hold the capacity of level hi_j, which relaxes every case in
-  // the range. visit() solves the relaxation's flow (built here) and returns true to branch;
-  // a tier the flow overloads for its least served limit u is split into the levels <= u
+  // the range. Ranges whose capacities cannot hold `least_room` particles are dropped.
+  // visit() solves the relaxation (caps_ and users_from_ are set here) into scratch_ and
+  // returns true to branch; a tier the split overloads for its least served limit u is split into the levels <= u
   // (capacity at most that of u: the flow's load is cut off) and those > u (the robot of
   // limit u is no longer served). Both are smaller, and together they hold every case.
   template <typename F>
@@ -572,7 +568,7 @@ class JointSearch {
       }
       if (J_ == 0) range_done_ = true;
       if (room < least_room) continue;  // the tiers cannot hold the particles
-      if (!visit(true)) {
+      if (!visit()) {
         if (J_ == 0) break;
         continue;
       }
