@@ -165,5 +165,36 @@ TEST(OffloadCliTest, BenchJsonRows) {
   EXPECT_NE(table.output.find("median_us"), std::string::npos) << table.output;
 }
 
+
+TEST(OffloadCliTest, JointBenchRowsAndBadRobotLists) {
+  const CommandResult r = RunFogslam("offload bench --robots 1,3 --instances 2 --repeats 1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("machine: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("objective worst_robot, K = 3 tiers per robot"), std::string::npos)
+      << r.output;
+  // One row per robot count, every solve optimal.
+  EXPECT_NE(r.output.find("\n  1   3 "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("\n  3   3 "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(" 2/2 "), std::string::npos) << r.output;
+  const CommandResult w = RunFogslam("offload bench --robots 2 --weighted --instances 1 --repeats 1");
+  ASSERT_EQ(w.exit_code, 0) << w.output;
+  EXPECT_NE(w.output.find("objective weighted_sum"), std::string::npos) << w.output;
+  CommandResult bad = RunFogslam("offload bench --robots 2,x");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("--robots must be a comma-separated list of robot counts, got '2,x'"),
+            std::string::npos)
+      << bad.output;
+  bad = RunFogslam("offload bench --robots 0");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("robots must be in [1, 64], got 0"), std::string::npos) << bad.output;
+  bad = RunFogslam("offload bench --robots 2 --tiers 1");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("tiers must be in [2, 16], got 1"), std::string::npos) << bad.output;
+  bad = RunFogslam("offload bench --robots 2 --json");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("--json is not available with --robots"), std::string::npos)
+      << bad.output;
+}
+
 }  // namespace
 }  // namespace fogslam_offload
