@@ -1,6 +1,9 @@
 #include "fogslam_tiers/lcm_url.h"
 
 #include <arpa/inet.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <sys/socket.h>
 
 #include <cstdlib>
 #include <lcm/lcm-cpp.hpp>
@@ -56,6 +59,17 @@ std::string CheckTcpqConnected(const std::string& url, lcm::LCM& lcm) {
   return "LCM URL '" + url + "': cannot reach LCM's TCP service at " + host + ":" + p +
          " (no answer or connection refused); start it on that host: java -cp "
          "/usr/share/java/lcm.jar lcm.lcm.TCPService " + p;
+}
+
+void TuneTcpq(lcm::LCM& lcm, int* tuned_fd) {
+  const int fd = lcm.getFileno();
+  if (fd < 0) return;
+  const int on = 1;
+  if (fd != *tuned_fd) {
+    setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &on, sizeof(on));
+    *tuned_fd = fd;
+  }
+  setsockopt(fd, IPPROTO_TCP, TCP_QUICKACK, &on, sizeof(on));
 }
 
 }  // namespace fogslam_tiers

@@ -108,12 +108,16 @@ SecureLcm::SecureLcm(const SecureLcmOptions& options)
   if (std::string e = CheckTcpqConnected(options.url, lcm_); !e.empty()) {
     throw std::runtime_error(e);
   }
+  tcpq_ = IsTcpqUrl(options.url);
+  if (tcpq_) TuneTcpq(lcm_, &tuned_fd_);
   if (!options.far_url.empty()) {
     far_ = std::make_unique<lcm::LCM>(options.far_url);
     if (!far_->good()) throw std::runtime_error("cannot open LCM at '" + options.far_url + "'");
     if (std::string e = CheckTcpqConnected(options.far_url, *far_); !e.empty()) {
       throw std::runtime_error(e);
     }
+    far_tcpq_ = IsTcpqUrl(options.far_url);
+    if (far_tcpq_) TuneTcpq(*far_, &far_tuned_fd_);
   }
   Subscribe<fogslam::ack_t>(kAckChannel, [this](const fogslam::ack_t& ack) { OnAck(ack); });
 }
@@ -302,6 +306,8 @@ int SecureLcm::Handle(int timeout_ms, int wake_fd) {
   const nfds_t wake_at = n;
   if (wake_fd >= 0) fds[n++] = {wake_fd, POLLIN, 0};
   const int wait = handled > 0 || !local_.empty() ? 0 : timeout_ms;
+  if (tcpq_) TuneTcpq(lcm_, &tuned_fd_);
+  if (far_ && far_tcpq_) TuneTcpq(*far_, &far_tuned_fd_);
   if (poll(fds, n, wait) < 0 && errno != EINTR) return -1;
   if (wake_fd >= 0 && (fds[wake_at].revents & POLLIN)) {
     uint64_t count = 0;

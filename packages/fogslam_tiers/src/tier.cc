@@ -33,6 +33,7 @@
 #include "fogslam_rbpf/options.h"
 #include "fogslam_rbpf/scan_matcher.h"
 #include "fogslam_tiers/compute_cgroup.h"
+#include "fogslam_tiers/lcm_url.h"
 #include "fogslam_tiers/tier_config.h"
 #include "worker.h"
 
@@ -214,7 +215,8 @@ class Bridge {
  public:
   Bridge(const std::string& a_url, const std::string& b_url, const std::vector<std::string>& b,
          const std::string& edge_id, const std::string& key)
-      : a_(a_url), b_(b_url), b_workers_(b.begin(), b.end()), edge_id_(edge_id), auth_(key) {
+      : a_url_(a_url), b_url_(b_url), a_(a_url), b_(b_url), b_workers_(b.begin(), b.end()),
+        edge_id_(edge_id), auth_(key) {
     if (!a_.good()) throw std::runtime_error("bridge: cannot open LCM at '" + a_url + "'");
     if (!b_.good()) throw std::runtime_error("bridge: cannot open LCM at '" + b_url + "'");
     a_.subscribeFunction(".*", &Bridge::FromA, this);
@@ -255,14 +257,20 @@ class Bridge {
     return auth_.VerifyEncoded(channel, static_cast<const uint8_t*>(rb->data), rb->data_size);
   }
   void Loop() {
-    struct pollfd fds[2] = {{a_.getFileno(), POLLIN, 0}, {b_.getFileno(), POLLIN, 0}};
+    const bool a_tcpq = IsTcpqUrl(a_url_), b_tcpq = IsTcpqUrl(b_url_);
+    int a_tuned = -1, b_tuned = -1;
     while (!stop_.load()) {
+      // Each time: LCM's TCP provider opens a new socket when it reconnects.
+      if (a_tcpq) TuneTcpq(a_, &a_tuned);
+      if (b_tcpq) TuneTcpq(b_, &b_tuned);
+      struct pollfd fds[2] = {{a_.getFileno(), POLLIN, 0}, {b_.getFileno(), POLLIN, 0}};
       if (poll(fds, 2, 20) <= 0) continue;
       if (fds[0].revents & POLLIN) a_.handle();
       if (fds[1].revents & POLLIN) b_.handle();
     }
   }
 
+  std::string a_url_, b_url_;
   lcm::LCM a_, b_;
   std::set<std::string> b_workers_;
   std::string edge_id_;

@@ -27,6 +27,15 @@ bool IsTcpqUrl(const std::string& url);
 // to start the service there.
 std::string CheckTcpqConnected(const std::string& url, lcm::LCM& lcm);
 
+// Why: LCM's tcpq provider writes a message as five small send()s and LCM's TCP service
+// relays it in four writes; with Nagle's algorithm every write after the first waits for
+// the peer's delayed acknowledgement (up to 40 ms on Linux), once per message and hop.
+// This sets TCP_NODELAY on the instance's socket (again after LCM reconnected on a new
+// one: `tuned_fd` remembers the socket done) and asks for quick acknowledgements of what
+// arrives next (TCP_QUICKACK does not stick, so call it before every wait). Only for an
+// instance opened on a tcpq URL; nothing while it is not connected.
+void TuneTcpq(lcm::LCM& lcm, int* tuned_fd);
+
 }  // namespace fogslam_tiers
 
 #endif  // FOGSLAM_TIERS_LCM_URL_H_

@@ -296,6 +296,9 @@ class SecureLcm {
   MessageAuthenticator auth_;
   lcm::LCM lcm_;
   std::unique_ptr<lcm::LCM> far_;  // the second bus, when far_url is set
+  // LCM's TCP provider on either bus: its socket tuned (lcm_url.h, TuneTcpq).
+  bool tcpq_ = false, far_tcpq_ = false;
+  int tuned_fd_ = -1, far_tuned_fd_ = -1;
   int64_t seq_ = 0;
   std::vector<std::unique_ptr<Subscription>> subscriptions_;
   // Highest sequence number admitted, and the recent ones above a window floor, per
