@@ -108,12 +108,16 @@ SecureLcm::SecureLcm(const SecureLcmOptions& options)
   if (std::string e = CheckTcpqConnected(options.url, lcm_); !e.empty()) {
     throw std::runtime_error(e);
   }
+  tcpq_ = IsTcpqUrl(options.url);
+  if (tcpq_) TuneTcpq(lcm_, &tuned_fd_);
   if (!options.far_url.empty()) {
     far_ = std::make_unique<lcm::LCM>(options.far_url);
     if (!far_->good()) throw std::runtime_error("cannot open LCM at '" + options.far_url + "'");
     if (std::string e = CheckTcpqConnected(options.far_url, *far_); !e.empty()) {
       throw std::runtime_error(e);
     }
+    far_tcpq_ = IsTcpqUrl(options.far_url);
+    if (far_tcpq_) TuneTcpq(*far_, &far_tuned_fd_);
   }
   if (options.receive == ReceiveMode::kSubscriptionsAndAcks)
     Subscribe<fogslam::ack_t>(kAckChannel, [this](const fogslam::ack_t& ack) { OnAck(ack); });
@@ -305,6 +309,9 @@ int SecureLcm::Handle(int timeout_ms, int wake_fd) {
   // In-process messages first: they are already here, so LCM is not waited on.
   int handled = DispatchLocal();
   const double deadline = Now() + 1e-3 * std::max(0, timeout_ms);
+  // Each time: LCM's TCP provider opens a new socket when it reconnects.
+  if (tcpq_) TuneTcpq(lcm_, &tuned_fd_);
+  if (far_ && far_tcpq_) TuneTcpq(*far_, &far_tuned_fd_);
   struct pollfd fds[3];
   nfds_t n = 0;
   fds[n++] = {lcm_.getFileno(), POLLIN, 0};

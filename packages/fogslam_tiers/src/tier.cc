@@ -34,6 +34,7 @@
 #include "fogslam_rbpf/options.h"
 #include "fogslam_rbpf/scan_matcher.h"
 #include "fogslam_tiers/compute_cgroup.h"
+#include "fogslam_tiers/lcm_url.h"
 #include "fogslam_tiers/tier_config.h"
 #include "worker.h"
 
@@ -225,7 +226,8 @@ class Bridge {
   // handlers run) on one thread.
   Bridge(lcm::LCM* a, const std::string& b_url, const std::vector<std::string>& b,
          const std::string& edge_id, const std::string& key)
-      : a_(a), b_(b_url), b_workers_(b.begin(), b.end()), edge_id_(edge_id), auth_(key) {
+      : b_url_(b_url), a_(a), b_(b_url), b_workers_(b.begin(), b.end()), edge_id_(edge_id),
+        auth_(key) {
     if (!b_.good()) throw std::runtime_error("bridge: cannot open LCM at '" + b_url + "'");
     a_sub_ = a_->subscribeFunction(RelayedFromA(b), &Bridge::FromA, this);
     b_.subscribeFunction(".*", &Bridge::FromB, this);
@@ -283,13 +285,18 @@ class Bridge {
     return auth_.VerifyEncoded(channel, static_cast<const uint8_t*>(rb->data), rb->data_size);
   }
   void Loop() {
-    struct pollfd fd = {b_.getFileno(), POLLIN, 0};
+    const bool b_tcpq = IsTcpqUrl(b_url_);
+    int b_tuned = -1;
     while (!stop_.load()) {
+      // Each time: LCM's TCP provider opens a new socket when it reconnects.
+      if (b_tcpq) TuneTcpq(b_, &b_tuned);
+      struct pollfd fd = {b_.getFileno(), POLLIN, 0};
       if (poll(&fd, 1, 20) <= 0) continue;
       if (fd.revents & POLLIN) b_.handle();
     }
   }
 
+  std::string b_url_;
   lcm::LCM* a_;
   lcm::Subscription* a_sub_ = nullptr;
   lcm::LCM b_;
