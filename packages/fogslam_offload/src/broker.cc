@@ -273,7 +273,6 @@ std::vector<DriftedTier> Broker::ObserveStep(const StepObservation& step) {
   return drifted;
 }
 
-
 // The tiers holding particles now, and those the decision gives some.
 static std::map<std::string, int64_t> Occupied(const DecisionRequest& request) {
   std::map<std::string, int64_t> out;
@@ -354,8 +353,7 @@ OffloadInputs Broker::Inputs(const DecisionRequest& request) {
     // Its price per particle: the CPU seconds a particle costs it (measured; its process
     // time until then) at its price per CPU-second.
     auto cpu = cpu_per_particle_s_.find(t.id);
-    wi.cost = TierPrice(t.kind) *
-              (cpu != cpu_per_particle_s_.end() ? cpu->second : wi.process_s);
+    wi.cost = TierPrice(t.kind) * (cpu != cpu_per_particle_s_.end() ? cpu->second : wi.process_s);
     wi.cost_weight = 1.0;
     in.workers.push_back(wi);
   }
@@ -408,8 +406,6 @@ Migration Broker::Moves(const DecisionRequest& request, double horizon) {
   }
   return mig;
 }
-
-
 
 void Broker::Finish(const DecisionRequest& request, const Model& model, const Migration* mig,
                     SolveResult r, Decision* d) {
@@ -467,7 +463,7 @@ void Broker::GateDrift(const DecisionRequest& request, Decision* d) {
 }
 
 double Broker::TierPrice(TierKind kind) const {
-  return kind == TierKind::kCloud ? options_.cloud_usd_per_cpu_s
+  return kind == TierKind::kCloud  ? options_.cloud_usd_per_cpu_s
          : kind == TierKind::kEdge ? options_.edge_usd_per_cpu_s
                                    : 0.0;
 }
@@ -650,8 +646,7 @@ Decision Broker::Decide(const DecisionRequest& request, std::vector<DriftedTier>
     if (less) ++counters_.drift_moves;
     if (!same && !less) ++counters_.drift_kept;
   }
-  const bool kept =
-      d.drift == DriftOutcome::kUnchanged || d.drift == DriftOutcome::kKeptSmallGain;
+  const bool kept = d.drift == DriftOutcome::kUnchanged || d.drift == DriftOutcome::kKeptSmallGain;
   in_force_makespan_s_ = kept ? d.from_makespan_s : d.makespan_s;
   return d;
 }

@@ -265,10 +265,7 @@ void RedecideTrigger::MarkDecided(const OnlineProfiler& profiler) {
 }
 
 MeasuredTier::MeasuredTier(const ProfilerOptions& options, const TierPrior& prior)
-    : options_(options),
-      prior_(prior),
-      profiler_(options, 1, 1),
-      trigger_(options, 1, 1) {
+    : options_(options), prior_(prior), profiler_(options, 1, 1), trigger_(options, 1, 1) {
   auto bad = [](double v) { return !std::isfinite(v) || v < 0; };
   if (bad(prior.process_s) || bad(prior.step_overhead_s) || bad(prior.serial_s) ||
       !(prior.bandwidth_bytes_per_s > 0) || !std::isfinite(prior.bandwidth_bytes_per_s)) {

@@ -32,23 +32,23 @@ const char* DecisionStatusName(DecisionStatus status);  // "optimal", "limit", "
 // through the model (a constraint relaxed or added, the particle count); none edits a
 // split by hand.
 enum class Rule {
-  kDeadlineRelaxed,    // no split meets the deadline: solved without it
-  kFallback,           // the policy placed no split of every particle: the exact solver's
-  kEnergyBudget,       // the robot's step energy (x1 Er + idle power x the step + radio)
-                       // was over its budget: solved within it (docs/offload.md "Energy")
-  kEnergyOver,         // no split keeps the budget: the one of least modelled energy
-  kDegraded,           // fewer particles than the run's: no split of them met the deadline,
-                       // and this count, the largest down to min_particles, does (Count())
+  kDeadlineRelaxed,  // no split meets the deadline: solved without it
+  kFallback,         // the policy placed no split of every particle: the exact solver's
+  kEnergyBudget,     // the robot's step energy (x1 Er + idle power x the step + radio)
+                     // was over its budget: solved within it (docs/offload.md "Energy")
+  kEnergyOver,       // no split keeps the budget: the one of least modelled energy
+  kDegraded,         // fewer particles than the run's: no split of them met the deadline,
+                     // and this count, the largest down to min_particles, does (Count())
 };
 
 const char* RuleName(Rule rule);  // "deadline_relaxed", "fallback", "energy_budget", ...
 
 // What became of a drift re-decision's split.
 enum class DriftOutcome {
-  kNone,            // not a drift re-decision
-  kUnchanged,       // the split it found is the present one
-  kKeptSmallGain,   // kept (a budget re-decision): the move would not lower the energy
-  kMoved,           // moved: the solver's split, its moves paid for in the objective
+  kNone,           // not a drift re-decision
+  kUnchanged,      // the split it found is the present one
+  kKeptSmallGain,  // kept (a budget re-decision): the move would not lower the energy
+  kMoved,          // moved: the solver's split, its moves paid for in the objective
 };
 
 const char* DriftOutcomeName(DriftOutcome outcome);  // "none", "unchanged", "moved", ...
@@ -272,7 +272,7 @@ class Broker {
   std::map<std::string, double> cpu_per_particle_s_;  // each worker's, measured
   double last_price_usd_ = 0.0;
   double TierPrice(TierKind kind) const;  // USD per CPU-second
-  double wall_ratio_ = 0.0;     // measured step wall time / modelled makespan (0: none)
+  double wall_ratio_ = 0.0;               // measured step wall time / modelled makespan (0: none)
   double WallRatio() const { return wall_ratio_ > 0.0 ? wall_ratio_ : 1.0; }
   double in_force_makespan_s_ = 0.0;  // the modelled makespan of the split in force
   double budget_in_force_j_ = 0.0;    // the last decision's step budget

@@ -41,8 +41,8 @@ struct BrokerOptions {
   double edge_usd_per_cpu_s = 0.085 / 2.0 / 3600.0;
   double cloud_usd_per_cpu_s = 0.085 / 2.0 / 3600.0;
   double robot_usd_per_j = 0.16 / 3.6e6;
-  double rho = 0.01;  // USD per s of makespan ($36/h)
-  double deadline_s = 1e6;             // Tres on every tier (1e6: no limit)
+  double rho = 0.01;        // USD per s of makespan ($36/h)
+  double deadline_s = 1e6;  // Tres on every tier (1e6: no limit)
   // X_min: when no split of the run's particles meets the deadline, the largest count
   // down to this one that does (0: the count never changes; docs/offload.md "Degradation").
   int min_particles = 0;
