@@ -68,15 +68,11 @@ Model BenchInstance(int tiers, int64_t particles, uint64_t seed) {
   return BuildModel(in);
 }
 
-namespace {
-
 double Percentile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
   const size_t i = std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())));
   return v[i];
 }
-
-}  // namespace
 
 std::vector<BenchRow> RunBench(const BenchOptions& options) {
   const std::string err = options.Validate();

@@ -5,6 +5,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "fogslam_offload/bench.h"
 #include "fogslam_offload/solver.h"
 
 namespace fogslam_offload {
@@ -75,16 +76,6 @@ JointModel JointBenchInstance(int robots, int tiers, int64_t min_particles,
   for (JointRobot& rb : m.robots) rb.deadline_s = uniform(1.5, 3.0) * balanced;
   return m;
 }
-
-namespace {
-
-double Percentile(std::vector<double> v, double q) {
-  std::sort(v.begin(), v.end());
-  const size_t i = std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())));
-  return v[i];
-}
-
-}  // namespace
 
 std::vector<JointBenchRow> RunJointBench(const JointBenchOptions& options) {
   const std::string err = options.Validate();

@@ -35,6 +35,10 @@ struct BenchRow {
 // instance can meet): K = 3 is robot, edge, cloud; larger K adds edge and cloud workers.
 Model BenchInstance(int tiers, int64_t particles, uint64_t seed);
 
+// The q-quantile of v (0 <= q <= 1; v not empty): the element at index min(n - 1, q n) of
+// v sorted. The benches' medians and p99s.
+double Percentile(std::vector<double> v, double q);
+
 // Times Solve on options.instances instances per cell.
 std::vector<BenchRow> RunBench(const BenchOptions& options);
 
