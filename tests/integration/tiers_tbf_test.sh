@@ -18,6 +18,7 @@ cleanup() {
 }
 trap cleanup EXIT
 fail() { echo "FAIL: $*"; for f in "$tmp"/run/*.log; do echo "== $f"; tail -5 "$f"; done; exit 1; }
+source "$src/tests/integration/two_cloud_run.sh"
 
 "$tb" up --name "$name" --robot-edge-mbit 100 --edge-cloud-mbit 8 --no-cgroups >/dev/null
 eval "$("$tb" env --name "$name")"
@@ -27,36 +28,9 @@ eval "$("$tb" env --name "$name")"
 ip netns exec "$EDGE_NS" tc qdisc replace dev "${name}ec-e" root tbf rate 4mbit burst 3000 limit 30000
 ip netns exec "$CLOUD_NS" tc qdisc replace dev "${name}ec-c" root tbf rate 4mbit burst 3000 limit 30000
 
-"$fogslam" simulate --out "$tmp/sim" >/dev/null
-"$fogslam" slam --log "$tmp/sim/sim.clf" --particles 10 --seed 7 --threads 1 --max-scans 300 \
-  --out "$tmp/slam" >/dev/null
-# Tier configs as `fogslam run` writes them (a one-scan run in the robot's namespace),
-# then pointed at the testbed's links.
-"$tb" exec --name "$name" robot -- "$fogslam" run --log "$tmp/sim/sim.clf" --particles 10 \
-  --seed 7 --max-scans 1 --policy static_cloud --clouds 2 --out "$tmp/gen" >/dev/null
-mkdir -p "$tmp/run"
 # Migration by tile (its batches are the bursts that overflow the queue).
-common="s|^loss_timeout_s = .*|loss_timeout_s = 3|; s|^retransmit_after_s = .*|retransmit_after_s = 0.05|; s|^migrate_by_replay = .*|migrate_by_replay = false|"
-sed "$common; s|^url = .*|url = $ROBOT_EDGE_LCM_URL|; s|^max_scans = .*|max_scans = 300|" \
-  "$tmp/gen/tiers/robot.conf" >"$tmp/run/robot.conf"
-sed "$common; s|^url = .*|url = $ROBOT_EDGE_LCM_URL|; s|^cloud_url = .*|cloud_url = $EDGE_CLOUD_LCM_URL|; s|^out_dir = .*|out_dir = $tmp/run|" \
-  "$tmp/gen/tiers/edge.conf" >"$tmp/run/edge.conf"
-grep -q "^cloud_workers = cloud-1,cloud-2$" "$tmp/run/edge.conf" || fail "edge.conf: cloud_workers"
-for c in cloud-1 cloud-2; do
-  sed "$common; s|^url = .*|url = $EDGE_CLOUD_LCM_URL|" "$tmp/gen/tiers/$c.conf" >"$tmp/run/$c.conf"
-  "$tb" exec --name "$name" cloud -- "$fogslam" tier --role cloud --config "$tmp/run/$c.conf" \
-    >"$tmp/run/$c.log" 2>&1 &
-  pids+=($!)
-done
-"$tb" exec --name "$name" robot -- "$fogslam" tier --role robot --config "$tmp/run/robot.conf" \
-  >"$tmp/run/robot.log" 2>&1 &
-pids+=($!)
-timeout 240 "$tb" exec --name "$name" edge -- "$fogslam" tier --role edge --config "$tmp/run/edge.conf" \
-  >"$tmp/run/edge.log" 2>&1 || fail "the edge failed"
-
-for f in trajectory.txt map.pgm map.yaml map.bt map.png; do
-  cmp -s "$tmp/slam/$f" "$tmp/run/$f" || fail "$f differs from fogslam slam's"
-done
+prepare_two_cloud_run "s|^loss_timeout_s = .*|loss_timeout_s = 3|; s|^retransmit_after_s = .*|retransmit_after_s = 0.05|; s|^migrate_by_replay = .*|migrate_by_replay = false|"
+run_two_cloud_run
 dropped=0
 for pair in "$EDGE_NS ${name}ec-e" "$CLOUD_NS ${name}ec-c"; do
   set -- $pair
