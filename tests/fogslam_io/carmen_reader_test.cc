@@ -194,6 +194,8 @@ TEST(CarmenReaderDatasets, Fr079ParamOffsetAndMaxRange) {
   EXPECT_EQ(scans, 4934);
   EXPECT_TRUE(offset_constant);
   EXPECT_EQ(reader->info().laser_pose_mismatches, 0);
+  // Its pose ignores reversing (tv < 0 while the pose advances, first at line 2256).
+  EXPECT_EQ(reader->info().odometry_reversals, 505);  // ODOM lines with tv < 0 from there
   EXPECT_EQ(at_8191, 36881);
   EXPECT_EQ(no_returns, at_8191);
 }
@@ -515,6 +517,76 @@ TEST(CarmenReader, OdometryLeadRetimesTheOdometry) {
     const double theta = std::remainder(2.9 + 0.8 * when, 2.0 * M_PI);
     EXPECT_NEAR(std::remainder(retimed[k].odom.theta - theta, 2.0 * M_PI), 0.0, 1e-5) << k;
   }
+}
+
+// A base driving 1 m forward along heading 0.5 rad, then 1 m backwards; ODOM lines every
+// 0.1 s with tv = +-0.5 m/s, each scan line repeating the previous ODOM line's pose. With
+// `unsigned_pose` the log's pose keeps advancing while it reverses (as Freiburg 079's
+// does), else it goes back as it should.
+std::string ReversingLog(bool unsigned_pose) {
+  std::string text;
+  const double theta = 0.5;
+  double s_prev = 0.0;
+  for (int k = 0; k <= 40; ++k) {
+    const bool back = k > 20;
+    const double travelled = 0.05 * k;                    // what the wheels' speed integrates
+    const double s = back && !unsigned_pose ? 2.0 - travelled : travelled;  // along the heading
+    char line[256];
+    std::snprintf(line, sizeof(line), "ODOM %.6f %.6f %.6f %.3f 0 0 %.3f host 0\n",
+                  s * std::cos(theta), s * std::sin(theta), theta, back ? -0.5 : 0.5, 0.1 * k);
+    text += line;
+    std::snprintf(line, sizeof(line),
+                  "FLASER 2 1 1 %.6f %.6f %.6f %.6f %.6f %.6f %.3f host 0\n", s_prev * std::cos(theta),
+                  s_prev * std::sin(theta), theta, s_prev * std::cos(theta), s_prev * std::sin(theta),
+                  theta, 0.1 * k + 0.05);
+    text += line;
+    s_prev = s;
+  }
+  return text;
+}
+
+TEST(CarmenReader, PoseThatIgnoresReversingIsTurnedRoundByTheVelocitysSign) {
+  TempDir dir;
+  const std::string path = dir / "unsigned.clf";
+  WriteFile(path, ReversingLog(true));
+  std::vector<std::string> warnings;
+  std::vector<OdometryReading> odometry;
+  ReaderOptions options;
+  options.on_warning = [&](const std::string& w) { warnings.push_back(w); };
+  options.on_odometry = [&](const OdometryReading& o) { odometry.push_back(o); };
+  LogInfo info;
+  const auto scans = ReadAll(path, options, &info);
+  ASSERT_EQ(scans.size(), 41u);
+  // Up to the turn as written; then back along the heading, to the start.
+  for (size_t k = 0; k < scans.size(); ++k) {
+    const double along = k <= 21 ? 0.05 * (k == 0 ? 0 : k - 1) : 2.0 - 0.05 * (k - 1);
+    EXPECT_NEAR(scans[k].odom.x, along * std::cos(0.5), 1e-5) << k;
+    EXPECT_NEAR(scans[k].odom.y, along * std::sin(0.5), 1e-5) << k;
+    EXPECT_NEAR(scans[k].odom.theta, 0.5, 1e-9) << k;
+  }
+  ASSERT_EQ(odometry.size(), 41u);
+  EXPECT_NEAR(odometry.back().pose.x, 0.0, 1e-5);
+  EXPECT_NEAR(odometry.back().pose.y, 0.0, 1e-5);
+  EXPECT_EQ(info.odometry_reversals, 20);  // the ODOM steps while reversing
+  ASSERT_EQ(warnings.size(), 1u);
+  // The first ODOM line that reverses is the log's 43rd line.
+  EXPECT_NE(warnings[0].find("unsigned.clf:43: the odometry pose moves forward"), std::string::npos)
+      << warnings[0];
+}
+
+TEST(CarmenReader, PoseThatReversesItselfReadsAsWritten) {
+  TempDir dir;
+  const std::string path = dir / "signed.clf";
+  WriteFile(path, ReversingLog(false));
+  std::vector<std::string> warnings;
+  ReaderOptions options;
+  options.on_warning = [&](const std::string& w) { warnings.push_back(w); };
+  LogInfo info;
+  const auto scans = ReadAll(path, options, &info);
+  ASSERT_EQ(scans.size(), 41u);
+  EXPECT_NEAR(scans.back().odom.x, 0.05 * std::cos(0.5), 1e-6);  // the ODOM before it: 1.95 m back
+  EXPECT_EQ(info.odometry_reversals, 0);
+  EXPECT_TRUE(warnings.empty());
 }
 
 TEST(CarmenReaderErrors, OdometryLeadNeedsOrderedTimestampsAndAValidValue) {

@@ -26,6 +26,21 @@
 // rotates like its odometry did ~0.63 s (1.4 scans) earlier (mit-killian.ini).
 // ipc_timestamps must then not decrease.
 //
+// Reversing. CARMEN's ODOM and ROBOTLASER1 lines carry the base's translational velocity
+// tv with its sign. Some bases integrate the pose from the wheels' speed without it: in
+// Freiburg 079 every one of the 328 ODOM steps with tv < 0 advances the pose along the
+// heading (never backwards), while the laser sees the robot back away (183-185 s: the
+// pose +0.77 m, the scans -0.78 m). Such a log's odometry steps taken while tv is
+// negative are read as steps backwards: each step's translation, in the frame of its
+// start, is negated, and the log's poses from then on are the corrected chain's.
+// The first step that shows it (more than 1 cm forward while tv < -0.05 m/s) is reported
+// through on_warning, naming the line; from there on every step taken while the latest tv
+// is negative is turned round. The steps chain over ODOM lines (over the scan lines of a
+// log without them); a scan line's pose is its offset from the latest ODOM pose, turned
+// round the same way (CARMEN's scan lines repeat an ODOM pose, sometimes an older one).
+// A log that records reversing correctly never shows such a step and reads unchanged.
+// LogInfo::odometry_reversals counts the steps turned round.
+//
 // No return. max_range_m is ReaderOptions::max_range_m when > 0, else the log's
 // (ROBOTLASER1's maximum_range field for that line, PARAM robot_front_laser_max for
 // FLASER), else kDefaultNoReturnRangeM.
@@ -54,6 +69,11 @@ namespace {
 
 constexpr double kOffsetSnapM = 1e-3;  // print precision is 1e-6; be generous
 constexpr double kOffsetSnapRad = 1e-3;
+// "Reversing": the evidence that a log's pose ignores the direction of travel, one
+// odometry step of more than 1 cm forward while tv is below -0.05 m/s (a base reversing
+// at 0.05 m/s moves 5 mm in a 0.1 s odometry period).
+constexpr double kReversingTvMps = 0.05;
+constexpr double kReversingStepM = 0.01;
 
 void Split(std::string_view line, std::vector<std::string_view>* tokens) {
   tokens->clear();
@@ -104,13 +124,8 @@ class CarmenReader final : public LogReaderInterface {
   void EndCutOff(long line, const std::string& what) {
     ended_ = true;
     info_.cut_off_line = line;
-    const std::string warning = source_.path() + ":" + std::to_string(line) + ": " + what +
-                                "; the log is read up to line " + std::to_string(line - 1);
-    if (options_.on_warning) {
-      options_.on_warning(warning);
-    } else {
-      std::cerr << "warning: " << warning << "\n";
-    }
+    Warn(source_.path() + ":" + std::to_string(line) + ": " + what +
+         "; the log is read up to line " + std::to_string(line - 1));
   }
 
   bool NextMessage(LaserScan* scan) {
@@ -240,9 +255,55 @@ class CarmenReader final : public LogReaderInterface {
       scan->laser_offset = derived;
       ++info_.laser_pose_mismatches;
     }
+    scan->odom = SignedOdometry(scan->odom, info_.odometry_readings == 0);
     if (options_.odometry_lead_s > 0.0) RetimeOdometry(scan);
     scan->source = source_.path() + ":" + std::to_string(source_.line_number());
     MarkNoReturns(scan);
+  }
+
+  // The log's odometry pose `raw` with each step's direction of travel taken from the
+  // latest tv (see "Reversing" above). Links (ODOM lines; scan lines while the log has
+  // had none) chain the steps; any other pose is its link's pose plus its offset from it.
+  Pose2D SignedOdometry(const Pose2D& raw, bool link) {
+    if (!has_odometry_) {
+      has_odometry_ = true;
+      link_raw_ = raw;
+      link_signed_ = raw;
+      return raw;
+    }
+    Pose2D step = Between(link_raw_, raw);
+    if (!unsigned_pose_) {
+      if (!(link && last_tv_ < -kReversingTvMps && step.x > kReversingStepM)) {
+        if (link) link_raw_ = link_signed_ = raw;
+        return raw;  // as written until the log shows that its pose ignores reversing
+      }
+      unsigned_pose_ = true;
+      Warn(source_.path() + ":" + std::to_string(source_.line_number()) +
+           ": the odometry pose moves forward (" + std::to_string(step.x) +
+           " m) while the velocity is " + std::to_string(last_tv_) +
+           " m/s: this log's pose ignores the direction of travel, so from here every odometry "
+           "step taken while tv < 0 is read as a step backwards (LogInfo::odometry_reversals "
+           "counts them)");
+    }
+    if (last_tv_ < 0.0) {
+      step.x = -step.x;
+      step.y = -step.y;
+      if (link) ++info_.odometry_reversals;
+    }
+    const Pose2D corrected = Compose(link_signed_, step);
+    if (link) {
+      link_raw_ = raw;
+      link_signed_ = corrected;
+    }
+    return corrected;
+  }
+
+  void Warn(const std::string& warning) const {
+    if (options_.on_warning) {
+      options_.on_warning(warning);
+    } else {
+      std::cerr << "warning: " << warning << "\n";
+    }
   }
 
   // Replaces scan->odom by the odometry at ipc_timestamp - odometry_lead_s (see the
@@ -310,6 +371,7 @@ class CarmenReader final : public LogReaderInterface {
     if (!(resolution > 0.0) && n > 1) Fail("ROBOTLASER1: angular_resolution must be > 0");
     (void)fov;
     for (size_t i = tail + 6; i < tokens_.size() - 2; ++i) Number(i, "velocity/safety field");
+    last_tv_ = Number(tail + 6, "tv");
     Number(tokens_.size() - 1, "logger_timestamp");
     scan->angle_min_rad = start_angle;
     scan->angle_increment_rad = resolution;
@@ -331,8 +393,9 @@ class CarmenReader final : public LogReaderInterface {
   void ParseOdom() {
     ExpectFields(10, "ODOM x y theta tv rv accel ipc_timestamp host logger_timestamp");
     OdometryReading odometry;
-    odometry.pose = PoseAt(1, "pose");
     for (size_t i = 4; i < 7; ++i) Number(i, "tv/rv/accel");
+    last_tv_ = Number(4, "tv");
+    odometry.pose = SignedOdometry(PoseAt(1, "pose"), true);
     odometry.ipc_timestamp = FiniteNumber(7, "ipc_timestamp");
     Number(9, "logger_timestamp");
     ++info_.odometry_readings;
@@ -385,6 +448,12 @@ class CarmenReader final : public LogReaderInterface {
   bool seen_message_ = false;
   bool ended_ = false;
   std::deque<std::pair<double, Pose2D>> odom_history_;  // (ipc_timestamp, odom), odometry_lead_s
+  // SignedOdometry: the last link's pose as written and as corrected; the latest tv.
+  bool has_odometry_ = false;
+  bool unsigned_pose_ = false;
+  Pose2D link_raw_;
+  Pose2D link_signed_;
+  double last_tv_ = 0.0;
   double param_max_range_m_ = 0.0;
   double flaser_max_range_m_ = kDefaultNoReturnRangeM;
 };

@@ -70,6 +70,11 @@ struct LogInfo {
   // means the log's laser poses are not plain odometry (a corrected log, or a laser
   // mounted off the stated offset): check before trusting it.
   long laser_pose_mismatches = 0;
+  // CARMEN: odometry steps that advanced the pose while the log's velocity (ODOM /
+  // ROBOTLASER1 tv) said the robot was reversing, read as steps backwards (the reader's
+  // "Reversing" comment). Non-zero: the log's base integrates its pose without the sign of
+  // travel.
+  long odometry_reversals = 0;
   // CARMEN: > 0 when the log ends in a line cut off part-way (a recording that crashed:
   // a last line without newline that does not parse, or a compressed stream that ends
   // early): that line's number. The line is skipped, the scans before it are read as
