@@ -574,6 +574,37 @@ TEST(CarmenReader, PoseThatIgnoresReversingIsTurnedRoundByTheVelocitysSign) {
       << warnings[0];
 }
 
+TEST(CarmenReader, RobotLaserLogsTakeTheSignFromTheirOwnVelocity) {
+  // ROBOTLASER1 lines only (no ODOM): 1 m forward, then 1 m back with tv = -0.5 m/s while
+  // the written pose keeps advancing along heading 0.5 rad.
+  TempDir dir;
+  const std::string path = dir / "robotlaser.clf";
+  std::string text;
+  for (int k = 0; k <= 40; ++k) {
+    const double s = 0.05 * k;
+    char line[320];
+    std::snprintf(line, sizeof(line),
+                  "ROBOTLASER1 0 -1.5708 3.1416 3.1416 50 0.01 0 2 1 1 0 %.6f %.6f 0.5 %.6f %.6f "
+                  "0.5 %.2f 0 0 0 0 %.3f host 0\n",
+                  s * std::cos(0.5), s * std::sin(0.5), s * std::cos(0.5), s * std::sin(0.5),
+                  k > 20 ? -0.5 : 0.5, 0.1 * k);
+    text += line;
+  }
+  WriteFile(path, text);
+  std::vector<std::string> warnings;
+  LogInfo info;
+  const auto scans = ReadWarning(path, &warnings, &info);
+  ASSERT_EQ(scans.size(), 41u);
+  for (size_t k = 0; k < scans.size(); ++k) {
+    const double along = k <= 20 ? 0.05 * k : 2.0 - 0.05 * k;
+    EXPECT_NEAR(scans[k].odom.x, along * std::cos(0.5), 1e-5) << k;
+    EXPECT_NEAR(scans[k].odom.y, along * std::sin(0.5), 1e-5) << k;
+  }
+  EXPECT_EQ(info.odometry_reversals, 20);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("robotlaser.clf:22:"), std::string::npos) << warnings[0];
+}
+
 TEST(CarmenReader, PoseThatReversesItselfReadsAsWritten) {
   TempDir dir;
   const std::string path = dir / "signed.clf";
