@@ -37,18 +37,19 @@ struct Expected {
   const char* offset_x;
   const char* range_min;  // SOURCES.md, range min-max
   const char* range_max;
+  const char* odometry_reversals;  // ODOM lines with tv < 0 from the first forward one
 };
 
 TEST(InspectCommand, ScanCountsOfEverySharedLog) {
   const Expected logs[] = {
-      {"intel.clf.gz", "13631", "68313", "180", "0", "0.2", "81.83"},
-      {"intel.clf.bz2", "13631", "68313", "180", "0", "0.2", "81.83"},
-      {"aces.clf.gz", "7374", "11139", "180", "0", "0.31", "50"},
-      {"aces.clf.bz2", "7374", "11139", "180", "0", "0.31", "50"},
-      {"fr079.clf.gz", "4934", "36881", "360", "-0.04", "0.12", "81.91"},
-      {"fr079.clf.bz2", "4934", "36881", "360", "-0.04", "0.12", "81.91"},
+      {"intel.clf.gz", "13631", "68313", "180", "0", "0.2", "81.83", "0"},
+      {"intel.clf.bz2", "13631", "68313", "180", "0", "0.2", "81.83", "0"},
+      {"aces.clf.gz", "7374", "11139", "180", "0", "0.31", "50", "0"},
+      {"aces.clf.bz2", "7374", "11139", "180", "0", "0.31", "50", "0"},
+      {"fr079.clf.gz", "4934", "36881", "360", "-0.04", "0.12", "81.91", "505"},
+      {"fr079.clf.bz2", "4934", "36881", "360", "-0.04", "0.12", "81.91", "505"},
       // Killian: >= 50 m by default: 39757 readings of 51.0x plus 180 in [50, 51).
-      {"mit-killian.reconstructed.clf.gz", "17480", "39937", "180", "0", "0.24", "51.22"},
+      {"mit-killian.reconstructed.clf.gz", "17480", "39937", "180", "0", "0.24", "51.22", "0"},
   };
   for (const Expected& e : logs) {
     FOGSLAM_REQUIRE_DATASET(path, e.file);
@@ -62,6 +63,7 @@ TEST(InspectCommand, ScanCountsOfEverySharedLog) {
     EXPECT_EQ(JsonField(r.output, "beams_max"), e.beams);
     EXPECT_EQ(JsonField(r.output, "x"), e.offset_x) << r.output;
     EXPECT_EQ(JsonField(r.output, "laser_pose_mismatches"), "0");
+    EXPECT_EQ(JsonField(r.output, "odometry_reversals"), e.odometry_reversals) << r.output;
     EXPECT_EQ(JsonField(r.output, "range_min_m"), e.range_min);
     EXPECT_EQ(JsonField(r.output, "range_max_m"), e.range_max);
     EXPECT_FALSE(JsonField(r.output, "read_s").empty());

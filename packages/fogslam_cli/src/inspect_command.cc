@@ -127,6 +127,7 @@ int RunInspect(int argc, char** argv, int first) {
         .Add("laser_offset_constant", offset_constant)
         .Add("laser_pose_mismatches", info.laser_pose_mismatches)
         .Add("odometry_readings", info.odometry_readings)
+        .Add("odometry_reversals", info.odometry_reversals)
         .Add("header", info.header)
         .Add("read_s", seconds);
     std::cout << out.str() << "\n";
@@ -160,6 +161,10 @@ int RunInspect(int argc, char** argv, int first) {
   if (info.laser_pose_mismatches > 0) {
     std::cout << "warning:          " << info.laser_pose_mismatches
               << " scans' laser pose is not odometry (+) the stated laser offset\n";
+  }
+  if (info.odometry_reversals > 0) {
+    std::cout << "odometry sign:    " << info.odometry_reversals
+              << " steps taken while reversing were written as forward; read as backwards\n";
   }
   std::cout << std::setprecision(3) << "read time:        " << seconds << " s\n";
   return 0;
