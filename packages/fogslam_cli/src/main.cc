@@ -1,6 +1,4 @@
 // fogslam: one command-line tool, one subcommand per job.
-#include <malloc.h>
-
 #include <cstring>
 #include <exception>
 #include <iostream>
@@ -40,12 +38,6 @@ void PrintUsage(std::ostream& out) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // Blocks of 128 kB and more always come from mmap, so each goes back to the system when
-  // it is freed. glibc otherwise raises this threshold to the size of every mmapped block
-  // freed (up to 32 MB), after which the particles' tile-slot tables (hundreds of kB each
-  // on a large map, copied at every resampling) come from the heap, which keeps what they
-  // free: RSS then climbs above what the process holds (docs/hardening.md, "Soak").
-  mallopt(M_MMAP_THRESHOLD, 128 * 1024);
   if (argc < 2) {
     PrintUsage(std::cerr);
     return 2;
