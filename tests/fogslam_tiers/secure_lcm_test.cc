@@ -400,6 +400,52 @@ TEST(SecureLcmReceiveMode, SubscriptionsOnlyGetsItsSubscriptions) {
   EXPECT_EQ(watcher.rejected().Total(), 0);
 }
 
+// Two robots' lanes on one bus: the same worker ids, the same channel names, each lane
+// hears only its own (reliable messages and their acks included), and a lane's message
+// copied onto another lane's channel fails its HMAC.
+TEST(SecureLcmLanes, EachLaneHearsOnlyItsOwn) {
+  auto lane = [](const std::string& sender, const std::string& prefix) {
+    SecureLcmOptions o = Options(sender);
+    o.channel_prefix = prefix;
+    return o;
+  };
+  SecureLcm robot1(lane("robot", "ROBOT1_")), edge1(lane("edge", "ROBOT1_"));
+  SecureLcm robot2(lane("robot", "ROBOT2_")), edge2(lane("edge", "ROBOT2_"));
+  std::vector<int64_t> got1, got2;
+  edge1.Subscribe<fogslam::scan_t>(
+      "SCAN", [&](const fogslam::scan_t& s) { got1.push_back(s.step); }, true);
+  edge2.Subscribe<fogslam::scan_t>(
+      "SCAN", [&](const fogslam::scan_t& s) { got2.push_back(s.step); }, true);
+  auto a = Scan(1), b = Scan(2);
+  robot1.PublishReliable("SCAN", &a, "edge");
+  robot2.PublishReliable("SCAN", &b, "edge");
+  auto pump = [&] {
+    for (SecureLcm* l : {&robot1, &edge1, &robot2, &edge2}) l->Handle(2);
+  };
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while ((robot1.pending_reliable() > 0 || robot2.pending_reliable() > 0) &&
+         std::chrono::steady_clock::now() < end)
+    pump();
+  EXPECT_EQ(robot1.pending_reliable(), 0u);
+  EXPECT_EQ(robot2.pending_reliable(), 0u);
+  EXPECT_EQ(got1, std::vector<int64_t>{1});
+  EXPECT_EQ(got2, std::vector<int64_t>{2});
+  // The counts are by the channel as the API names it.
+  EXPECT_GT(edge1.bytes_received().at("SCAN"), 0);
+  EXPECT_EQ(edge1.Wire("SCAN"), "ROBOT1_SCAN");
+  // Lane 1's bytes replayed onto lane 2's channel: refused.
+  auto c = Scan(3);
+  c.sender = "robot";
+  c.seq = 1;
+  MessageAuthenticator("secret").Sign("ROBOT1_SCAN", &c);
+  const auto bytes = MessageAuthenticator::EncodeMessage(c);
+  robot2.raw().publish("ROBOT2_SCAN", bytes.data(), static_cast<unsigned int>(bytes.size()));
+  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(300);
+  while (edge2.rejected().bad_hmac == 0 && std::chrono::steady_clock::now() < until) pump();
+  EXPECT_EQ(edge2.rejected().bad_hmac, 1);
+  EXPECT_EQ(got2, std::vector<int64_t>{2});
+}
+
 TEST(SecureLcmOptions, ValidateNamesTheField) {
   SecureLcmOptions o = Options("edge");
   o.key = "";
@@ -422,6 +468,10 @@ TEST(SecureLcmOptions, ValidateNamesTheField) {
   o.far_senders = {};
   EXPECT_NE(o.Validate().find("far_senders"), std::string::npos);
   o.far_senders = {"cloud"};
+  EXPECT_EQ(o.Validate(), "");
+  o.channel_prefix = "ROBOT.1";
+  EXPECT_NE(o.Validate().find("channel_prefix"), std::string::npos);
+  o.channel_prefix = "ROBOT_1";
   EXPECT_EQ(o.Validate(), "");
 }
 

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <stdexcept>
@@ -75,6 +76,10 @@ std::string SecureLcmOptions::Validate() const {
   if (max_attempts < 1) return "max_attempts: must be >= 1, got " + std::to_string(max_attempts);
   if (!(drop_probability >= 0.0 && drop_probability < 1.0))
     return "drop_probability: must be in [0, 1), got " + std::to_string(drop_probability);
+  for (const char c : channel_prefix)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_')
+      return "channel_prefix: '" + channel_prefix + "' has a character other than a letter, a "
+             "digit or '_'";
   if (far_url.empty() && !far_senders.empty())
     return "far_senders: given without far_url (the bus they live on)";
   if (!far_url.empty()) {
@@ -204,7 +209,7 @@ int SecureLcm::DispatchLocal() {
     // By index: a handler may subscribe (and so grow the vector).
     for (size_t i = 0; i < subscriptions_.size(); ++i) {
       Subscription* sub = subscriptions_[i].get();
-      if (sub->channel == m.first) sub->dispatch(sub, &rbuf, m.first, true);
+      if (sub->channel == m.first) sub->dispatch(sub, &rbuf, Wire(m.first), true);
     }
     ++handled;
   }
@@ -213,13 +218,14 @@ int SecureLcm::DispatchLocal() {
 
 void SecureLcm::PublishBytes(const std::string& channel, const std::vector<uint8_t>& bytes,
                              bool far) {
+  const std::string wire = Wire(channel);
   if (far) {
-    if (far_->publish(channel, bytes.data(), static_cast<unsigned int>(bytes.size())) != 0) {
+    if (far_->publish(wire, bytes.data(), static_cast<unsigned int>(bytes.size())) != 0) {
       ++far_publish_failures_;  // the link is down: lost, like a dropped packet
       return;
     }
-  } else if (lcm_.publish(channel, bytes.data(), static_cast<unsigned int>(bytes.size())) != 0) {
-    throw std::runtime_error("LCM publish failed on channel " + channel + " ('" + options_.url +
+  } else if (lcm_.publish(wire, bytes.data(), static_cast<unsigned int>(bytes.size())) != 0) {
+    throw std::runtime_error("LCM publish failed on channel " + wire + " ('" + options_.url +
                              "')");
   }
   bytes_sent_[channel] += static_cast<int64_t>(bytes.size());
@@ -250,7 +256,7 @@ int64_t SecureLcm::Acknowledge(const std::string& sender, int64_t seq) {
   ack.acked_sender = sender;
   ack.acked_seq = seq;
   ack.ok = true;
-  Stamp(kAckChannel, &ack);
+  Stamp(Wire(kAckChannel), &ack);
   const std::vector<uint8_t> bytes = MessageAuthenticator::EncodeMessage(ack);
   PublishBytes(kAckChannel, bytes, IsFar(sender));
   return static_cast<int64_t>(bytes.size());

@@ -118,6 +118,11 @@ struct SecureLcmOptions {
   // error: a reliable message is resent, an ack answered again when its message is.
   std::string far_url;
   std::vector<std::string> far_senders;
+  // Prepended to every channel on the wire (and so in the HMAC): one robot's lane of a
+  // run with several robots ("ROBOT2_"), whose tiers share the buses with the other
+  // robots' without hearing them. The channel names of this API stay without it (the
+  // byte counts too). Letters, digits and '_' only; "" for a run of one robot.
+  std::string channel_prefix;
 
   // Returns "" when valid, else a message naming the bad field.
   std::string Validate() const;
@@ -143,7 +148,7 @@ class SecureLcm {
   // Fills utime, sender, seq and hmac, publishes, returns the encoded size in bytes.
   template <typename T>
   int64_t Publish(const std::string& channel, T* msg) {
-    Stamp(channel, msg);
+    Stamp(Wire(channel), msg);
     const std::vector<uint8_t> bytes = MessageAuthenticator::EncodeMessage(*msg);
     PublishBytes(channel, bytes, false);
     return static_cast<int64_t>(bytes.size());
@@ -165,7 +170,7 @@ class SecureLcm {
     if (options_.receive != ReceiveMode::kSubscriptionsAndAcks)
       throw std::logic_error("SecureLcm " + options_.sender +
                              ": PublishReliable on an instance that takes no acks");
-    Stamp(channel, msg);
+    Stamp(Wire(channel), msg);
     const std::vector<uint8_t> bytes = MessageAuthenticator::EncodeMessage(*msg);
     if (receiver == options_.sender && SubscribedHere(channel)) {
       local_.push_back({channel, bytes});
@@ -219,13 +224,14 @@ class SecureLcm {
       }
       ++authentic_;
       const bool fresh = Admit(ch, msg.sender, msg.seq);
-      if (s->acknowledge && !local) ack_bytes_sent_[ch] += Acknowledge(msg.sender, msg.seq);
+      if (s->acknowledge && !local)
+        ack_bytes_sent_[s->channel] += Acknowledge(msg.sender, msg.seq);
       if (!fresh) return;
-      if (!local) bytes_received_[ch] += rbuf->data_size;
+      if (!local) bytes_received_[s->channel] += rbuf->data_size;
       handler(msg);
     };
-    lcm_.subscribeFunction(channel, &SecureLcm::OnRawNear, sub.get());
-    if (far_) far_->subscribeFunction(channel, &SecureLcm::OnRawFar, sub.get());
+    lcm_.subscribeFunction(Wire(channel), &SecureLcm::OnRawNear, sub.get());
+    if (far_) far_->subscribeFunction(Wire(channel), &SecureLcm::OnRawFar, sub.get());
     subscriptions_.push_back(std::move(sub));
   }
 
@@ -258,19 +264,22 @@ class SecureLcm {
   int64_t far_publish_failures() const { return far_publish_failures_; }
   bool has_far_bus() const { return far_ != nullptr; }
   const std::string& sender() const { return options_.sender; }
+  const std::string& channel_prefix() const { return options_.channel_prefix; }
+  // The channel as it goes on the wire (channel_prefix + channel).
+  std::string Wire(const std::string& channel) const { return options_.channel_prefix + channel; }
   lcm::LCM& raw() { return lcm_; }
 
  private:
   struct Subscription {
     SecureLcm* owner = nullptr;
-    std::string channel;
+    std::string channel;  // without the prefix
     bool acknowledge = false;
-    // (subscription, buffer, channel, handed over in-process)
+    // (subscription, buffer, channel on the wire, handed over in-process)
     std::function<void(Subscription*, const lcm::ReceiveBuffer*, const std::string&, bool)>
         dispatch;
   };
   struct Pending {
-    std::string channel;
+    std::string channel;  // without the prefix
     std::string receiver;
     std::vector<uint8_t> bytes;
     double last_sent_s = 0.0;
@@ -302,6 +311,7 @@ class SecureLcm {
     msg->seq = ++seq_;
     auth_.Sign(channel, msg);
   }
+  // Publishes on Wire(channel); counts the bytes under `channel`.
   void PublishBytes(const std::string& channel, const std::vector<uint8_t>& bytes, bool far);
   bool SubscribedHere(const std::string& channel) const;
   // Dispatches the queued in-process messages (and those their handlers queue); returns
@@ -331,7 +341,8 @@ class SecureLcm {
   };
   std::map<std::pair<std::string, std::string>, SeenWindow> seen_;
   std::map<int64_t, Pending> pending_;
-  std::deque<std::pair<std::string, std::vector<uint8_t>>> local_;  // (channel, bytes)
+  // (channel without the prefix, bytes)
+  std::deque<std::pair<std::string, std::vector<uint8_t>>> local_;
   int64_t local_deliveries_ = 0;
   int64_t authentic_ = 0;  // messages that passed the HMAC and decoded (Handle's wait)
   int64_t relayed_copies_dropped_ = 0;
