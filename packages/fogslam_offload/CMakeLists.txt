@@ -17,6 +17,7 @@ add_library(fogslam_offload
   src/joint_model.cc
   src/joint_solver.cc
   src/joint_bench.cc
+  src/joint_policy.cc
 )
 target_include_directories(fogslam_offload PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(fogslam_offload PUBLIC cxx_std_17)

@@ -9,3 +9,4 @@ fogslam_add_gtest(offload_fixed_terms_test SOURCES fixed_terms_test.cc LIBS fogs
 fogslam_add_gtest(offload_measured_tier_test SOURCES measured_tier_test.cc LIBS fogslam_offload)
 fogslam_add_gtest(offload_broker_test SOURCES broker_test.cc LIBS fogslam_offload)
 fogslam_add_gtest(offload_joint_solver_test SOURCES joint_solver_test.cc LIBS fogslam_offload)
+fogslam_add_gtest(offload_joint_policy_test SOURCES joint_policy_test.cc LIBS fogslam_offload)

@@ -42,6 +42,8 @@ const char* TriggerName(Trigger t) {
       return "drift";
     case Trigger::kBudget:
       return "budget";
+    case Trigger::kSharedLoad:
+      return "shared_load";
   }
   return "?";
 }
@@ -631,7 +633,8 @@ Decision Broker::Decide(const DecisionRequest& request, std::vector<DriftedTier>
   }
   Finish(request, model, m, r, &d);
   ++counters_.decisions;
-  if (request.trigger == Trigger::kDrift) GateDrift(request, &d);
+  if (request.trigger == Trigger::kDrift || request.trigger == Trigger::kSharedLoad)
+    GateDrift(request, &d);
   if (request.trigger == Trigger::kBudget) {
     // The present split breaks a constraint: no gain threshold keeps it.
     ++counters_.budget_decisions;

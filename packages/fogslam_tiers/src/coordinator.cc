@@ -355,6 +355,8 @@ void Coordinator::CompleteStep() {
     Redecide(Trigger::kBudget, {}, &line);
   } else if (!drifted.empty() && may_move) {
     Redecide(Trigger::kDrift, std::move(drifted), &line);
+  } else if (broker_.policy().SharedLoadChanged() && may_move) {
+    Redecide(Trigger::kSharedLoad, {}, &line);  // another robot's decision moved its share
   }
   best_id_ = book_.slots[d.best_after];
   steps_ << line.str() << "\n";

@@ -17,7 +17,17 @@
 namespace fogslam_offload {
 
 // Why the broker is asked.
-enum class Trigger { kStart, kResampling, kTierLost, kTierReturned, kDrift, kBudget };
+// kSharedLoad: another robot's decision changed this robot's share of the tiers they
+// share (PolicyInterface::SharedLoadChanged); it moves as a drift re-decision does.
+enum class Trigger {
+  kStart,
+  kResampling,
+  kTierLost,
+  kTierReturned,
+  kDrift,
+  kBudget,
+  kSharedLoad
+};
 const char* TriggerName(Trigger trigger);  // "start", "resampling", "tier_lost", ...
 
 // What the split is, as far as the deadline goes.

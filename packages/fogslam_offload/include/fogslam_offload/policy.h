@@ -32,6 +32,11 @@ class PolicyInterface {
   // they drift and applies its rules around the solver (docs/offload.md). A static split
   // does not (the default).
   virtual bool AdaptsToEstimates() const { return false; }
+
+  // Whether the split it would give now may differ from the one it gave last because of
+  // decisions made outside this broker (another robot's, on the tiers they share: the
+  // joint policy, joint_policy.h); the coordinator then re-decides (kSharedLoad).
+  virtual bool SharedLoadChanged() const { return false; }
 };
 
 // Makes a policy by name; throws std::invalid_argument naming the unknown name and the
