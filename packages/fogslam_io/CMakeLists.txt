@@ -5,6 +5,7 @@ catkin_package(INCLUDE_DIRS include LIBRARIES fogslam_io)
 
 add_library(fogslam_io
   src/geometry.cc
+  src/map_merge.cc
 )
 target_include_directories(fogslam_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fogslam_io PUBLIC Eigen3::Eigen mrpt::maps mrpt::obs mrpt::poses)

@@ -11,3 +11,5 @@ fogslam_add_gtest(progress_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/progress_tes
   LIBS fogslam_io util)
 fogslam_add_gtest(picture_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/picture_test.cc
   LIBS fogslam_io mrpt::img)
+fogslam_add_gtest(map_merge_test SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/map_merge_test.cc
+  LIBS fogslam_io)

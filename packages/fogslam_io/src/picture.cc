@@ -116,6 +116,12 @@ void Text(CImage* image, int x, int y, const std::string& s, const TColor& c = T
 
 void WriteMapPng(const mrpt::maps::COccupancyGridMap2D& grid,
                  const std::vector<TrajectoryRow>& trajectory, const std::string& path) {
+  WriteMapPngTrajectories(grid, {trajectory}, path);
+}
+
+void WriteMapPngTrajectories(const mrpt::maps::COccupancyGridMap2D& grid,
+                             const std::vector<std::vector<TrajectoryRow>>& trajectories,
+                             const std::string& path) {
   const int w = static_cast<int>(grid.getSizeX()), h = static_cast<int>(grid.getSizeY());
   if (w == 0 || h == 0) throw std::runtime_error(path + ": the grid is empty");
   std::vector<uint8_t> grey(size_t(w) * h);
@@ -128,7 +134,8 @@ void WriteMapPng(const mrpt::maps::COccupancyGridMap2D& grid,
     }
   CImage image = GreyImage(w, h, grey);
   const PixelFrame frame{grid.getXMin(), grid.getYMin(), grid.getResolution(), h};
-  Polyline(&image, frame, trajectory, ToColor(kTrajectoryRgb));
+  for (const auto& trajectory : trajectories)
+    Polyline(&image, frame, trajectory, ToColor(kTrajectoryRgb));
   SavePng(image, path);
 }
 

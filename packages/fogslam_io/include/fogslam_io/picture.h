@@ -35,6 +35,11 @@ constexpr Rgb kTrajectoryRgb{230, 30, 30};
 // one-pixel lines in kTrajectoryRgb (the parts outside the grid are clipped).
 void WriteMapPng(const mrpt::maps::COccupancyGridMap2D& grid,
                  const std::vector<TrajectoryRow>& trajectory, const std::string& path);
+// The same with several trajectories (several robots' on their merged map), each its own
+// line.
+void WriteMapPngTrajectories(const mrpt::maps::COccupancyGridMap2D& grid,
+                 const std::vector<std::vector<TrajectoryRow>>& trajectories,
+                 const std::string& path);
 
 // A map as map.pgm + map.yaml describe it (map_server format, as WriteMapPgmYaml writes
 // it): the PGM's grey levels and where its pixels lie.
