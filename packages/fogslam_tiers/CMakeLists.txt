@@ -23,6 +23,7 @@ add_library(fogslam_tiers
   src/roster.cc
   src/coordinator.cc
   src/tier.cc
+  src/robot_parts.cc
 )
 target_include_directories(fogslam_tiers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fogslam_tiers PUBLIC fogslam_lcmtypes OpenSSL::Crypto fogslam_rbpf

@@ -1,7 +1,6 @@
 #include "fogslam_tiers/tier_config.h"
 
 #include <gtest/gtest.h>
-
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -262,6 +261,61 @@ TEST(TierConfig, MigrationAndDriftKeys) {
   // A key the broker no longer has is an error naming it.
   std::ofstream(dir / "old.conf") << TierConfigToText(Valid()) << "broker_split_min_gain = 0.05\n";
   EXPECT_THROW(LoadTierConfig(dir / "old.conf"), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace fogslam_tiers
+
+namespace fogslam_tiers {
+namespace {
+
+TEST(TierConfig, SeveralRobotsKeys) {
+  TierConfig c = Valid();
+  c.robots = 2;
+  c.start_poses = "0,0,0; 1.5,-2,3.14";
+  EXPECT_TRUE(c.Validate().empty());
+  std::vector<std::array<double, 3>> poses;
+  EXPECT_EQ(ParseStartPoses(c.start_poses, &poses), "");
+  ASSERT_EQ(poses.size(), 2u);
+  EXPECT_DOUBLE_EQ(poses[1][1], -2.0);
+  c.start_poses = "0,0,0";
+  ASSERT_EQ(c.Validate().size(), 1u);
+  EXPECT_EQ(c.Validate()[0].rfind("start_poses: one pose per robot", 0), 0u) << c.Validate()[0];
+  c.start_poses = "0,0,0;1,x,2";
+  EXPECT_NE(c.Validate().at(0).find("robot 2's pose"), std::string::npos) << c.Validate()[0];
+  c.start_poses.clear();
+  c.robot_index = 1;  // a tier serving both robots is neither's
+  EXPECT_EQ(c.Validate().at(0).rfind("robot_index:", 0), 0u);
+  c = Valid();
+  c.role = "robot";
+  c.log = "a.clf";
+  c.robots = 2;
+  EXPECT_EQ(c.Validate().at(0).rfind("robots:", 0), 0u);
+  c.robots = 65;
+  EXPECT_EQ(c.Validate().at(0).rfind("robots:", 0), 0u);
+  // Robot i's part of an edge serving both: its own channels and outputs.
+  c = Valid();
+  c.role = "edge";
+  c.worker_id = c.edge_id;
+  c.out_dir = "out";
+  c.workers = {"robot", "edge"};
+  c.robots = 2;
+  c.start_poses = "0,0,0;1,1,1";
+  const TierConfig part = RobotPartConfig(c, 2);
+  EXPECT_EQ(part.robots, 1);
+  EXPECT_EQ(part.robot_index, 2);
+  EXPECT_EQ(part.out_dir, "out/robot-2");
+  EXPECT_EQ(part.start_poses, "");
+  EXPECT_EQ(RobotChannelPrefix(0), "");
+  EXPECT_EQ(RobotChannelPrefix(2), "ROBOT2_");
+  // The keys round-trip through the text format.
+  const std::string path = fogslam_test::TempDir().path() + ".conf";
+  std::ofstream(path) << TierConfigToText(c);
+  const TierConfig back = LoadTierConfig(path);
+  EXPECT_EQ(back.robots, 2);
+  EXPECT_EQ(back.start_poses, c.start_poses);
+  EXPECT_TRUE(back.joint_decision);
+  std::remove(path.c_str());
 }
 
 }  // namespace

@@ -257,6 +257,17 @@ ParamTable TierTable(fogslam_tiers::TierConfig* c) {
   }
   t.AddDouble("exit_after_s", &c->exit_after_s, "s",
               "(tests) exit abruptly after this long (0: never)");
+  t.AddInt("robots", &c->robots, "",
+           "(edge, cloud) robots this tier serves, each on channels of its own (1: one robot, "
+           "on the plain channels)");
+  t.AddInt("robot_index", &c->robot_index, "",
+           "(robot) which robot of several this is, 1..robots (0: the only one)");
+  t.AddBool("joint_decision", &c->joint_decision, "",
+            "(edge, robots > 1) with policy ilp the robots' brokers decide together (the joint "
+            "model; false: each alone)");
+  t.AddString("start_poses", &c->start_poses, "",
+              "(edge, robots > 1) each robot's first pose in a common frame, x,y,theta per "
+              "robot, ';' between: the edge writes merged.pgm/.yaml/.bt/.png (empty: none)");
   return t;
 }
 

@@ -36,6 +36,7 @@
 #include "fogslam_tiers/compute_cgroup.h"
 #include "fogslam_tiers/lcm_url.h"
 #include "fogslam_tiers/tier_config.h"
+#include "robot_parts.h"
 #include "worker.h"
 
 namespace fogslam_tiers {
@@ -224,13 +225,20 @@ class Bridge {
  public:
   // `a` is the edge's instance on A; it must outlive the bridge and be handled (its
   // handlers run) on one thread.
+  // `prefix`: the channel prefix of the robot whose tiers it bridges (SecureLcmOptions),
+  // "" for a run of one robot; another robot's channels are not relayed.
   Bridge(lcm::LCM* a, const std::string& b_url, const std::vector<std::string>& b,
-         const std::string& edge_id, const std::string& key)
-      : b_url_(b_url), a_(a), b_(b_url), b_workers_(b.begin(), b.end()), edge_id_(edge_id),
+         const std::string& edge_id, const std::string& key, const std::string& prefix = "")
+      : b_url_(b_url),
+        a_(a),
+        b_(b_url),
+        b_workers_(b.begin(), b.end()),
+        edge_id_(edge_id),
+        prefix_(prefix),
         auth_(key) {
     if (!b_.good()) throw std::runtime_error("bridge: cannot open LCM at '" + b_url + "'");
-    a_sub_ = a_->subscribeFunction(RelayedFromA(b), &Bridge::FromA, this);
-    b_.subscribeFunction(".*", &Bridge::FromB, this);
+    a_sub_ = a_->subscribeFunction(prefix + RelayedFromA(b), &Bridge::FromA, this);
+    b_.subscribeFunction(prefix + ".*", &Bridge::FromB, this);
     thread_ = std::thread([this] { Loop(); });
   }
   ~Bridge() {
@@ -262,9 +270,10 @@ class Bridge {
     const std::string sender = MessageSender(rb);
     if (sender.empty() || self->b_workers_.count(sender)) return;  // came from B: not back
     // The edge's acks on A answer the robot; those for the cloud went onto B directly.
-    bool wanted = (channel == kAckChannel && sender != self->edge_id_) ||
-                  channel == kDecisionChannel ||
-                  (channel == kHeartbeatChannel && sender == self->edge_id_);
+    const std::string& p = self->prefix_;
+    bool wanted = (channel == p + kAckChannel && sender != self->edge_id_) ||
+                  channel == p + kDecisionChannel ||
+                  (channel == p + kHeartbeatChannel && sender == self->edge_id_);
     for (const auto& w : self->b_workers_) {
       const std::string suffix = "_" + w;
       wanted =
@@ -302,6 +311,7 @@ class Bridge {
   lcm::LCM b_;
   std::set<std::string> b_workers_;
   std::string edge_id_;
+  std::string prefix_;
   MessageAuthenticator auth_;
   std::atomic<bool> stop_{false};
   std::atomic<int64_t> relayed_{0};
@@ -335,6 +345,7 @@ class SharedPolicy : public fogslam_offload::PolicyInterface {
     return policy_->Decide(model, migration);
   }
   bool AdaptsToEstimates() const override { return policy_->AdaptsToEstimates(); }
+  bool SharedLoadChanged() const override { return policy_->SharedLoadChanged(); }
 
  private:
   std::shared_ptr<const fogslam_offload::PolicyInterface> policy_;
@@ -432,6 +443,7 @@ void Tier::Start() {
   so.max_attempts = config_.max_attempts;
   so.drop_probability = config_.drop_probability;
   so.drop_seed = std::hash<std::string>()(config_.worker_id);
+  so.channel_prefix = RobotChannelPrefix(config_.robot_index);
   const bool two_buses =
       config_.role == "edge" && !config_.cloud_url.empty() && config_.cloud_url != config_.url;
   if (two_buses) {
@@ -443,7 +455,7 @@ void Tier::Start() {
   lcm_ = std::make_unique<SecureLcm>(so);
   if (two_buses)
     bridge_ = std::make_unique<Bridge>(&lcm_->raw(), config_.cloud_url, config_.cloud_workers,
-                                       config_.worker_id, config_.key);
+                                       config_.worker_id, config_.key, so.channel_prefix);
   worker_ = std::make_unique<Worker>(config_, filter, lcm_.get());
   if (config_.role == "edge") {
     // The coordinator shares this thread: its worker steps on another one, so the other
@@ -806,6 +818,9 @@ std::unique_ptr<ScanSourceInterface> CreateLogScanSource(const std::string& path
 
 std::vector<std::string> ValidateTierConfig(const TierConfig& config, bool has_scan_source) {
   std::vector<std::string> errors = config.Validate();
+  if (config.robots > 1)
+    errors.push_back("robots: a tier is one robot's; a process serving " +
+                     std::to_string(config.robots) + " robots runs one tier per robot (RunTier)");
   if (has_scan_source && config.role == "robot" && config.log.empty()) {
     // TierConfig::Validate's "log: ..." is about the log the robot would read.
     errors.erase(std::remove_if(errors.begin(), errors.end(),
@@ -822,6 +837,7 @@ std::unique_ptr<TierInterface> CreateTier(const TierConfig& config, TierOptions 
 }
 
 int RunTier(const TierConfig& config) {
+  if (config.robots > 1) return RunRobotParts(config);
   auto tier = CreateTier(config);
   tier->Start();
   return tier->Wait();

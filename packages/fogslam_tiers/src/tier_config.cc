@@ -14,6 +14,8 @@
 namespace fogslam_tiers {
 namespace {
 
+constexpr int kMaxRobots = 64;
+
 std::string Trim(const std::string& s) {
   const size_t a = s.find_first_not_of(" \t\r");
   if (a == std::string::npos) return "";
@@ -48,6 +50,42 @@ std::string Join(const std::vector<std::string>& v, const std::string& sep = ","
 }
 
 }  // namespace
+
+std::string RobotChannelPrefix(int robot_index) {
+  return robot_index == 0 ? "" : "ROBOT" + std::to_string(robot_index) + "_";
+}
+
+TierConfig RobotPartConfig(const TierConfig& config, int robot_index) {
+  TierConfig c = config;
+  c.robots = 1;
+  c.robot_index = robot_index;
+  c.start_poses.clear();
+  if (config.role == "edge") c.out_dir = config.out_dir + "/robot-" + std::to_string(robot_index);
+  return c;
+}
+
+std::string ParseStartPoses(const std::string& text, std::vector<std::array<double, 3>>* poses) {
+  poses->clear();
+  std::stringstream all(text);
+  std::string one;
+  while (std::getline(all, one, ';')) {
+    std::stringstream parts(one);
+    std::string v;
+    std::array<double, 3> pose{};
+    int n = 0;
+    while (std::getline(parts, v, ',')) {
+      if (n == 3 || !ParseDouble(Trim(v), &pose[n]))
+        return "robot " + std::to_string(poses->size() + 1) + "'s pose '" + Trim(one) +
+               "' is not x,y,theta (three numbers)";
+      ++n;
+    }
+    if (n != 3)
+      return "robot " + std::to_string(poses->size() + 1) + "'s pose '" + Trim(one) +
+             "' is not x,y,theta (three numbers)";
+    poses->push_back(pose);
+  }
+  return "";
+}
 
 std::vector<std::string> TierConfig::Validate() const {
   std::vector<std::string> e;
@@ -97,6 +135,27 @@ std::vector<std::string> TierConfig::Validate() const {
   if (!(robot_edge_mbps > 0.0)) e.push_back("robot_edge_mbps: must be > 0");
   if (!(edge_cloud_mbps > 0.0)) e.push_back("edge_cloud_mbps: must be > 0");
   if (!(exit_after_s >= 0.0)) e.push_back("exit_after_s: must be >= 0");
+  if (robots < 1 || robots > kMaxRobots)
+    e.push_back("robots: must be in [1, " + std::to_string(kMaxRobots) + "], got " +
+                std::to_string(robots));
+  if (role == "robot" && robots != 1)
+    e.push_back("robots: a robot tier is one robot (give it robot_index), got " +
+                std::to_string(robots));
+  if (robot_index < 0 || robot_index > kMaxRobots)
+    e.push_back("robot_index: must be in [0, " + std::to_string(kMaxRobots) + "], got " +
+                std::to_string(robot_index));
+  if (robots > 1 && robot_index != 0)
+    e.push_back("robot_index: a tier serving " + std::to_string(robots) +
+                " robots is every robot's (robot_index 0), got " + std::to_string(robot_index));
+  if (!start_poses.empty()) {
+    std::vector<std::array<double, 3>> poses;
+    const std::string bad = ParseStartPoses(start_poses, &poses);
+    if (!bad.empty())
+      e.push_back("start_poses: " + bad);
+    else if (static_cast<int>(poses.size()) != robots)
+      e.push_back("start_poses: one pose per robot (" + std::to_string(robots) + "), got " +
+                  std::to_string(poses.size()));
+  }
   for (const auto& b : broker.Validate()) e.push_back(b);
   if (broker.min_particles > particles) {
     e.push_back("min_particles: must be <= particles (" + std::to_string(particles) + "), got " +
@@ -141,6 +200,14 @@ TierConfig LoadTierConfig(const std::string& path) {
     };
     auto i64 = [&](int64_t* out) {
       if (!ParseInt(v, out)) errors.push_back(where + k + ": not an integer: '" + v + "'");
+    };
+    auto flag = [&](bool* out) {
+      if (v == "true" || v == "1")
+        *out = true;
+      else if (v == "false" || v == "0")
+        *out = false;
+      else
+        errors.push_back(where + k + ": must be true or false, got '" + v + "'");
     };
     auto i32 = [&](int* out) {
       int64_t t = 0;
@@ -202,43 +269,26 @@ TierConfig LoadTierConfig(const std::string& path) {
       dbl(&c.robot_edge_mbps);
     else if (k == "edge_cloud_mbps")
       dbl(&c.edge_cloud_mbps);
-    else if (k == "realtime") {
-      if (v == "true" || v == "1")
-        c.realtime = true;
-      else if (v == "false" || v == "0")
-        c.realtime = false;
-      else
-        errors.push_back(where + k + ": must be true or false, got '" + v + "'");
-    } else if (k == "edge_async_step") {
-      if (v == "true" || v == "1")
-        c.edge_async_step = true;
-      else if (v == "false" || v == "0")
-        c.edge_async_step = false;
-      else
-        errors.push_back(where + k + ": must be true or false, got '" + v + "'");
-    } else if (k == "migrate_by_replay") {
-      if (v == "true" || v == "1")
-        c.migrate_by_replay = true;
-      else if (v == "false" || v == "0")
-        c.migrate_by_replay = false;
-      else
-        errors.push_back(where + k + ": must be true or false, got '" + v + "'");
-    } else if (k == "replay_recompute") {
-      if (v == "true" || v == "1")
-        c.replay_recompute = true;
-      else if (v == "false" || v == "0")
-        c.replay_recompute = false;
-      else
-        errors.push_back(where + k + ": must be true or false, got '" + v + "'");
-    } else if (k == "measure_full_map") {
-      if (v == "true" || v == "1")
-        c.measure_full_map = true;
-      else if (v == "false" || v == "0")
-        c.measure_full_map = false;
-      else
-        errors.push_back(where + k + ": must be true or false, got '" + v + "'");
-    } else if (k == "exit_after_s")
+    else if (k == "realtime")
+      flag(&c.realtime);
+    else if (k == "edge_async_step")
+      flag(&c.edge_async_step);
+    else if (k == "migrate_by_replay")
+      flag(&c.migrate_by_replay);
+    else if (k == "replay_recompute")
+      flag(&c.replay_recompute);
+    else if (k == "measure_full_map")
+      flag(&c.measure_full_map);
+    else if (k == "joint_decision")
+      flag(&c.joint_decision);
+    else if (k == "exit_after_s")
       dbl(&c.exit_after_s);
+    else if (k == "robots")
+      i32(&c.robots);
+    else if (k == "robot_index")
+      i32(&c.robot_index);
+    else if (k == "start_poses")
+      str(&c.start_poses);
     else if (const auto* f = fogslam_offload::FindBrokerOption(k)) {
       const std::string bad = fogslam_offload::SetBrokerOption(*f, v, &c.broker);
       if (!bad.empty()) errors.push_back(where + k + ": " + bad);
@@ -278,7 +328,10 @@ std::string TierConfigToText(const TierConfig& c) {
     << "\nexit_after_s = " << c.exit_after_s
     << "\nedge_async_step = " << (c.edge_async_step ? "true" : "false")
     << "\nmigrate_by_replay = " << (c.migrate_by_replay ? "true" : "false")
-    << "\nreplay_recompute = " << (c.replay_recompute ? "true" : "false") << "\n";
+    << "\nreplay_recompute = " << (c.replay_recompute ? "true" : "false")
+    << "\nrobots = " << c.robots << "\nrobot_index = " << c.robot_index
+    << "\njoint_decision = " << (c.joint_decision ? "true" : "false")
+    << "\nstart_poses = " << c.start_poses << "\n";
   for (const auto& f : fogslam_offload::BrokerOptionFields())
     o << f.key << " = " << fogslam_offload::BrokerOptionText(f, c.broker) << "\n";
   return o.str();

@@ -1,6 +1,7 @@
 #ifndef FOGSLAM_TIERS_TIER_CONFIG_H_
 #define FOGSLAM_TIERS_TIER_CONFIG_H_
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -61,10 +62,36 @@ struct TierConfig {
   // row each in fogslam_offload::BrokerOptionFields(), documented in docs/offload.md.
   fogslam_offload::BrokerOptions broker;
   double exit_after_s = 0.0;  // exit_after_s: (tests) SIGKILL-like exit after this long
+  // Several robots (docs/offload.md "Several robots"). Robot i's tiers talk on channels of
+  // their own (RobotChannelPrefix(i)), so the robots share the buses and the edge's and the
+  // clouds' processes without hearing each other.
+  int robots = 1;       // robots: (edge, cloud) the robots this tier serves, 1..robots
+                        //   (1: one robot, on the plain channels)
+  int robot_index = 0;  // robot_index: (robot) which robot this is (0: the only one)
+  // joint_decision: (edge, robots > 1) with policy ilp the robots' brokers decide together
+  //   (the joint model); false: each robot's broker alone.
+  bool joint_decision = true;
+  // start_poses: (edge, robots > 1) each robot's pose at its first processed scan in a
+  //   frame common to them, "x,y,theta" (m, m, rad) per robot in order, ';' between; the
+  //   edge then writes out_dir/merged.pgm/.yaml/.bt/.png ("" = no merged map).
+  std::string start_poses;
 
   // Empty when valid; otherwise one message per bad key, naming it.
   std::vector<std::string> Validate() const;
 };
+
+// The channel prefix of robot `robot_index`'s tiers: "" for 0 (the only robot),
+// "ROBOT<i>_" otherwise.
+std::string RobotChannelPrefix(int robot_index);
+
+// Robot i's part (1 <= i <= config.robots) of an edge or cloud tier that serves several
+// robots: one robot (robots = 1, robot_index = i) and, on the edge, its outputs in
+// out_dir/robot-<i>.
+TierConfig RobotPartConfig(const TierConfig& config, int robot_index);
+
+// Parses start_poses ("x,y,theta;..."): "" when valid (the poses in *poses), else what is
+// wrong with which one.
+std::string ParseStartPoses(const std::string& text, std::vector<std::array<double, 3>>* poses);
 
 // Reads config->key from config->key_file (ReadKeyFile) when key_file is set. Returns ""
 // on success, else "key_file: FILE: what is wrong".
@@ -78,7 +105,8 @@ TierConfig LoadTierConfig(const std::string& path);
 std::string TierConfigToText(const TierConfig& config);
 
 // Runs one tier until the run ends (edge: writes the outputs; robot: streams the log).
-// Returns the process exit code.
+// An edge or cloud serving several robots runs one tier per robot in this process
+// (robot_parts.h). Returns the process exit code.
 int RunTier(const TierConfig& config);
 
 }  // namespace fogslam_tiers
