@@ -89,4 +89,17 @@ std::string ReadFile(const std::string& path) {
   return s.str();
 }
 
+const char* const kRunOutputs[5] = {"trajectory.txt", "map.pgm", "map.yaml", "map.bt", "map.png"};
+
+void ExpectSameOutputs(const std::string& a, const std::string& b) {
+  for (const char* f : kRunOutputs) {
+    std::ifstream ia(a + "/" + f, std::ios::binary), ib(b + "/" + f, std::ios::binary);
+    std::stringstream x, y;
+    x << ia.rdbuf();
+    y << ib.rdbuf();
+    EXPECT_FALSE(x.str().empty()) << a << "/" << f;
+    EXPECT_TRUE(x.str() == y.str()) << f << " differs between " << a << " and " << b;
+  }
+}
+
 }  // namespace fogslam_test

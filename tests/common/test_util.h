@@ -42,6 +42,11 @@ class TempDir {
 // Whole file as a string; fails the test (and returns "") when it cannot be read.
 std::string ReadFile(const std::string& path);
 
+// The outputs both `fogslam slam` and `fogslam run` write in their folder.
+extern const char* const kRunOutputs[5];
+// Each of kRunOutputs is non-empty in folder `a` and byte for byte the same in `b`.
+void ExpectSameOutputs(const std::string& a, const std::string& b);
+
 }  // namespace fogslam_test
 
 // Declares `std::string var` = path of dataset `name`; fails in CI, skips elsewhere.

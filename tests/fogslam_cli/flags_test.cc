@@ -88,6 +88,20 @@ TEST_F(FlagParserTest, Duplicate) {
   EXPECT_NE(error_.find("twice"), std::string::npos);
 }
 
+TEST(FlagParserStrings, ARepeatableFlagKeepsEveryValueInOrder) {
+  FlagParser parser("fogslam test", "a test command");
+  std::vector<std::string> logs;
+  parser.AddStrings("log", &logs, "input log", /*required=*/true);
+  std::string error;
+  Args none({"fogslam", "test"});
+  EXPECT_EQ(parser.Parse(none.argc(), none.argv.data(), 2, &error), ParseResult::kError);
+  EXPECT_NE(error.find("--log"), std::string::npos);
+  Args args({"fogslam", "test", "--log", "a.clf", "--log=b.clf", "--log", "a.clf"});
+  ASSERT_EQ(parser.Parse(args.argc(), args.argv.data(), 2, &error), ParseResult::kOk) << error;
+  EXPECT_EQ(logs, (std::vector<std::string>{"a.clf", "b.clf", "a.clf"}));
+  EXPECT_NE(parser.Usage().find("several times"), std::string::npos);
+}
+
 TEST_F(FlagParserTest, SwitchTakesNoValue) {
   EXPECT_EQ(Parse({"--out", "d", "--json=1"}), ParseResult::kError);
 }

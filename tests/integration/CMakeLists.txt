@@ -30,6 +30,10 @@ set_tests_properties(testbed_test PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
 # Robot, edge and cloud tiers as processes: equivalence with `fogslam slam` under every
 # policy, two clouds, no cloud, lossy links, forged traffic, a cloud killed and restarted.
 fogslam_add_gtest(tiers_test SOURCES tiers_test.cc LIBS fogslam_tiers NETNS TIMEOUT 600)
+# Several robots: one robot process per log, one edge and the clouds serving them all; each
+# robot's outputs equal its own fogslam slam run's.
+fogslam_add_gtest(robots_test SOURCES robots_test.cc LIBS fogslam_io NETNS TIMEOUT 600)
+add_dependencies(robots_test fogslam)
 add_test(NAME tiers_watch_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/in-netns ${CMAKE_CURRENT_SOURCE_DIR}/tiers_watch_test.sh
           ${FOGSLAM_BIN_DIR}/fogslam)

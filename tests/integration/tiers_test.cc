@@ -28,13 +28,12 @@
 
 namespace {
 
+using fogslam_test::ExpectSameOutputs;
 using fogslam_test::ReadFile;
 using fogslam_test::RunFogslam;
 using fogslam_test::RunShell;
 using fogslam_test::TempDir;
 
-constexpr const char* kOutputs[] = {"trajectory.txt", "map.pgm", "map.yaml", "map.bt",
-                                    "map.png"};
 constexpr int kSimScans = 300;
 constexpr int kParticles = 10;
 // The fault tests compare the final error with fault-free runs. A fault changes which
@@ -48,13 +47,6 @@ constexpr int kParticles = 10;
 // particles the seeds alone spread 0.034-0.176 m (seeds 7-16), too wide to test against.
 constexpr int kFaultParticles = 20;
 constexpr int kReferenceSeeds[] = {7, 8, 9, 10, 11};
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 // A number field of a one-line JSON object ("key":value).
 double JsonNumber(const std::string& json, const std::string& key) {
@@ -90,14 +82,6 @@ std::map<std::string, double> ObjectField(const std::string& line, const std::st
 
 bool HasField(const std::string& line, const std::string& field) {
   return line.find("\"" + field + "\":") != std::string::npos;
-}
-
-void ExpectSameOutputs(const std::string& a, const std::string& b) {
-  for (const char* f : kOutputs) {
-    const std::string x = Slurp(a + "/" + f), y = Slurp(b + "/" + f);
-    EXPECT_FALSE(x.empty()) << a << "/" << f;
-    EXPECT_TRUE(x == y) << f << " differs between " << a << " and " << b;
-  }
 }
 
 class TiersTest : public ::testing::Test {

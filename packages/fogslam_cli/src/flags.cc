@@ -50,6 +50,15 @@ void FlagParser::AddDouble(const std::string& name, double* value, const std::st
                     }});
 }
 
+void FlagParser::AddStrings(const std::string& name, std::vector<std::string>* values,
+                            const std::string& help, bool required) {
+  flags_.push_back({name, help, "strings", required, false, "",
+                    [values](const std::string& s) {
+                      values->push_back(s);
+                      return true;
+                    }});
+}
+
 void FlagParser::AddBool(const std::string& name, bool* value, const std::string& help) {
   flags_.push_back({name, help, "bool", false, false, "",
                     [value](const std::string&) {
@@ -96,7 +105,7 @@ ParseResult FlagParser::Parse(int argc, char** argv, int first, std::string* err
       *error = "unknown flag '--" + name + "'";
       return ParseResult::kError;
     }
-    if (flag->seen) {
+    if (flag->seen && flag->kind != "strings") {
       *error = "flag '--" + name + "' given twice";
       return ParseResult::kError;
     }
@@ -135,12 +144,16 @@ std::string FlagParser::Usage() const {
   out << "usage: " << command_;
   for (const auto& f : flags_) {
     if (!f.required) continue;
-    out << " --" << f.name << " " << (f.kind == "string" ? "VALUE" : f.kind == "int" ? "N" : "X");
+    out << " --" << f.name << " "
+        << (f.kind == "string" || f.kind == "strings" ? "VALUE" : f.kind == "int" ? "N" : "X");
   }
   out << " [options]\n\n" << summary_ << "\n\nflags:\n";
   for (const auto& f : flags_) {
     out << "  --" << f.name;
-    if (f.kind != "bool") out << " <" << f.kind << ">";
+    if (f.kind == "strings")
+      out << " <string> (may be given several times)";
+    else if (f.kind != "bool")
+      out << " <" << f.kind << ">";
     out << "\n      " << f.help;
     if (f.required) {
       out << " (required)";

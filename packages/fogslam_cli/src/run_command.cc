@@ -105,6 +105,8 @@ void ApplyLinks(const std::string& path, fogslam_tiers::TierConfig* base,
       base->migrate_by_replay = num() != 0.0;
     else if (k == "replay_recompute")
       base->replay_recompute = num() != 0.0;
+    else if (k == "joint_decision")
+      base->joint_decision = num() != 0.0;
     else if (const auto* f = fogslam_offload::FindBrokerOption(k)) {
       const std::string bad = fogslam_offload::SetBrokerOption(*f, v, &base->broker);
       if (!bad.empty()) throw std::runtime_error(where + k + ": " + bad);
@@ -172,6 +174,52 @@ class StepsFollower {
   int64_t lines_ = 0, run_steps_ = 0;
 };
 
+// One tier process of the run: its role, worker id, the name of its files in DIR/tiers/
+// and (several robots) the robot it is, 1..R (0: the run's only robot, or a tier serving
+// every robot).
+struct TierProcess {
+  std::string role, id, name;
+  int robot_index = 0;
+};
+
+// The robot(s), the edge, the clouds. With several robots each robot is "robot" on its own
+// channels (robot_index), its files robot-<i>.*.
+std::vector<TierProcess> TierProcesses(int robots, int64_t clouds) {
+  std::vector<TierProcess> tiers;
+  if (robots == 1) tiers.push_back({"robot", "robot", "robot", 0});
+  for (int i = 1; robots > 1 && i <= robots; ++i)
+    tiers.push_back({"robot", "robot", "robot-" + std::to_string(i), i});
+  tiers.push_back({"edge", "edge", "edge", 0});
+  for (int64_t i = 1; i <= clouds; ++i) {
+    const std::string id = clouds == 1 ? "cloud" : "cloud-" + std::to_string(i);
+    tiers.push_back({"cloud", id, id, 0});
+  }
+  return tiers;
+}
+
+// Checks every log has scans; returns the filter config every robot uses: `config_path`,
+// or the one `fogslam slam` chooses for the logs, which must agree (one edge process runs
+// every robot's filter with one config). Throws std::runtime_error naming the log.
+std::string CheckLogs(const std::vector<std::string>& logs, const std::string& config_path) {
+  std::string chosen;
+  for (size_t i = 0; i < logs.size(); ++i) {
+    auto reader = fogslam_io::OpenLog(logs[i]);
+    fogslam_io::LaserScan scan;
+    if (!reader->Next(&scan)) throw std::runtime_error(logs[i] + ": no laser scans");
+    if (!config_path.empty()) continue;
+    const std::string c = fogslam_rbpf::ChooseConfig(logs[i], reader->info().header);
+    if (i > 0 && c != chosen) {
+      throw std::runtime_error("the logs take different filter configs (" + logs[0] + ": '" +
+                               chosen + "', " + logs[i] + ": '" + c +
+                               "'); one edge runs every robot's filter: give one with --config");
+    }
+    chosen = c;
+  }
+  const std::string config = config_path.empty() ? chosen : config_path;
+  if (!config.empty()) fogslam_rbpf::LoadOptions(config);  // fail early
+  return config;
+}
+
 // The tier processes, so a SIGTERM or Ctrl-C of `fogslam run` takes them along.
 pid_t g_children[64];
 volatile sig_atomic_t g_num_children = 0;
@@ -185,7 +233,8 @@ void KillChildren(int sig) {
 }  // namespace
 
 int RunRun(int argc, char** argv, int first) {
-  std::string log_path, out_dir, policy = "ilp", links_path, config_path;
+  std::vector<std::string> logs;
+  std::string out_dir, policy = "ilp", links_path, config_path;
   int64_t particles = 30, seed = 1, max_scans = 0, clouds = 1, threads = 1, min_particles = 0;
   FlagParser flags(
       "fogslam run",
@@ -193,15 +242,30 @@ int RunRun(int argc, char** argv, int first) {
       "over LCM and writes what `fogslam slam` writes (DIR/trajectory.txt, map.pgm + map.yaml, "
       "map.bt, map.png, stats.json; byte-identical for the same seed, whatever the policy) plus "
       "DIR/steps.jsonl (per processed scan) and DIR/summary.json. The tiers' configs, the "
-      "run's key and their logs are in DIR/tiers/.");
-  flags.AddString("log", &log_path, "input log (.clf/.log[.gz|.bz2], .rawlog, .bag)", true);
-  flags.AddInt("particles", &particles, "number of particles", true);
+      "run's key and their logs are in DIR/tiers/. Several --log: one robot per log (robot i "
+      "streams the i-th), one edge and the clouds serving them all; robot i's outputs go to "
+      "DIR/robot-<i>/.");
+  flags.AddStrings("log", &logs,
+                   "input log (.clf/.log[.gz|.bz2], .rawlog, .bag); once per robot (the same log "
+                   "twice is two robots)",
+                   true);
+  std::vector<std::string> start_poses;
+  flags.AddStrings("start-pose", &start_poses,
+                   "several robots: robot i's pose at its first scan in a frame common to them, "
+                   "x,y,theta (m, m, rad), once per --log in the same order; the edge then "
+                   "writes their best maps as one, DIR/merged.pgm + .yaml, .bt and .png");
+  flags.AddInt("particles", &particles, "number of particles (of each robot)", true);
   flags.AddInt("min-particles", &min_particles,
                "X_min: when no split of --particles meets broker_deadline_s, the broker runs "
                "the largest count down to this that does, and grows back when the tiers allow "
                "(the broker key min_particles; 0: never fewer)");
-  flags.AddInt("seed", &seed, "run seed", true);
-  flags.AddString("policy", &policy, "static_robot | static_edge | static_cloud | ilp");
+  flags.AddInt("seed", &seed,
+               "run seed; every robot runs with it, so robot i's outputs equal `fogslam slam "
+               "--log <its log> --seed <this>`",
+               true);
+  flags.AddString("policy", &policy,
+                  "static_robot | static_edge | static_cloud | ilp (several robots: the joint "
+                  "decision of every robot's broker; `--links` joint_decision = 0: each alone)");
   flags.AddString("out", &out_dir, "output directory (created)", true);
   flags.AddInt("max-scans", &max_scans, "stop after this many scans read (0: whole log)");
   flags.AddString(
@@ -212,7 +276,9 @@ int RunRun(int argc, char** argv, int first) {
       "loss_timeout_s, retransmit_after_s, join_wait_s, migrate_by_replay (1: "
       "migrations as trajectories rebuilt from scans), replay_recompute (1: the receiver "
       "recomputes the steps, only ids travel; 0, the default: the poses travel), "
-      "and any broker key (docs/offload.md), e.g. broker_rho, broker_deadline_s");
+      "joint_decision (several robots with --policy ilp: 1, the default: their brokers decide "
+      "together; 0: each alone), and any broker key (docs/offload.md), e.g. broker_rho, "
+      "broker_deadline_s");
   flags.AddString("config", &config_path, "filter .ini (default: chosen as `fogslam slam` does)");
   flags.AddInt("clouds", &clouds, "cloud workers to start (0: the no-cloud model)");
   flags.AddInt("threads", &threads, "threads per tier stepping particles");
@@ -256,16 +322,21 @@ int RunRun(int argc, char** argv, int first) {
     std::cerr << ", got '" << policy << "'\n";
     return 2;
   }
-  {
-    auto reader = fogslam_io::OpenLog(log_path);
-    fogslam_io::LaserScan scan;
-    if (!reader->Next(&scan)) {
-      std::cerr << "fogslam run: error: " << log_path << ": no laser scans\n";
-      return 1;
-    }
-    if (config_path.empty())
-      config_path = fogslam_rbpf::ChooseConfig(log_path, reader->info().header);
-    if (!config_path.empty()) fogslam_rbpf::LoadOptions(config_path);  // fail early
+  const int robots = static_cast<int>(logs.size());
+  if (robots > 16) {
+    std::cerr << "fogslam run: error: at most 16 robots (--log), got " << robots << "\n";
+    return 2;
+  }
+  if (!start_poses.empty() && (robots < 2 || start_poses.size() != logs.size())) {
+    std::cerr << "fogslam run: error: --start-pose: one per --log, with two or more logs; got "
+              << start_poses.size() << " for " << robots << " log(s)\n";
+    return 2;
+  }
+  try {
+    config_path = CheckLogs(logs, config_path);
+  } catch (const std::exception& e) {
+    std::cerr << "fogslam run: error: " << e.what() << "\n";
+    return 1;
   }
   if (!MakeDir(out_dir) || !MakeDir(out_dir + "/tiers")) {
     std::cerr << "fogslam run: error: " << out_dir << ": cannot create directory\n";
@@ -284,7 +355,9 @@ int RunRun(int argc, char** argv, int first) {
   base.particles = particles;
   base.policy = policy;
   base.out_dir = out_dir;
-  base.log = log_path;
+  base.log = logs[0];
+  for (const std::string& p : start_poses)
+    base.start_poses += (base.start_poses.empty() ? "" : ";") + p;
   base.max_scans = max_scans;
   base.realtime = realtime;
   std::map<std::string, double> cloud_drop;
@@ -298,12 +371,11 @@ int RunRun(int argc, char** argv, int first) {
   }
   // The flag wins over a min_particles key in --links.
   if (flags.IsSet("min-particles")) base.broker.min_particles = static_cast<int>(min_particles);
-  std::vector<std::pair<std::string, std::string>> tiers = {{"robot", "robot"}, {"edge", "edge"}};
-  for (int64_t i = 1; i <= clouds; ++i)
-    tiers.push_back({"cloud", clouds == 1 ? "cloud" : "cloud-" + std::to_string(i)});
-  for (const auto& [role, id] : tiers) {
-    base.workers.push_back(id);
-    if (role == "cloud") base.cloud_workers.push_back(id);
+  const std::vector<TierProcess> tiers = TierProcesses(robots, clouds);
+  for (const TierProcess& t : tiers) {
+    if (std::find(base.workers.begin(), base.workers.end(), t.id) == base.workers.end())
+      base.workers.push_back(t.id);
+    if (t.role == "cloud") base.cloud_workers.push_back(t.id);
   }
   if (base.cloud_workers.empty()) base.cloud_url.clear();  // no cloud link to bridge
   // The key goes to the tiers in a file only the user can read; their configs name the
@@ -329,15 +401,24 @@ int RunRun(int argc, char** argv, int first) {
     // The edge writes a new one; an older run's must not count for the progress bar.
     std::error_code ec;
     std::filesystem::remove(out_dir + "/steps.jsonl", ec);
+    for (int i = 1; robots > 1 && i <= robots; ++i)
+      std::filesystem::remove(out_dir + "/robot-" + std::to_string(i) + "/steps.jsonl", ec);
   }
   std::map<pid_t, std::string> running;
   pid_t edge_pid = -1;
   signal(SIGTERM, KillChildren);
   signal(SIGINT, KillChildren);
-  for (const auto& [role, id] : tiers) {
+  for (const TierProcess& t : tiers) {
+    const std::string &role = t.role, &id = t.id;
     fogslam_tiers::TierConfig c = base;
     c.role = role;
     c.worker_id = id;
+    if (role == "robot" && t.robot_index > 0) {
+      c.robot_index = t.robot_index;
+      c.log = logs[t.robot_index - 1];
+    }
+    if (role != "robot") c.robots = robots;
+    if (role != "edge") c.start_poses.clear();
     if (role == "cloud") {
       if (!c.cloud_url.empty()) c.url = c.cloud_url;  // the cloud's link is edge-cloud
     }
@@ -348,15 +429,15 @@ int RunRun(int argc, char** argv, int first) {
     if (role == "cloud" && cloud_drop.count("cloud")) c.drop_probability = cloud_drop["cloud"];
     const auto errors = c.Validate();
     if (!errors.empty()) {
-      std::cerr << "fogslam run: error: " << id << ": " << errors.front() << "\n";
+      std::cerr << "fogslam run: error: " << t.name << ": " << errors.front() << "\n";
       for (const auto& [pid, name] : running) kill(pid, SIGKILL);
       return 2;
     }
-    const std::string conf = out_dir + "/tiers/" + id + ".conf";
+    const std::string conf = out_dir + "/tiers/" + t.name + ".conf";
     std::ofstream(conf) << fogslam_tiers::TierConfigToText(c);
-    const pid_t pid = Spawn(self, role, conf, out_dir + "/tiers/" + id + ".log");
-    std::ofstream(out_dir + "/tiers/" + id + ".pid") << pid << "\n";
-    running[pid] = id;
+    const pid_t pid = Spawn(self, role, conf, out_dir + "/tiers/" + t.name + ".log");
+    std::ofstream(out_dir + "/tiers/" + t.name + ".pid") << pid << "\n";
+    running[pid] = t.name;
     if (g_num_children < 64) {
       g_children[g_num_children] = pid;
       g_num_children = g_num_children + 1;
@@ -369,7 +450,21 @@ int RunRun(int argc, char** argv, int first) {
       tiers.size(), base.url.c_str(), out_dir.c_str(), base.url.c_str(), out_dir.c_str());
   std::fflush(stdout);
   fogslam_io::ProgressBar bar("run", "step", 0, progress_mode);
-  StepsFollower steps(out_dir + "/steps.jsonl");
+  // The edge's steps.jsonl, one per robot.
+  std::vector<StepsFollower> steps;
+  if (robots == 1) steps.emplace_back(out_dir + "/steps.jsonl");
+  for (int i = 1; robots > 1 && i <= robots; ++i)
+    steps.emplace_back(out_dir + "/robot-" + std::to_string(i) + "/steps.jsonl");
+  auto update_bar = [&] {
+    int64_t lines = 0, total = 0;
+    for (StepsFollower& f : steps) {
+      f.Poll();
+      lines += f.lines();
+      total += f.run_steps();
+    }
+    bar.set_total(total);
+    bar.Update(lines);
+  };
   int edge_status = -1;
   bool robot_failed = false;
   auto edge_done_at = std::chrono::steady_clock::time_point::max();
@@ -390,8 +485,10 @@ int RunRun(int argc, char** argv, int first) {
         edge_status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
         edge_done_at = std::chrono::steady_clock::now();
       }
-      if (id == "robot" && !ok) robot_failed = true;
-      if (robot_failed && edge_pid > 0 && running.count(edge_pid)) kill(edge_pid, SIGTERM);
+      if (id.rfind("robot", 0) == 0 && !ok) robot_failed = true;
+      // One robot of several: its part of the edge ends by itself, the others go on.
+      if (robot_failed && robots == 1 && edge_pid > 0 && running.count(edge_pid))
+        kill(edge_pid, SIGTERM);
       continue;
     }
     if (std::chrono::steady_clock::now() - edge_done_at > std::chrono::seconds(5)) {
@@ -401,17 +498,10 @@ int RunRun(int argc, char** argv, int first) {
         kill(p, SIGKILL);
       }
     }
-    if (bar.enabled()) {
-      steps.Poll();
-      bar.set_total(steps.run_steps());
-      bar.Update(steps.lines());
-    }
+    if (bar.enabled()) update_bar();
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  if (bar.enabled()) {
-    steps.Poll();
-    bar.Update(steps.lines());
-  }
+  if (bar.enabled()) update_bar();
   bar.Finish();
   if (edge_status != 0 || robot_failed) {
     std::fprintf(stderr, "fogslam run: failed (see %s/tiers/*.log)\n", out_dir.c_str());

@@ -26,6 +26,9 @@ class FlagParser {
               bool required = false);
   void AddDouble(const std::string& name, double* value, const std::string& help,
                  bool required = false);
+  // A flag that may be given several times; each value is appended, in order.
+  void AddStrings(const std::string& name, std::vector<std::string>* values,
+                  const std::string& help, bool required = false);
   // A switch: present means true. Takes no value.
   void AddBool(const std::string& name, bool* value, const std::string& help);
 
@@ -42,7 +45,7 @@ class FlagParser {
   struct Flag {
     std::string name;
     std::string help;
-    std::string kind;  // "string", "int", "double", "bool"
+    std::string kind;  // "string", "int", "double", "bool", "strings" (repeatable)
     bool required = false;
     bool seen = false;
     std::string default_text;
