@@ -99,6 +99,20 @@ TEST(JointDecider, ATierLostToOneRobotServesNone) {
   EXPECT_EQ(r1.particles, 40);
 }
 
+// A robot whose model makes the joint model infeasible gets no split, and the others
+// keep their shares (no re-decision for them).
+TEST(JointDecider, AnInfeasibleModelLeavesTheOthersShares) {
+  auto decider = std::make_shared<JointDecider>();
+  decider->Decide(1, RobotModel(60), nullptr);
+  Model impossible = RobotModel(60);
+  impossible.deadline_s = 1e-6;
+  const SolveResult r = decider->Decide(2, impossible, nullptr);
+  EXPECT_EQ(r.status, SolveStatus::kInfeasible);
+  EXPECT_TRUE(r.x.empty());
+  EXPECT_FALSE(decider->Changed(1));
+  EXPECT_FALSE(decider->Changed(2));
+}
+
 // The migration term is charged in the returned objective, as the contract of
 // PolicyInterface says.
 TEST(JointDecider, TheObjectiveChargesTheMigration) {

@@ -108,15 +108,19 @@ JointSolveResult JointDecider::SolveLocked(int robot) {
   }
   const JointSolveResult j = SolveJoint(jm, options_);
   ++solves_;
+  // Infeasible: the deciding robot gets no split (its broker's rules take over); the
+  // others keep the shares they have.
+  if (j.status == SolveStatus::kInfeasible) {
+    robots_.at(robot).share.clear();
+    return j;
+  }
   size_t row = 0;
   for (auto& [r, e] : robots_) {
     e.share.assign(e.model.tiers.size(), 0);
-    if (j.status != SolveStatus::kInfeasible) {
-      e.share[0] = j.x[row][0];
-      for (size_t s = 0; s < names.size(); ++s) {
-        const int k = Find(e.model, names[s]);
-        if (k >= 0) e.share[k] = j.x[row][1 + s];
-      }
+    e.share[0] = j.x[row][0];
+    for (size_t s = 0; s < names.size(); ++s) {
+      const int k = Find(e.model, names[s]);
+      if (k >= 0) e.share[k] = j.x[row][1 + s];
     }
     ++row;
   }

@@ -38,7 +38,8 @@ class JointDecider {
                         JointObjective objective = JointObjective::kWorstRobot);
 
   // Robot `robot`'s split for `model` (in its model's tier order) and the new shares of
-  // every other robot. Infeasible (x empty) when the joint model is.
+  // every other robot. Infeasible (x empty) when the joint model is; the other robots'
+  // shares are then left as they were.
   SolveResult Decide(int robot, const Model& model, const Migration* migration);
   // The robot left the run (its log ended, or it was lost): its share of the shared tiers
   // is free, and the robots left re-decide.
