@@ -2,8 +2,8 @@
 """Independent implementation of fogslam's relation metric (Kuemmerle et al. 2009).
 
 Shares no code with `fogslam eval`: it parses the CARMEN log (plain, .gz, .bz2; FLASER
-and ROBOTLASER1 lines, odometry = the base pose on the line), the trajectory and the
-relations itself, with numpy.
+and ROBOTLASER1 lines, odometry = the base pose on the line, its steps turned round where
+the log's pose ignores reversing), the trajectory and the relations itself, with numpy.
 
   eval_relations.py --log L --traj T --relations R [--truth TRUTH] [--json]
                     [--relations-out CSV] [--odometry-lead-s S]
@@ -63,29 +63,71 @@ def open_text(path):
     return open(path, 'r')
 
 
+class SignedOdometry:
+    """The log's odometry with each step's direction of travel from the latest tv: once a
+    step advances more than 1 cm while tv < -0.05 m/s (a pose that ignores reversing),
+    every step taken while tv < 0 has its translation negated (fogslam's CARMEN reader,
+    "Reversing"). Steps chain over ODOM lines (scan lines when the log has none); a scan
+    line's pose is its link's plus its offset from it."""
+
+    def __init__(self):
+        self.link_raw = None
+        self.link_fixed = None
+        self.unsigned = False
+        self.tv = 0.0
+
+    def pose(self, raw, link):
+        raw = np.array([raw[0], raw[1], wrap(raw[2])])
+        if self.link_raw is None:
+            self.link_raw, self.link_fixed = raw, raw
+            return raw
+        step = between(self.link_raw[None], raw[None])[0]
+        if not self.unsigned:
+            if not (link and self.tv < -0.05 and step[0] > 0.01):
+                if link:
+                    self.link_raw, self.link_fixed = raw, raw
+                return raw
+            self.unsigned = True
+        if self.tv < 0.0:
+            step = np.array([-step[0], -step[1], step[2]])
+        fixed = compose(self.link_fixed[None], step[None])[0]
+        if link:
+            self.link_raw, self.link_fixed = raw, fixed
+        return fixed
+
+
 def read_log(path, lead_s=0.0):
     """(timestamps, odometry (n,3)) of every laser scan, in log order."""
     ts, odom = [], []
+    signed = SignedOdometry()
+    odom_lines = 0
     with open_text(path) as f:
         for line_no, line in enumerate(f, 1):
             tok = line.split()
             if not tok:
                 continue
             try:
-                if tok[0] == 'FLASER':
+                if tok[0] == 'ODOM':
+                    signed.tv = float(tok[4])
+                    signed.pose([float(tok[1]), float(tok[2]), float(tok[3])], True)
+                    odom_lines += 1
+                elif tok[0] == 'FLASER':
                     n = int(tok[1])
                     base = 2 + n  # x y theta odom_x odom_y odom_theta ipc host logger
-                    odom.append([float(tok[base + 3]), float(tok[base + 4]), float(tok[base + 5])])
+                    raw = [float(tok[base + 3]), float(tok[base + 4]), float(tok[base + 5])]
+                    odom.append(signed.pose(raw, odom_lines == 0))
                     ts.append(float(tok[base + 6]))
                 elif tok[0] == 'ROBOTLASER1':
                     n = int(tok[8])
                     base = 9 + n
                     nr = int(tok[base])  # remission count
                     base += 1 + nr       # laser_x laser_y laser_theta robot_x robot_y robot_theta ...
-                    odom.append([float(tok[base + 3]), float(tok[base + 4]), float(tok[base + 5])])
                     # tv rv forward_safety side_safety [turn_axis] ipc_timestamp host logger
                     if len(tok) - base not in (13, 14):
                         raise ValueError('expected 13 or 14 fields after the remissions')
+                    signed.tv = float(tok[base + 6])
+                    raw = [float(tok[base + 3]), float(tok[base + 4]), float(tok[base + 5])]
+                    odom.append(signed.pose(raw, odom_lines == 0))
                     ts.append(float(tok[-3]))
             except (ValueError, IndexError) as e:
                 sys.exit('%s:%d: malformed %s line (%s)' % (path, line_no, tok[0], e))

@@ -526,7 +526,8 @@ TEST(EvalAgreementTest, Aces) {
 TEST(EvalAgreementTest, Fr079) {
   FOGSLAM_REQUIRE_DATASET(log, "fr079.clf.gz");
   FOGSLAM_REQUIRE_DATASET(rel, "fr079.relations");
-  AgreeOnDataset(log, rel);
+  // fr079.ini's [reader] odometry_lead_s; both read its reversing steps turned round.
+  AgreeOnDataset(log, rel, " --odometry-lead-s 0.1");
 }
 TEST(EvalAgreementTest, MitKillian) {
   FOGSLAM_REQUIRE_DATASET(log, "mit-killian.reconstructed.clf.gz");

@@ -98,8 +98,10 @@ TEST(OptionsTest, ShippedConfigsLoadAndAreChosenByName) {
   for (const char* n : {"intel", "aces", "fr079", "mit-killian", "sim"}) {
     const std::string path = ShippedConfigDir() + "/" + n + ".ini";
     EXPECT_NO_THROW(LoadOptions(path)) << path;
-    // Only Killian's odometry runs ahead of its laser (mit-killian.ini).
-    EXPECT_EQ(LoadReaderOptions(path).odometry_lead_s, std::string(n) == "mit-killian" ? 0.63 : 0.0)
+    // Killian's and fr079's odometry run ahead of their lasers (their .ini files).
+    const std::string name(n);
+    EXPECT_EQ(LoadReaderOptions(path).odometry_lead_s,
+              name == "mit-killian" ? 0.63 : name == "fr079" ? 0.10 : 0.0)
         << path;
   }
   EXPECT_EQ(ChooseConfig("/data/intel.clf.gz", ""), ShippedConfigDir() + "/intel.ini");

@@ -77,7 +77,8 @@ TEST(ScanOdometryTest, UnexplainedScansKeepTheWheelIncrement) {
 // increment it hands the particles is still the wheels'.
 TEST(ScanOdometryTest, GatePassesAScanWhenTheLaserDisagreesWithTheWheels) {
   const auto world = RoomWorld();
-  FilterOptions o;  // 1 m / 0.5 rad gate, 0.1 rad trigger
+  FilterOptions o;  // 1 m / 0.5 rad gate
+  o.scan_odometry_trigger_rad = 0.1;  // four scans of this turn, well clear of the match's error
   auto run = [&](bool scan_odometry) {
     o.scan_odometry = scan_odometry;
     MotionGate gate(o);

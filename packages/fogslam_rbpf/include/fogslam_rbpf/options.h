@@ -101,8 +101,11 @@ struct FilterOptions {
   // (ScanOdometry, coordination.h: each scan read matched against a keyframe scan, used
   // when the match finds a mapped cell for at least scan_odometry_min_matched of the
   // matching beams, a new keyframe after scan_odometry_keyframe_m / _rad) differs from
-  // the wheels' by scan_odometry_trigger_rad: twice the matcher's first angular step,
-  // beyond which hill climbing from the odometry prediction is not reliable. Only the
+  // the wheels' by scan_odometry_trigger_rad: the matcher's first angular step
+  // (match_angular_step_rad), beyond which hill climbing from the odometry prediction
+  // starts a step or more away from the true heading (docs/filter.md: at 0.1 rad, two
+  // steps, intel mapped at 0.043 m / 1.73 deg, fr079 with its 0.1 s odometry lead lost a
+  // loop on 3 seeds of 10; at 0.05 rad 0.040 m / 1.29 deg and 0.047 m at every seed). Only the
   // heading: a match against one keyframe scan slides along corridors, and processing
   // more scans there made a long-corridor world worse (random world 8: 0.10 m with 152
   // processed scans, 0.67 m with 518 when 0.2 m of translation also triggered).
@@ -110,7 +113,7 @@ struct FilterOptions {
   double scan_odometry_min_matched = 0.75;
   double scan_odometry_keyframe_m = 0.5;
   double scan_odometry_keyframe_rad = 0.25;
-  double scan_odometry_trigger_rad = 0.1;
+  double scan_odometry_trigger_rad = 0.05;
   // Gating and resampling.
   double linear_update_m = 1.0;
   double angular_update_rad = 0.5;
