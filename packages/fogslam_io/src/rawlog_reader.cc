@@ -28,6 +28,7 @@
 #include <mrpt/obs/CObservation2DRangeScan.h>
 #include <mrpt/obs/CObservationOdometry.h>
 #include <mrpt/obs/CSensoryFrame.h>
+#include <mrpt/rtti/CObject.h>
 #include <mrpt/serialization/CArchive.h>
 #include <mrpt/system/datetime.h>
 
@@ -202,8 +203,9 @@ class RawlogCheck {
     return name;
   }
 
-  // One object, nested or not; false when it is not walked (see Next).
-  bool Object() {
+  // One object, nested or not; false when it is not walked (see Next). `expected`: the
+  // class a field of a known class holds (MRPT refuses any other there), or "" for any.
+  bool Object(const char* expected = "") {
     const uint8_t head = U8("class name length");
     if ((head & 0x80) == 0) return false;  // MRPT's format before 0.5.5
     const size_t len = head & 0x7f;
@@ -212,6 +214,12 @@ class RawlogCheck {
     for (size_t i = 0; i < len; ++i) name[i] = static_cast<char>(in_->At(at_ + i));
     at_ += len;
     if (classes_.empty()) top_class_ = name;
+    if (name != "nullptr" && mrpt::rtti::findRegisteredClass(name) == nullptr) {
+      Fail("class name", "'" + name + "' is no class MRPT knows");
+    }
+    if (*expected != '\0' && Bare(name) != expected) {
+      Fail("class name", "'" + name + "' where MRPT reads a " + expected);
+    }
     classes_.push_back(name);
     if (name != "nullptr") {
       const uint8_t version = U8("version");
@@ -232,10 +240,10 @@ class RawlogCheck {
     } else if (name == "CPose3D" && version == 3) {
       Skip(12 * 8, "translation and rotation matrix");
     } else if (name == "CPosePDFGaussian" && version == 2) {
-      if (!Object()) return false;  // mean
+      if (!Object("CPose2D")) return false;  // mean
       Skip(6 * 8, "cov");
     } else if (name == "CObservationOdometry" && version == 2) {
-      if (!Object()) return false;  // odometry
+      if (!Object("CPose2D")) return false;  // odometry
       String("sensorLabel");
       Skip(8, "timestamp");
       if (Bool("hasEncodersInfo")) Skip(2 * 4, "encoderLeftTicks, encoderRightTicks");
@@ -244,7 +252,7 @@ class RawlogCheck {
       Skip(4, "aperture");
       Bool("rightToLeft");
       Skip(4, "maxRange");
-      if (!Object()) return false;  // sensorPose
+      if (!Object("CPose3D")) return false;  // sensorPose
       const uint32_t n = U32("scan size");
       Array(n, 4, "scan");
       Array(n, 1, "validRange");
@@ -265,7 +273,7 @@ class RawlogCheck {
     } else if (name == "CActionRobotMovement2D" && version == 7) {
       const uint32_t method = U32("estimationMethod");
       if (method == 0) {  // emOdometry: the raw increment and the motion model
-        if (!Object()) return false;  // rawOdometryIncrementReading
+        if (!Object("CPose2D")) return false;  // rawOdometryIncrementReading
         const uint32_t model = U32("motionModelConfiguration.modelSelection");
         Skip(6 * 4, "gaussianModel");
         const uint32_t samples = U32("thrunModel.nParticlesCount");
