@@ -6,6 +6,9 @@
 #include <mrpt/obs/CActionCollection.h>
 #include <mrpt/obs/CActionRobotMovement2D.h>
 #include <mrpt/obs/CObservation2DRangeScan.h>
+#include <mrpt/obs/CObservationComment.h>
+#include <mrpt/obs/CObservationIMU.h>
+#include <mrpt/obs/CObservationImage.h>
 #include <mrpt/obs/CObservationOdometry.h>
 #include <mrpt/obs/CSensoryFrame.h>
 #include <mrpt/poses/CPose2D.h>
@@ -13,7 +16,10 @@
 #include <mrpt/serialization/CArchive.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -231,6 +237,164 @@ TEST(RawlogReader, CorruptRawlogIsAnError) {
     EXPECT_EQ(e.file(), path);
     EXPECT_NE(std::string(e.what()).find("object #0"), std::string::npos) << e.what();
   }
+}
+
+// Other sensors' objects in both layouts (an IMU, a camera image, a comment), a scan with
+// intensities, odometry with encoders and velocities, and Thrun's motion model: the
+// reader skips what it does not use and reads the scans and odometry as without them.
+TEST(RawlogReader, OtherSensorClassesAreSkipped) {
+  FOGSLAM_REQUIRE_DATASET(carmen, "intel.clf.gz");
+  const auto scans = FirstScans(carmen, 20);
+  ASSERT_EQ(scans.size(), 20u);
+  TempDir dir;
+  const std::string flat = dir / "others.rawlog";
+  const std::string frames = dir / "others-frames.rawlog.gz";
+  auto imu = mrpt::obs::CObservationIMU::Create();
+  imu->sensorLabel = "IMU";
+  imu->set(mrpt::obs::IMU_WZ, 0.25);
+  auto image = mrpt::obs::CObservationImage::Create();
+  image->image = mrpt::img::CImage(8, 6, mrpt::img::CH_GRAY);
+  image->sensorLabel = "CAMERA";
+  auto comment = mrpt::obs::CObservationComment::Create();
+  comment->text = "recorded in the corridor";
+  {
+    mrpt::io::CFileOutputStream out(flat);
+    auto archive = mrpt::serialization::archiveFrom(out);
+    archive << *comment;
+    for (const LaserScan& s : scans) {
+      auto odometry = mrpt::obs::CObservationOdometry::Create();
+      odometry->odometry = mrpt::poses::CPose2D(s.odom.x, s.odom.y, s.odom.theta);
+      odometry->timestamp = mrpt::Clock::fromDouble(s.ipc_timestamp);
+      odometry->hasEncodersInfo = true;
+      odometry->encoderLeftTicks = 12;
+      odometry->hasVelocities = true;
+      odometry->velocityLocal = mrpt::math::TTwist2D(0.5, 0.0, 0.1);
+      archive << *imu << *odometry << *image;
+      auto laser = ToMrpt(s, true);
+      laser->setScanHasIntensity(true);
+      for (size_t i = 0; i < laser->getScanSize(); ++i) laser->setScanIntensity(i, 7);
+      archive << *laser;
+    }
+  }
+  const std::string thrun = dir / "others-thrun.rawlog";
+  for (const std::string& path : {frames, thrun}) {
+    mrpt::io::CFileGZOutputStream out(path);
+    auto archive = mrpt::serialization::archiveFrom(out);
+    Pose2D previous;
+    for (const LaserScan& s : scans) {
+      const Pose2D increment = Between(previous, s.odom);
+      previous = s.odom;
+      mrpt::obs::CActionRobotMovement2D move;
+      mrpt::obs::CActionRobotMovement2D::TMotionModelOptions model;
+      if (path == thrun) {
+        model.modelSelection = mrpt::obs::CActionRobotMovement2D::mmThrun;
+        model.thrunModel.nParticlesCount = 50;
+      }
+      move.computeFromOdometry(mrpt::poses::CPose2D(increment.x, increment.y, increment.theta),
+                               model);
+      move.timestamp = mrpt::Clock::fromDouble(s.ipc_timestamp);
+      mrpt::obs::CActionCollection actions;
+      actions.insert(move);
+      mrpt::obs::CSensoryFrame frame;
+      frame.insert(imu);
+      frame.insert(ToMrpt(s, true));
+      frame.insert(image);
+      archive << actions << frame;
+    }
+  }
+  ExpectSameScans(scans, ReadAll(flat), 1e-12);
+  ExpectSameScans(scans, ReadAll(frames), 1e-9);
+  // Thrun's model: MRPT draws the pose change's samples as it reads, so the odometry is
+  // their mean; the scans are the same.
+  const auto drawn = ReadAll(thrun);
+  ASSERT_EQ(drawn.size(), scans.size());
+  for (size_t k = 0; k < scans.size(); ++k) EXPECT_EQ(drawn[k].ranges_m, scans[k].ranges_m);
+}
+
+// Replaces the 4 bytes at `offset` of the file by `value` (little-endian).
+void Patch(const std::string& path, size_t offset, uint32_t value) {
+  std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+  f.seekp(static_cast<std::streamoff>(offset));
+  for (int i = 0; i < 4; ++i) f.put(static_cast<char>((value >> (8 * i)) & 0xff));
+}
+
+// Where `text` first occurs in the file, plus `after`.
+size_t Find(const std::string& path, const std::string& text, size_t after = 0) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t at = bytes.find(text);
+  EXPECT_NE(at, std::string::npos) << text;
+  return at + after;
+}
+
+std::string ErrorOf(const std::string& path) {
+  try {
+    ReadAll(path);
+  } catch (const LogError& e) {
+    EXPECT_EQ(e.file(), path);
+    return e.what();
+  }
+  ADD_FAILURE() << "no LogError for " << path;
+  return "";
+}
+
+// A length or count beyond the end of the file is an error naming the object, its class
+// and the field, before MRPT makes room for what it says.
+TEST(RawlogReader, LengthBeyondTheFileIsAnErrorNamingTheField) {
+  TempDir dir;
+  LaserScan s;
+  s.ipc_timestamp = 10.0;
+  s.angle_increment_rad = 0.1;
+  s.max_range_m = 20.0;
+  s.ranges_m = {1.0f, 2.0f, 3.0f};
+  s.valid = {1, 1, 1};
+  const auto write = [&](const std::string& name) {
+    const std::string path = dir / name;
+    mrpt::io::CFileOutputStream out(path);
+    WriteObservationOnly(out, {s}, true);
+    return path;
+  };
+  // Odometry: its CPose2D object, then sensorLabel's length.
+  const std::string odometry = write("odometry.rawlog");
+  const size_t label = Find(odometry, "CPose2D", 7 + 1 + 24 + 1);
+  Patch(odometry, label, 0xC0000000u);
+  EXPECT_NE(ErrorOf(odometry).find("object #0: mrpt::obs::CObservationOdometry (version 2): "
+                                   "sensorLabel: a string of 3221225472 characters"),
+            std::string::npos)
+      << ErrorOf(odometry);
+  // The scan: after its CPose3D object, the beam count.
+  const std::string beams = write("beams.rawlog");
+  const size_t count = Find(beams, "CPose3D", 7 + 1 + 96 + 1);
+  Patch(beams, count, 0xFFFFFFFFu);
+  EXPECT_NE(ErrorOf(beams).find("object #1: mrpt::obs::CObservation2DRangeScan (version 7): "
+                                "scan: 4294967295 elements of 4 bytes"),
+            std::string::npos)
+      << ErrorOf(beams);
+  // A sensory frame's observation count.
+  const std::string frame = dir / "frame.rawlog";
+  {
+    mrpt::io::CFileOutputStream out(frame);
+    auto archive = mrpt::serialization::archiveFrom(out);
+    mrpt::obs::CSensoryFrame sf;
+    sf.insert(ToMrpt(s, true));
+    archive << sf;
+  }
+  Patch(frame, Find(frame, "CSensoryFrame", 13 + 1), 0x40000000u);
+  EXPECT_NE(ErrorOf(frame).find("object #0: mrpt::obs::CSensoryFrame (version 2): observation "
+                                "count: 1073741824 objects, but the file ends"),
+            std::string::npos)
+      << ErrorOf(frame);
+  // A class MRPT does not know where the scan holds its pose.
+  const std::string pose = write("pose.rawlog");
+  {
+    std::fstream f(pose, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(Find(pose, "CPose3D")));
+    f.put('X');
+  }
+  EXPECT_NE(ErrorOf(pose).find("CObservation2DRangeScan (version 7): class name: "
+                               "'mrpt::poses::XPose3D'"),
+            std::string::npos)
+      << ErrorOf(pose);
 }
 
 }  // namespace

@@ -195,36 +195,54 @@ class RawlogCheck {
     return n;
   }
 
-  // MRPT 2 writes namespaced class names; older rawlogs the bare ones.
-  static std::string Bare(const std::string& name) {
-    for (const char* prefix : {"mrpt::obs::", "mrpt::poses::"}) {
-      if (name.rfind(prefix, 0) == 0) return name.substr(std::strlen(prefix));
-    }
-    return name;
+  // The class MRPT makes of a serialized name, without its namespace: MRPT 2 writes
+  // namespaced names, older rawlogs bare ones, and MRPT's lookup takes a name by its last
+  // part too, so the check dispatches on the class MRPT will read, not the name's text.
+  static std::string Bare(const mrpt::rtti::TRuntimeClassId& id) {
+    const std::string name = id.className;
+    const size_t colon = name.rfind("::");
+    return colon == std::string::npos ? name : name.substr(colon + 2);
   }
 
   // One object, nested or not; false when it is not walked (see Next). `expected`: the
   // class a field of a known class holds (MRPT refuses any other there), or "" for any.
   bool Object(const char* expected = "") {
     const uint8_t head = U8("class name length");
-    if ((head & 0x80) == 0) return false;  // MRPT's format before 0.5.5
+    // MRPT's format before 0.5.5: three zero bytes after the length, a 4-byte version and
+    // no end mark.
+    const bool old_format = (head & 0x80) == 0;
+    if (old_format) {
+      for (int i = 0; i < 3; ++i) {
+        if (U8("class name length") != 0) {
+          Fail("class name length", "not 0 in the old object format's 4 bytes");
+        }
+      }
+    }
     const size_t len = head & 0x7f;
     Need(len, "class name", "needs");
     std::string name(len, '\0');
     for (size_t i = 0; i < len; ++i) name[i] = static_cast<char>(in_->At(at_ + i));
     at_ += len;
     if (classes_.empty()) top_class_ = name;
-    if (name != "nullptr" && mrpt::rtti::findRegisteredClass(name) == nullptr) {
-      Fail("class name", "'" + name + "' is no class MRPT knows");
-    }
-    if (*expected != '\0' && Bare(name) != expected) {
-      Fail("class name", "'" + name + "' where MRPT reads a " + expected);
-    }
-    classes_.push_back(name);
-    if (name != "nullptr") {
-      const uint8_t version = U8("version");
+    if (name == "nullptr") {
+      classes_.push_back(name);
+      if (old_format) U32("version");
+    } else {
+      const mrpt::rtti::TRuntimeClassId* id = mrpt::rtti::findRegisteredClass(name);
+      if (id == nullptr) Fail("class name", "'" + name + "' is no class MRPT knows");
+      const std::string bare = Bare(*id);
+      if (*expected != '\0' && bare != expected) {
+        Fail("class name", "'" + name + "' where MRPT reads a " + expected);
+      }
+      classes_.push_back(name);
+      uint32_t version = old_format ? U32("version") : U8("version");
       classes_.back() += " (version " + std::to_string(version) + ")";
-      if (!Fields(Bare(name), version)) return false;
+      if (version > 254) Fail("version", "beyond 254");
+      if (!Fields(bare, static_cast<uint8_t>(version))) return false;
+    }
+    if (old_format) {
+      classes_.pop_back();
+      return true;
     }
     const uint8_t end = U8("end mark");
     if (end != 0x88) {
