@@ -327,15 +327,15 @@ size_t Find(const std::string& path, const std::string& text, size_t after = 0) 
   return at + after;
 }
 
-std::string ErrorOf(const std::string& path) {
+// Reading `path` ends in a LogError naming the file whose message holds `text`.
+void ExpectError(const std::string& path, const std::string& text) {
   try {
     ReadAll(path);
+    ADD_FAILURE() << "no LogError for " << path;
   } catch (const LogError& e) {
     EXPECT_EQ(e.file(), path);
-    return e.what();
+    EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
   }
-  ADD_FAILURE() << "no LogError for " << path;
-  return "";
 }
 
 // A length or count beyond the end of the file is an error naming the object, its class
@@ -358,18 +358,16 @@ TEST(RawlogReader, LengthBeyondTheFileIsAnErrorNamingTheField) {
   const std::string odometry = write("odometry.rawlog");
   const size_t label = Find(odometry, "CPose2D", 7 + 1 + 24 + 1);
   Patch(odometry, label, 0xC0000000u);
-  EXPECT_NE(ErrorOf(odometry).find("object #0: mrpt::obs::CObservationOdometry (version 2): "
-                                   "sensorLabel: a string of 3221225472 characters"),
-            std::string::npos)
-      << ErrorOf(odometry);
+  ExpectError(odometry,
+              "object #0: mrpt::obs::CObservationOdometry (version 2): "
+              "sensorLabel: a string of 3221225472 characters");
   // The scan: after its CPose3D object, the beam count.
   const std::string beams = write("beams.rawlog");
   const size_t count = Find(beams, "CPose3D", 7 + 1 + 96 + 1);
   Patch(beams, count, 0xFFFFFFFFu);
-  EXPECT_NE(ErrorOf(beams).find("object #1: mrpt::obs::CObservation2DRangeScan (version 7): "
-                                "scan: 4294967295 elements of 4 bytes"),
-            std::string::npos)
-      << ErrorOf(beams);
+  ExpectError(beams,
+              "object #1: mrpt::obs::CObservation2DRangeScan (version 7): "
+              "scan: 4294967295 elements of 4 bytes");
   // A sensory frame's observation count.
   const std::string frame = dir / "frame.rawlog";
   {
@@ -380,10 +378,9 @@ TEST(RawlogReader, LengthBeyondTheFileIsAnErrorNamingTheField) {
     archive << sf;
   }
   Patch(frame, Find(frame, "CSensoryFrame", 13 + 1), 0x40000000u);
-  EXPECT_NE(ErrorOf(frame).find("object #0: mrpt::obs::CSensoryFrame (version 2): observation "
-                                "count: 1073741824 objects, but the file ends"),
-            std::string::npos)
-      << ErrorOf(frame);
+  ExpectError(frame,
+              "object #0: mrpt::obs::CSensoryFrame (version 2): observation "
+              "count: 1073741824 objects, but the file ends");
   // A class MRPT does not know where the scan holds its pose.
   const std::string pose = write("pose.rawlog");
   {
@@ -391,10 +388,9 @@ TEST(RawlogReader, LengthBeyondTheFileIsAnErrorNamingTheField) {
     f.seekp(static_cast<std::streamoff>(Find(pose, "CPose3D")));
     f.put('X');
   }
-  EXPECT_NE(ErrorOf(pose).find("CObservation2DRangeScan (version 7): class name: "
-                               "'mrpt::poses::XPose3D'"),
-            std::string::npos)
-      << ErrorOf(pose);
+  ExpectError(pose,
+              "CObservation2DRangeScan (version 7): class name: "
+              "'mrpt::poses::XPose3D'");
 }
 
 }  // namespace

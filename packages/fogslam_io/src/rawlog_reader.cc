@@ -90,8 +90,8 @@ class LookaheadStream final : public mrpt::io::CStream {
   // corrupt length costs no more memory than the file holds.
   size_t Fill(size_t end) {
     while (buffer_.size() - pos_ < end) {
-      const size_t want = std::min<size_t>(std::max<size_t>(end - (buffer_.size() - pos_), kChunk),
-                                            kMaxChunk);
+      const size_t want =
+          std::min<size_t>(std::max<size_t>(end - (buffer_.size() - pos_), kChunk), kMaxChunk);
       const size_t old = buffer_.size();
       buffer_.resize(old + want);
       const size_t got = file_->Read(&buffer_[old], want);
@@ -155,7 +155,10 @@ class RawlogCheck {
                       std::to_string(left) + " bytes later");
     }
   }
-  void Skip(uint64_t n, const std::string& field) { Need(n, field, "needs"), at_ += n; }
+  void Skip(uint64_t n, const std::string& field) {
+    Need(n, field, "needs");
+    at_ += n;
+  }
   uint8_t U8(const std::string& field) {
     Need(1, field, "needs");
     return in_->At(at_++);
@@ -179,8 +182,8 @@ class RawlogCheck {
   }
   // `count` elements of `size` bytes each.
   void Array(uint64_t count, uint64_t size, const std::string& field) {
-    Need(count * size, field, std::to_string(count) + " elements of " + std::to_string(size) +
-                                  " bytes");
+    Need(count * size, field,
+         std::to_string(count) + " elements of " + std::to_string(size) + " bytes");
     at_ += count * size;
   }
   // A container's count, checked against the file before MRPT makes room for it.
@@ -189,8 +192,8 @@ class RawlogCheck {
     const size_t left = in_->Fill(at_ + uint64_t{n} * kMinObjectBytes) - at_;
     if (left / kMinObjectBytes < n) {
       Fail(field, std::to_string(n) + " objects, but the file ends " + std::to_string(left) +
-                      " bytes later (an object takes at least " +
-                      std::to_string(kMinObjectBytes) + ")");
+                      " bytes later (an object takes at least " + std::to_string(kMinObjectBytes) +
+                      ")");
     }
     return n;
   }
@@ -290,7 +293,8 @@ class RawlogCheck {
       }
     } else if (name == "CActionRobotMovement2D" && version == 7) {
       const uint32_t method = U32("estimationMethod");
-      if (method == 0) {  // emOdometry: the raw increment and the motion model
+      // emOdometry (0): the raw increment and the motion model; else the pose change's PDF.
+      if (method == 0) {
         if (!Object("CPose2D")) return false;  // rawOdometryIncrementReading
         const uint32_t model = U32("motionModelConfiguration.modelSelection");
         Skip(6 * 4, "gaussianModel");
@@ -366,8 +370,9 @@ class RawlogReader final : public LogReaderInterface {
       object = archive.ReadObject();
     } catch (const std::bad_alloc&) {
       throw LogError(path_, 0,
-                     named + ": cannot deserialize: MRPT could not allocate what a length in "
-                             "it says (a corrupt length)");
+                     named +
+                         ": cannot deserialize: MRPT could not allocate what a length in "
+                         "it says (a corrupt length)");
     } catch (const std::exception& e) {
       // MRPT's messages carry a long stack trace; its first line says what happened.
       std::string what = e.what();
