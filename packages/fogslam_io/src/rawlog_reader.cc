@@ -129,6 +129,7 @@ class RawlogCheck {
   Result Next() {
     at_ = 0;
     classes_.clear();
+    top_class_.clear();
     if (in_->Fill(1) == 0) return Result::kEnd;
     return Object() ? Result::kChecked : Result::kNotWalked;
   }
