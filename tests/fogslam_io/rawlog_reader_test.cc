@@ -84,6 +84,33 @@ void WriteObservationOnly(Stream& stream, const std::vector<LaserScan>& scans, b
   }
 }
 
+// Action-observation layout: per scan a CActionCollection with its odometry increment
+// under `model` (the first one the first pose itself, from (0, 0, 0)), then a
+// CSensoryFrame holding `others` around the scan.
+void WriteActionObservation(
+    const std::string& path, const std::vector<LaserScan>& scans,
+    const mrpt::obs::CActionRobotMovement2D::TMotionModelOptions& model = {},
+    const std::vector<mrpt::obs::CObservation::Ptr>& others = {}) {
+  mrpt::io::CFileGZOutputStream out(path);
+  auto archive = mrpt::serialization::archiveFrom(out);
+  Pose2D previous;
+  for (const LaserScan& s : scans) {
+    const Pose2D increment = Between(previous, s.odom);
+    previous = s.odom;
+    mrpt::obs::CActionRobotMovement2D move;
+    move.computeFromOdometry(mrpt::poses::CPose2D(increment.x, increment.y, increment.theta),
+                             model);
+    move.timestamp = mrpt::Clock::fromDouble(s.ipc_timestamp);
+    mrpt::obs::CActionCollection actions;
+    actions.insert(move);
+    mrpt::obs::CSensoryFrame frame;
+    if (!others.empty()) frame.insert(others.front());
+    frame.insert(ToMrpt(s, true));
+    for (size_t i = 1; i < others.size(); ++i) frame.insert(others[i]);
+    archive << actions << frame;
+  }
+}
+
 void ExpectSameScans(const std::vector<LaserScan>& expected, const std::vector<LaserScan>& actual,
                      double pose_tolerance) {
   ASSERT_EQ(actual.size(), expected.size());
@@ -169,26 +196,7 @@ TEST(RawlogReader, ActionObservationRoundTrip) {
   ASSERT_EQ(scans.size(), 150u);
   TempDir dir;
   const std::string path = dir / "fr079.rawlog.gz";
-  {
-    mrpt::io::CFileGZOutputStream out(path);
-    auto archive = mrpt::serialization::archiveFrom(out);
-    Pose2D previous = scans[0].odom;
-    for (const LaserScan& s : scans) {
-      // The first increment is the first pose itself, from (0, 0, 0).
-      const Pose2D increment = &s == &scans[0] ? s.odom : Between(previous, s.odom);
-      previous = s.odom;
-      mrpt::obs::CActionRobotMovement2D move;
-      mrpt::obs::CActionRobotMovement2D::TMotionModelOptions model;
-      move.computeFromOdometry(mrpt::poses::CPose2D(increment.x, increment.y, increment.theta),
-                               model);
-      move.timestamp = mrpt::Clock::fromDouble(s.ipc_timestamp);
-      mrpt::obs::CActionCollection actions;
-      actions.insert(move);
-      mrpt::obs::CSensoryFrame frame;
-      frame.insert(ToMrpt(s, true));
-      archive << actions << frame;
-    }
-  }
+  WriteActionObservation(path, scans);
   LogInfo info;
   const auto back = ReadAll(path, {}, &info);
   // Poses are recomposed from increments: equal up to rounding.
@@ -277,31 +285,11 @@ TEST(RawlogReader, OtherSensorClassesAreSkipped) {
     }
   }
   const std::string thrun = dir / "others-thrun.rawlog";
-  for (const std::string& path : {frames, thrun}) {
-    mrpt::io::CFileGZOutputStream out(path);
-    auto archive = mrpt::serialization::archiveFrom(out);
-    Pose2D previous;
-    for (const LaserScan& s : scans) {
-      const Pose2D increment = Between(previous, s.odom);
-      previous = s.odom;
-      mrpt::obs::CActionRobotMovement2D move;
-      mrpt::obs::CActionRobotMovement2D::TMotionModelOptions model;
-      if (path == thrun) {
-        model.modelSelection = mrpt::obs::CActionRobotMovement2D::mmThrun;
-        model.thrunModel.nParticlesCount = 50;
-      }
-      move.computeFromOdometry(mrpt::poses::CPose2D(increment.x, increment.y, increment.theta),
-                               model);
-      move.timestamp = mrpt::Clock::fromDouble(s.ipc_timestamp);
-      mrpt::obs::CActionCollection actions;
-      actions.insert(move);
-      mrpt::obs::CSensoryFrame frame;
-      frame.insert(imu);
-      frame.insert(ToMrpt(s, true));
-      frame.insert(image);
-      archive << actions << frame;
-    }
-  }
+  WriteActionObservation(frames, scans, {}, {imu, image});
+  mrpt::obs::CActionRobotMovement2D::TMotionModelOptions thrun_model;
+  thrun_model.modelSelection = mrpt::obs::CActionRobotMovement2D::mmThrun;
+  thrun_model.thrunModel.nParticlesCount = 50;
+  WriteActionObservation(thrun, scans, thrun_model, {imu, image});
   ExpectSameScans(scans, ReadAll(flat), 1e-12);
   ExpectSameScans(scans, ReadAll(frames), 1e-9);
   // Thrun's model: MRPT draws the pose change's samples as it reads, so the odometry is
