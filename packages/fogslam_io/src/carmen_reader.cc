@@ -370,8 +370,8 @@ class CarmenReader final : public LogReaderInterface {
     }
     if (!(resolution > 0.0) && n > 1) Fail("ROBOTLASER1: angular_resolution must be > 0");
     (void)fov;
-    for (size_t i = tail + 6; i < tokens_.size() - 2; ++i) Number(i, "velocity/safety field");
-    last_tv_ = Number(tail + 6, "tv");
+    last_tv_ = Number(tail + 6, "velocity/safety field");
+    for (size_t i = tail + 7; i < tokens_.size() - 2; ++i) Number(i, "velocity/safety field");
     Number(tokens_.size() - 1, "logger_timestamp");
     scan->angle_min_rad = start_angle;
     scan->angle_increment_rad = resolution;
@@ -393,8 +393,8 @@ class CarmenReader final : public LogReaderInterface {
   void ParseOdom() {
     ExpectFields(10, "ODOM x y theta tv rv accel ipc_timestamp host logger_timestamp");
     OdometryReading odometry;
-    for (size_t i = 4; i < 7; ++i) Number(i, "tv/rv/accel");
-    last_tv_ = Number(4, "tv");
+    last_tv_ = Number(4, "tv/rv/accel");
+    for (size_t i = 5; i < 7; ++i) Number(i, "tv/rv/accel");
     odometry.pose = SignedOdometry(PoseAt(1, "pose"), true);
     odometry.ipc_timestamp = FiniteNumber(7, "ipc_timestamp");
     Number(9, "logger_timestamp");
